@@ -1,0 +1,37 @@
+#pragma once
+/// \file translate.hpp
+/// LTL → Büchi translation, our own (docs/translator.md explains the construction).
+///
+/// 1. Simplify (ltl/simplify.hpp): most of the size comes from here (`GF(a & F b)` →
+///    `GF a & GF b`, suspension of GF/FG subformulas).
+/// 2. Tableau à la Couvreur (1999): a state is a formula (the conjunction of the
+///    obligations for the future); a state's expansion is a disjunction of terms
+///    (guard, next state, acceptance), one acceptance set per eventuality (U, F, M),
+///    fulfilled on a transition unless the eventuality is postponed there. Terms with the
+///    same next state are merged when one dominates the other; the acceptance of a
+///    merged term is kept as a guard per set ("fulfilled when the letter satisfies c"),
+///    which is what keeps `GF g1 & ... & GF gN` at one state and one term (no 2^N).
+/// 3. Degeneralisation to one acceptance set, per SCC, only on the sets an SCC needs,
+///    skipping levels when a letter fulfils several sets at once.
+/// 4. Reductions: dead/unreachable states removed, edges merged, dominated edges
+///    dropped, states with equal futures merged (bisimulation quotient).
+/// Cost: linear in the output automaton on the formulas of this project; exponential in
+/// the worst case, as every LTL translation.
+#include <string>
+
+#include "mvltl/automata/buchi.hpp"
+#include "mvltl/ltl/formula.hpp"
+
+namespace mvltl::automata {
+
+struct TranslateOptions {
+  bool simplify = true;      ///< rewrite the formula first (ltl::simplify)
+  bool state_based = false;  ///< return a classic NBA with accepting states (split by to_state_based)
+  bool reduce = true;        ///< run the post-translation reductions
+};
+
+Buchi translate(ltl::Formula f, const TranslateOptions& options = {});
+/// Parses (ltl::parse, throwing ltl::ParseError) and translates.
+Buchi translate(const std::string& formula, const TranslateOptions& options = {});
+
+}  // namespace mvltl::automata

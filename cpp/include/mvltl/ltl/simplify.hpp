@@ -1,0 +1,30 @@
+#pragma once
+/// \file simplify.hpp
+/// Negation normal form and the rewriting simplifications applied before translation.
+///
+/// The rules are Spot's basic rules (tl/simplify) and LTL3BA's suspension rules, stated
+/// with the syntactic classes of formula.hpp: an *eventual* formula e satisfies e = F e,
+/// a *universal* u satisfies u = G u, a *suspendable* s is both. Among them:
+///   F e = e, G u = u, X s = s, a U e = e, a R u = u,
+///   F a | F b = F(a | b), G a & G b = G(a & b), X a & X b = X(a & b), X a | X b = X(a | b),
+///   G F(a & e) = G F a & G e, F G(a | u) = F G a | F u, F(a & s) = F a & s, G(a | s) = G a | s,
+///   a U (a U b) = a U b, (a U b) U b = a U b, a R (a R b) = a R b, (a R b) R b = a R b,
+///   (a U c) & (b U c) = (a & b) U c, (a R b) | (a R c) = a R (b | c), ...
+/// plus removal of conjuncts/disjuncts that are syntactically implied (implies() below).
+/// Every rule is an equivalence; tests/python/test_simplify.py checks each on random words.
+#include "mvltl/ltl/formula.hpp"
+
+namespace mvltl::ltl {
+
+/// Pushes negations to the APs and removes ->, <->, xor. Linear except for nested
+/// <-> / xor, which double per nesting level (as in every NNF).
+Formula nnf(Formula f);
+
+/// NNF + the rewriting rules above, to a fixpoint. Memoised; safe from several threads.
+Formula simplify(Formula f);
+
+/// Sound, incomplete syntactic implication (Somenzi & Bloem 2000, Spot's `syntactic_implication`):
+/// true means every word satisfying `a` satisfies `b`. Both arguments must be in NNF.
+bool implies(Formula a, Formula b);
+
+}  // namespace mvltl::ltl

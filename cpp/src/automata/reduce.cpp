@@ -1,0 +1,149 @@
+#include "mvltl/automata/reduce.hpp"
+
+#include <deque>
+#include <map>
+#include <tuple>
+
+#include "mvltl/automata/analysis.hpp"
+
+namespace mvltl::automata {
+namespace {
+
+// Copies the states in `keep` (renumbered breadth-first from the initial state) and the
+// edges between them.
+Buchi restrict_to(const Buchi& a, const std::vector<bool>& keep) {
+  if (!keep[static_cast<std::size_t>(a.initial())]) {
+    Buchi empty(a.aps(), 1, 0);
+    empty.set_name(a.name());
+    return empty;
+  }
+  std::vector<int> id(static_cast<std::size_t>(a.num_states()), -1);
+  std::vector<State> order{a.initial()};
+  id[static_cast<std::size_t>(a.initial())] = 0;
+  for (std::size_t k = 0; k < order.size(); ++k)
+    for (int e : a.out(order[k])) {
+      const State d = a.edges()[static_cast<std::size_t>(e)].dst;
+      if (keep[static_cast<std::size_t>(d)] && id[static_cast<std::size_t>(d)] < 0) {
+        id[static_cast<std::size_t>(d)] = static_cast<int>(order.size());
+        order.push_back(d);
+      }
+    }
+  Buchi r(a.aps(), static_cast<int>(order.size()), 0);
+  r.set_name(a.name());
+  for (State q : order)
+    for (int e : a.out(q)) {
+      const Edge& ed = a.edges()[static_cast<std::size_t>(e)];
+      if (id[static_cast<std::size_t>(ed.dst)] >= 0)
+        r.add_edge(id[static_cast<std::size_t>(q)], id[static_cast<std::size_t>(ed.dst)], ed.guard, ed.accepting);
+    }
+  return r;
+}
+
+}  // namespace
+
+Buchi remove_useless_states(const Buchi& a) {
+  const std::vector<bool> live = has_accepting_lasso(a);
+  return restrict_to(a, live);
+}
+
+Buchi drop_dominated_edges(const Buchi& a) {
+  Buchi r(a.aps(), a.num_states(), a.initial());
+  r.set_name(a.name());
+  for (const Edge& e : a.edges()) {
+    Guard g = e.guard;
+    if (!e.accepting) {
+      for (int o : a.out(e.src)) {
+        const Edge& other = a.edges()[static_cast<std::size_t>(o)];
+        if (!other.accepting || other.dst != e.dst) continue;
+        if (g.implies(other.guard)) {
+          g = Guard::falsity();
+        } else {
+          Guard rest = g & !other.guard;  // keep the guard no larger than it was
+          if (rest.cubes().size() <= g.cubes().size()) g = rest;
+        }
+      }
+    }
+    r.add_edge(e.src, e.dst, g, e.accepting);
+  }
+  return r;
+}
+
+Buchi merge_bisimilar_states(const Buchi& a) {
+  const auto n = static_cast<std::size_t>(a.num_states());
+  std::vector<int> cls(n, 0);
+  int count = 1;
+  using Signature = std::vector<std::tuple<int, bool, std::vector<Cube>>>;
+  for (;;) {
+    std::map<std::pair<int, Signature>, int> ids;
+    std::vector<int> next(n);
+    for (State q = 0; q < a.num_states(); ++q) {
+      std::map<std::pair<int, bool>, Guard> by_target;
+      for (int e : a.out(q)) {
+        const Edge& ed = a.edges()[static_cast<std::size_t>(e)];
+        Guard& g = by_target[{cls[static_cast<std::size_t>(ed.dst)], ed.accepting}];
+        g = g | ed.guard;
+      }
+      Signature sig;
+      for (auto& [key, g] : by_target) sig.emplace_back(key.first, key.second, g.canonical().cubes());
+      auto it = ids.emplace(std::make_pair(cls[static_cast<std::size_t>(q)], std::move(sig)), static_cast<int>(ids.size())).first;
+      next[static_cast<std::size_t>(q)] = it->second;
+    }
+    const int new_count = static_cast<int>(ids.size());
+    cls.swap(next);
+    if (new_count == count) break;
+    count = new_count;
+  }
+  // One representative per class carries the class's edges.
+  std::vector<State> rep(static_cast<std::size_t>(count), -1);
+  for (State q = 0; q < a.num_states(); ++q)
+    if (rep[static_cast<std::size_t>(cls[static_cast<std::size_t>(q)])] < 0) rep[static_cast<std::size_t>(cls[static_cast<std::size_t>(q)])] = q;
+  Buchi quotient(a.aps(), count, cls[static_cast<std::size_t>(a.initial())]);
+  quotient.set_name(a.name());
+  for (int c = 0; c < count; ++c)
+    for (int e : a.out(rep[static_cast<std::size_t>(c)])) {
+      const Edge& ed = a.edges()[static_cast<std::size_t>(e)];
+      quotient.add_edge(c, cls[static_cast<std::size_t>(ed.dst)], ed.guard, ed.accepting);
+    }
+  std::vector<bool> all(static_cast<std::size_t>(count), true);
+  return restrict_to(quotient, all);  // renumber breadth-first
+}
+
+Buchi to_state_based(const Buchi& a) {
+  if (a.is_state_based()) return a;
+  // State (q, b): b = the edge that entered q was accepting; (q, 1) accepts on every edge.
+  std::map<std::pair<State, bool>, State> index;
+  std::deque<std::pair<State, bool>> todo;
+  Buchi r(a.aps(), 1, 0);
+  r.set_name(a.name());
+  index[{a.initial(), false}] = 0;
+  todo.emplace_back(a.initial(), false);
+  while (!todo.empty()) {
+    auto [q, b] = todo.front();
+    todo.pop_front();
+    const State src = index.at({q, b});
+    for (int e : a.out(q)) {
+      const Edge& ed = a.edges()[static_cast<std::size_t>(e)];
+      auto [it, fresh] = index.emplace(std::make_pair(ed.dst, ed.accepting), 0);
+      if (fresh) {
+        it->second = r.add_state();
+        todo.emplace_back(ed.dst, ed.accepting);
+      }
+      r.add_edge(src, it->second, ed.guard, b);
+    }
+  }
+  return merge_bisimilar_states(remove_useless_states(r));
+}
+
+Buchi reduce(const Buchi& a) {
+  Buchi cur = remove_useless_states(a);
+  for (int round = 0; round < 4; ++round) {
+    Buchi next = merge_bisimilar_states(drop_dominated_edges(cur));
+    next = remove_useless_states(next);
+    const bool same = next.num_states() == cur.num_states() && next.num_edges() == cur.num_edges();
+    cur = std::move(next);
+    if (same) break;
+  }
+  return cur;
+}
+
+}  // namespace mvltl::automata

@@ -1,0 +1,358 @@
+#include "mvltl/automata/translate.hpp"
+
+#include <algorithm>
+#include <deque>
+#include <map>
+#include <unordered_map>
+
+#include "mvltl/automata/analysis.hpp"
+#include "mvltl/automata/reduce.hpp"
+#include "mvltl/ltl/parser.hpp"
+#include "mvltl/ltl/printer.hpp"
+#include "mvltl/ltl/simplify.hpp"
+
+namespace mvltl::automata {
+namespace {
+
+using ltl::Formula;
+using ltl::Op;
+
+// ---------------------------------------------------------------------------
+// Tableau terms (Couvreur 1999, in the style of Spot's ltl2tgba_fm).
+// A term is one disjunct of a state's expansion: on a letter of `guard`, go to `next`.
+// Acceptance: eventuality ev is fulfilled on the letters of acc[ev] (absent: all of `guard`);
+// a postponed eventuality has an empty condition.
+struct AccCond {
+  Formula ev;
+  Guard cond;  // ⊆ guard
+};
+
+struct Term {
+  Guard guard;
+  Formula next;
+  std::vector<AccCond> acc;  // sorted by ev->id; only conditions smaller than `guard`
+};
+using Terms = std::vector<Term>;
+
+const Guard& cond_of(const Term& t, Formula ev) {
+  for (const AccCond& a : t.acc)
+    if (a.ev == ev) return a.cond;
+  return t.guard;
+}
+
+std::vector<Formula> evs_of(const Term& a, const Term& b) {
+  std::vector<Formula> evs;
+  for (const AccCond& c : a.acc) evs.push_back(c.ev);
+  for (const AccCond& c : b.acc) evs.push_back(c.ev);
+  std::sort(evs.begin(), evs.end(), [](Formula x, Formula y) { return x->id < y->id; });
+  evs.erase(std::unique(evs.begin(), evs.end()), evs.end());
+  return evs;
+}
+
+class Tableau {
+ public:
+  explicit Tableau(const std::vector<std::string>& aps) {
+    for (std::size_t i = 0; i < aps.size(); ++i) ap_index_[aps[i]] = static_cast<int>(i);
+  }
+
+  const Terms& expand(Formula f) {
+    if (auto it = cache_.find(f); it != cache_.end()) return it->second;
+    Terms t = expand_uncached(f);
+    return cache_.emplace(f, std::move(t)).first->second;
+  }
+
+ private:
+  std::unordered_map<std::string, int> ap_index_;
+  std::unordered_map<Formula, Terms> cache_;
+  std::map<std::pair<std::uint32_t, std::uint32_t>, Formula> conj_cache_;
+
+  // The state reached by taking both terms: the simplified conjunction of their obligations.
+  Formula conj(Formula a, Formula b) {
+    if (a->op == Op::True) return b;
+    if (b->op == Op::True) return a;
+    auto key = std::minmax(a->id, b->id);
+    if (auto it = conj_cache_.find(key); it != conj_cache_.end()) return it->second;
+    Formula r = ltl::simplify(ltl::mk_and(a, b));
+    conj_cache_.emplace(key, r);
+    return r;
+  }
+
+  static Term single(Guard g, Formula next) { return Term{std::move(g), next, {}}; }
+  static Term postponed(Formula self) {
+    return Term{Guard::truth(), self, {AccCond{self, Guard::falsity()}}};
+  }
+
+  Terms product(const Terms& as, const Terms& bs) {
+    Terms out;
+    for (const Term& a : as)
+      for (const Term& b : bs) {
+        Guard g = a.guard & b.guard;
+        if (g.is_false()) continue;
+        Formula next = conj(a.next, b.next);
+        if (next->op == Op::False) continue;
+        Term t{g, next, {}};
+        for (Formula ev : evs_of(a, b)) {
+          Guard c = cond_of(a, ev) & cond_of(b, ev);
+          if (!g.implies(c)) t.acc.push_back(AccCond{ev, std::move(c)});
+        }
+        out.push_back(std::move(t));
+      }
+    merge(out);
+    return out;
+  }
+
+  // On the letters both terms share, does `lo` never offer a set that `hi` does not?
+  static bool dominated(const Term& lo, const Term& hi) {
+    for (Formula ev : evs_of(lo, hi))
+      if (!(cond_of(lo, ev) & hi.guard).implies(cond_of(hi, ev))) return false;
+    return true;
+  }
+
+  // Merges terms with the same next state when that loses no run: their guards are
+  // disjoint, or one dominates the other on the shared letters (then the merged
+  // acceptance, the union of both, is exactly the best choice per letter).
+  static void merge(Terms& ts) {
+    if (ts.size() < 2) return;
+    std::stable_sort(ts.begin(), ts.end(), [](const Term& a, const Term& b) { return a.next->id < b.next->id; });
+    Terms out;
+    for (std::size_t i = 0; i < ts.size();) {
+      std::size_t j = i;
+      while (j < ts.size() && ts[j].next == ts[i].next) ++j;
+      Terms group(std::make_move_iterator(ts.begin() + static_cast<long>(i)),
+                  std::make_move_iterator(ts.begin() + static_cast<long>(j)));
+      bool changed = true;
+      while (changed && group.size() > 1) {
+        changed = false;
+        for (std::size_t x = 0; x < group.size() && !changed; ++x)
+          for (std::size_t y = x + 1; y < group.size() && !changed; ++y) {
+            const Term& a = group[x];
+            const Term& b = group[y];
+            if (a.guard.intersects(b.guard) && !dominated(a, b) && !dominated(b, a)) continue;
+            Term m{a.guard | b.guard, a.next, {}};
+            for (Formula ev : evs_of(a, b)) {
+              Guard c = cond_of(a, ev) | cond_of(b, ev);
+              if (!m.guard.implies(c)) m.acc.push_back(AccCond{ev, std::move(c)});
+            }
+            group[x] = std::move(m);
+            group.erase(group.begin() + static_cast<long>(y));
+            changed = true;
+          }
+      }
+      for (Term& t : group) out.push_back(std::move(t));
+      i = j;
+    }
+    ts.swap(out);
+  }
+
+  Terms fold_and(Terms acc, const std::vector<Formula>& kids) {
+    // Children whose expansion keeps the next state fixed go first: merging then
+    // happens at every step and GF-conjunctions stay one term.
+    std::vector<Formula> order(kids);
+    std::stable_sort(order.begin(), order.end(), [](Formula a, Formula b) {
+      auto rank = [](Formula f) { return f->op == Op::G ? 0 : f->boolean ? 1 : 2; };
+      return rank(a) < rank(b);
+    });
+    for (Formula k : order) {
+      acc = product(acc, expand(k));
+      if (acc.empty()) break;
+    }
+    return acc;
+  }
+
+  Terms concat(Terms a, const Terms& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    merge(a);
+    return a;
+  }
+
+  Terms expand_uncached(Formula f) {
+    const Formula T = ltl::mk_true();
+    switch (f->op) {
+      case Op::True: return {single(Guard::truth(), T)};
+      case Op::False: return {};
+      case Op::Ap: return {single(Guard::literal(ap_index_.at(f->name), true), T)};
+      case Op::Not: return {single(Guard::literal(ap_index_.at(f->kids[0]->name), false), T)};
+      case Op::X: return {single(Guard::truth(), f->kids[0])};
+      case Op::And: return fold_and({single(Guard::truth(), T)}, f->kids);
+      case Op::Or: {
+        Terms out;
+        for (Formula k : f->kids) out = concat(std::move(out), expand(k));
+        return out;
+      }
+      case Op::F:  // F a = a | X F a (postponed)
+        return concat(expand(f->kids[0]), {postponed(f)});
+      case Op::U:  // a U b = b | a & X(a U b) (postponed)
+        return concat(expand(f->kids[1]), product(expand(f->kids[0]), {postponed(f)}));
+      case Op::M:  // a M b = a & b | b & X(a M b) (postponed)
+        return concat(expand(ltl::mk_and(f->kids[0], f->kids[1])), product(expand(f->kids[1]), {postponed(f)}));
+      case Op::W:  // a W b = b | a & X(a W b)
+        return concat(expand(f->kids[1]), product(expand(f->kids[0]), {single(Guard::truth(), f)}));
+      case Op::R:  // a R b = b & (a | X(a R b))
+        return product(expand(f->kids[1]), concat(expand(f->kids[0]), {single(Guard::truth(), f)}));
+      case Op::G: {  // G a = a & X G a
+        Terms self{single(Guard::truth(), f)};
+        Formula a = f->kids[0];
+        return a->op == Op::And ? fold_and(self, a->kids) : product(self, expand(a));
+      }
+      default: throw std::logic_error("translate: formula not in negation normal form");
+    }
+  }
+};
+
+// ---------------------------------------------------------------------------
+// The generalised automaton: states are formulas, one acceptance set per eventuality.
+struct GEdge {
+  int dst;
+  Guard guard;
+  std::vector<std::pair<int, Guard>> acc;  // (set, letters fulfilling it); absent: all of guard
+};
+
+struct Generalized {
+  std::vector<Formula> states;
+  std::vector<std::vector<GEdge>> edges;
+  int num_sets = 0;
+};
+
+Generalized build_tgba(Formula init, const std::vector<std::string>& aps) {
+  Tableau tableau(aps);
+  Generalized g;
+  std::unordered_map<Formula, int> index;
+  std::unordered_map<Formula, int> set_of;
+  auto state_of = [&](Formula f) {
+    auto [it, fresh] = index.emplace(f, static_cast<int>(g.states.size()));
+    if (fresh) {
+      g.states.push_back(f);
+      g.edges.emplace_back();
+    }
+    return it->second;
+  };
+  state_of(init);
+  for (std::size_t s = 0; s < g.states.size(); ++s) {
+    const Terms terms = tableau.expand(g.states[s]);  // copy: state_of may grow the cache
+    for (const Term& t : terms) {
+      GEdge e{state_of(t.next), t.guard, {}};
+      for (const AccCond& a : t.acc) {
+        auto [it, fresh] = set_of.emplace(a.ev, g.num_sets);
+        if (fresh) ++g.num_sets;
+        e.acc.emplace_back(it->second, a.cond);
+      }
+      g.edges[s].push_back(std::move(e));
+    }
+  }
+  return g;
+}
+
+// ---------------------------------------------------------------------------
+// Degeneralisation (per SCC, level skipping).
+struct SccInfo {
+  std::vector<int> comp;
+  std::vector<bool> accepting;
+  std::vector<std::vector<int>> levels;  // the acceptance sets each accepting SCC must visit
+};
+
+SccInfo analyse_sccs(const Generalized& g) {
+  const int n = static_cast<int>(g.states.size());
+  Buchi shape(std::vector<std::string>{}, n, 0);
+  for (int s = 0; s < n; ++s)
+    for (const GEdge& e : g.edges[static_cast<std::size_t>(s)]) shape.add_edge(s, e.dst, Guard::truth(), false);
+  Sccs sccs = strongly_connected_components(shape);
+  SccInfo info;
+  info.comp = sccs.comp;
+  info.accepting.assign(static_cast<std::size_t>(sccs.count), false);
+  info.levels.assign(static_cast<std::size_t>(sccs.count), {});
+  std::vector<bool> has_internal(static_cast<std::size_t>(sccs.count), false);
+  std::vector<std::vector<bool>> relevant(static_cast<std::size_t>(sccs.count), std::vector<bool>(static_cast<std::size_t>(g.num_sets), false));
+  std::vector<std::vector<bool>> seen(static_cast<std::size_t>(sccs.count), std::vector<bool>(static_cast<std::size_t>(g.num_sets), false));
+  for (int s = 0; s < n; ++s)
+    for (const GEdge& e : g.edges[static_cast<std::size_t>(s)]) {
+      const auto c = static_cast<std::size_t>(info.comp[static_cast<std::size_t>(s)]);
+      if (info.comp[static_cast<std::size_t>(e.dst)] != info.comp[static_cast<std::size_t>(s)]) continue;
+      has_internal[c] = true;
+      std::vector<bool> present(static_cast<std::size_t>(g.num_sets), false);
+      for (const auto& [set, cond] : e.acc) {
+        present[static_cast<std::size_t>(set)] = true;
+        relevant[c][static_cast<std::size_t>(set)] = true;
+        if (!cond.is_false()) seen[c][static_cast<std::size_t>(set)] = true;
+      }
+      for (int k = 0; k < g.num_sets; ++k)
+        if (!present[static_cast<std::size_t>(k)]) seen[c][static_cast<std::size_t>(k)] = true;
+    }
+  for (std::size_t c = 0; c < static_cast<std::size_t>(sccs.count); ++c) {
+    bool ok = has_internal[c];
+    for (int k = 0; k < g.num_sets && ok; ++k) ok = seen[c][static_cast<std::size_t>(k)];
+    info.accepting[c] = ok;
+    if (ok)
+      for (int k = 0; k < g.num_sets; ++k)
+        if (relevant[c][static_cast<std::size_t>(k)]) info.levels[c].push_back(k);
+  }
+  return info;
+}
+
+Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps) {
+  const SccInfo info = analyse_sccs(g);
+  std::map<std::pair<int, int>, State> index;
+  std::deque<std::pair<int, int>> todo;
+  Buchi out(aps, 1, 0);
+  index[{0, 0}] = 0;
+  todo.emplace_back(0, 0);
+  auto target = [&](int s, int level) {
+    auto [it, fresh] = index.emplace(std::make_pair(s, level), 0);
+    if (fresh) {
+      it->second = out.add_state();
+      todo.emplace_back(s, level);
+    }
+    return it->second;
+  };
+  while (!todo.empty()) {
+    auto [s, level] = todo.front();
+    todo.pop_front();
+    const State src = index.at({s, level});
+    const int c = info.comp[static_cast<std::size_t>(s)];
+    const auto& levels = info.levels[static_cast<std::size_t>(c)];
+    for (const GEdge& e : g.edges[static_cast<std::size_t>(s)]) {
+      const bool internal = info.comp[static_cast<std::size_t>(e.dst)] == c;
+      if (!internal || !info.accepting[static_cast<std::size_t>(c)]) {
+        out.add_edge(src, target(e.dst, 0), e.guard, false);
+        continue;
+      }
+      Guard rest = e.guard;
+      for (std::size_t j = static_cast<std::size_t>(level); j < levels.size() && !rest.is_false(); ++j) {
+        const Guard* cond = &rest;  // absent: the whole guard fulfils the set
+        for (const auto& [set, cg] : e.acc)
+          if (set == levels[j]) cond = &cg;
+        const Guard fulfil = rest & *cond;
+        const Guard stay = rest & !fulfil;
+        if (!stay.is_false()) out.add_edge(src, target(e.dst, static_cast<int>(j)), stay, false);
+        rest = fulfil;
+      }
+      if (!rest.is_false()) out.add_edge(src, target(e.dst, 0), rest, true);  // all sets seen: accept, restart
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Buchi translate(ltl::Formula f, const TranslateOptions& options) {
+  Formula init = options.simplify ? ltl::simplify(f) : ltl::nnf(f);
+  std::vector<std::string> aps = ltl::atomic_propositions(f);
+  if (aps.size() > static_cast<std::size_t>(kMaxAps))
+    throw std::invalid_argument("the formula has " + std::to_string(aps.size()) +
+                                " atomic propositions; at most 64 are supported");
+  Buchi result;
+  if (init->op == Op::False) {
+    result = Buchi(aps, 1, 0);
+  } else {
+    Buchi ba = degeneralize(build_tgba(init, aps), aps);
+    result = options.reduce ? reduce(ba) : remove_useless_states(ba);
+  }
+  if (options.state_based) result = to_state_based(result);
+  result.set_name(ltl::to_string(f));
+  return result;
+}
+
+Buchi translate(const std::string& formula, const TranslateOptions& options) {
+  return translate(ltl::parse(formula), options);
+}
+
+}  // namespace mvltl::automata
