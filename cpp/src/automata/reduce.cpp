@@ -108,6 +108,72 @@ Buchi merge_bisimilar_states(const Buchi& a) {
   return restrict_to(quotient, all);  // renumber breadth-first
 }
 
+Buchi reduce_direct_simulation(const Buchi& a, int max_states) {
+  const int n = a.num_states();
+  if (n > max_states || n < 2) return a;
+  const auto N = static_cast<std::size_t>(n);
+  // sim[p][q]: q simulates p. Start from "everything", refine to the greatest fixpoint.
+  std::vector<std::vector<char>> sim(N, std::vector<char>(N, 1));
+  auto covered = [&](State p, State q) {
+    for (int e : a.out(p)) {
+      const Edge& pe = a.edges()[static_cast<std::size_t>(e)];
+      Guard cover;
+      for (int f : a.out(q)) {
+        const Edge& qe = a.edges()[static_cast<std::size_t>(f)];
+        if ((qe.accepting || !pe.accepting) && sim[static_cast<std::size_t>(pe.dst)][static_cast<std::size_t>(qe.dst)])
+          cover = cover | qe.guard;
+      }
+      if (!pe.guard.implies(cover)) return false;
+    }
+    return true;
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (State p = 0; p < n; ++p)
+      for (State q = 0; q < n; ++q)
+        if (p != q && sim[static_cast<std::size_t>(p)][static_cast<std::size_t>(q)] && !covered(p, q)) {
+          sim[static_cast<std::size_t>(p)][static_cast<std::size_t>(q)] = 0;
+          changed = true;
+        }
+  }
+  // Classes of mutual simulation; the representative is the smallest state.
+  std::vector<State> rep(N);
+  for (State p = 0; p < n; ++p) {
+    rep[static_cast<std::size_t>(p)] = p;
+    for (State q = 0; q < p; ++q)
+      if (sim[static_cast<std::size_t>(p)][static_cast<std::size_t>(q)] && sim[static_cast<std::size_t>(q)][static_cast<std::size_t>(p)]) {
+        rep[static_cast<std::size_t>(p)] = rep[static_cast<std::size_t>(q)];
+        break;
+      }
+  }
+  Buchi r(a.aps(), n, rep[static_cast<std::size_t>(a.initial())]);
+  r.set_name(a.name());
+  for (State p = 0; p < n; ++p) {
+    if (rep[static_cast<std::size_t>(p)] != p) continue;
+    const auto& out = a.out(p);
+    for (int e : out) {
+      const Edge& ed = a.edges()[static_cast<std::size_t>(e)];
+      // Little brothers: drop the letters of ed that a sibling edge offers to a state
+      // strictly simulating ed.dst with at least ed's acceptance.
+      Guard g = ed.guard;
+      for (int f : out) {
+        if (f == e) continue;
+        const Edge& o = a.edges()[static_cast<std::size_t>(f)];
+        const auto d = static_cast<std::size_t>(ed.dst), od = static_cast<std::size_t>(o.dst);
+        const bool strictly = sim[d][od] && !sim[od][d];
+        if (strictly && (o.accepting || !ed.accepting) && g.implies(o.guard)) {
+          g = Guard::falsity();
+          break;
+        }
+      }
+      r.add_edge(p, rep[static_cast<std::size_t>(ed.dst)], g, ed.accepting);
+    }
+  }
+  std::vector<bool> keep(N, false);
+  for (State p = 0; p < n; ++p) keep[static_cast<std::size_t>(p)] = rep[static_cast<std::size_t>(p)] == p;
+  return remove_useless_states(restrict_to(r, keep));
+}
+
 Buchi to_state_based(const Buchi& a) {
   if (a.is_state_based()) return a;
   // State (q, b): b = the edge that entered q was accepting; (q, 1) accepts on every edge.
@@ -131,13 +197,13 @@ Buchi to_state_based(const Buchi& a) {
       r.add_edge(src, it->second, ed.guard, b);
     }
   }
-  return merge_bisimilar_states(remove_useless_states(r));
+  return reduce_direct_simulation(merge_bisimilar_states(remove_useless_states(r)));
 }
 
 Buchi reduce(const Buchi& a) {
   Buchi cur = remove_useless_states(a);
   for (int round = 0; round < 4; ++round) {
-    Buchi next = merge_bisimilar_states(drop_dominated_edges(cur));
+    Buchi next = reduce_direct_simulation(merge_bisimilar_states(drop_dominated_edges(cur)));
     next = remove_useless_states(next);
     const bool same = next.num_states() == cur.num_states() && next.num_edges() == cur.num_edges();
     cur = std::move(next);

@@ -14,6 +14,13 @@ Buchi remove_useless_states(const Buchi& a);
 /// Guards are compared in Blake canonical form. Preserves state-basedness.
 Buchi merge_bisimilar_states(const Buchi& a);
 
+/// Direct-simulation reduction (Dill, Hu & Wong 1991; Somenzi & Bloem 2000): q simulates p
+/// when every edge of p is matched, letter by letter, by an edge of q that is at least as
+/// accepting and leads to a state simulating p's target. States simulating each other are
+/// merged and edges to a simulated state are dropped when a sibling edge offers the same
+/// letters to a simulating one. O(n^2 · edges) per round; skipped above `max_states`.
+Buchi reduce_direct_simulation(const Buchi& a, int max_states = 128);
+
 /// Drops from a non-accepting edge the letters that an accepting edge to the same
 /// destination already offers (those runs can always take the accepting edge instead).
 Buchi drop_dominated_edges(const Buchi& a);
