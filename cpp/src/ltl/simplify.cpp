@@ -297,6 +297,25 @@ Formula rewrite_nary(Op op, const std::vector<Formula>& kids_in) {
   bool absorbed = false;
   std::vector<Formula> kids = drop_redundant(kids_in, conj, absorbed);
   if (absorbed) return conj ? FF() : T();
+  // G b | (a M b) = a R b and G a | (a U b) = a W b (Spot's basic rules).
+  if (!conj) {
+    for (std::size_t i = 0; i < kids.size(); ++i) {
+      if (kids[i]->op != Op::G) continue;
+      Formula g = lhs(kids[i]);
+      for (std::size_t j = 0; j < kids.size(); ++j) {
+        Formula k = kids[j];
+        Formula merged = nullptr;
+        if (k->op == Op::M && rhs(k) == g) merged = mk2(Op::R, lhs(k), g);
+        else if (k->op == Op::U && lhs(k) == g) merged = mk2(Op::W, g, rhs(k));
+        if (!merged) continue;
+        std::vector<Formula> rest;
+        for (std::size_t m = 0; m < kids.size(); ++m)
+          if (m != i && m != j) rest.push_back(kids[m]);
+        rest.push_back(merged);
+        return simp(mk_or(rest));
+      }
+    }
+  }
   // Group children that merge under one operator.
   std::vector<Formula> out, xs, gs_or_fs, gfs, fgs;
   std::map<Formula, std::vector<Formula>> same_rhs_u, same_lhs_r;  // And: U with one rhs, R with one lhs
