@@ -72,10 +72,14 @@ Buchi merge_bisimilar_states(const Buchi& a) {
   const auto n = static_cast<std::size_t>(a.num_states());
   std::vector<int> cls(n, 0);
   int count = 1;
-  using Signature = std::vector<std::tuple<int, bool, std::vector<Cube>>>;
+  // Signature of a state: per (class of destination, accepting) the union of its guards.
+  // States are bucketed by the keys, then split by semantic guard equality (Guard::equivalent;
+  // no canonical form: prime-implicant sets can be exponentially large).
+  using Keys = std::vector<std::pair<int, bool>>;
   for (;;) {
-    std::map<std::pair<int, Signature>, int> ids;
+    std::map<std::pair<int, Keys>, std::vector<std::pair<std::vector<Guard>, int>>> buckets;
     std::vector<int> next(n);
+    int new_count = 0;
     for (State q = 0; q < a.num_states(); ++q) {
       std::map<std::pair<int, bool>, Guard> by_target;
       for (int e : a.out(q)) {
@@ -83,12 +87,26 @@ Buchi merge_bisimilar_states(const Buchi& a) {
         Guard& g = by_target[{cls[static_cast<std::size_t>(ed.dst)], ed.accepting}];
         g = g | ed.guard;
       }
-      Signature sig;
-      for (auto& [key, g] : by_target) sig.emplace_back(key.first, key.second, g.canonical().cubes());
-      auto it = ids.emplace(std::make_pair(cls[static_cast<std::size_t>(q)], std::move(sig)), static_cast<int>(ids.size())).first;
-      next[static_cast<std::size_t>(q)] = it->second;
+      Keys keys;
+      std::vector<Guard> guards;
+      for (auto& [key, g] : by_target) {
+        keys.push_back(key);
+        guards.push_back(std::move(g));
+      }
+      auto& bucket = buckets[{cls[static_cast<std::size_t>(q)], keys}];
+      int id = -1;
+      for (auto& [rep_guards, rep_id] : bucket) {
+        bool same = true;
+        for (std::size_t k = 0; k < guards.size() && same; ++k)
+          same = guards[k] == rep_guards[k] || guards[k].equivalent(rep_guards[k]);
+        if (same) { id = rep_id; break; }
+      }
+      if (id < 0) {
+        id = new_count++;
+        bucket.emplace_back(std::move(guards), id);
+      }
+      next[static_cast<std::size_t>(q)] = id;
     }
-    const int new_count = static_cast<int>(ids.size());
     cls.swap(next);
     if (new_count == count) break;
     count = new_count;
