@@ -72,31 +72,13 @@ class Tableau {
     if (b->op == Op::True) return a;
     auto key = std::minmax(a->id, b->id);
     if (auto it = conj_cache_.find(key); it != conj_cache_.end()) return it->second;
-    Formula r = drop_tracked_conjuncts(ltl::mk_and(a, b));
+    Formula r = ltl::simplify_state(ltl::mk_and(a, b));
     conj_cache_.emplace(key, r);
     return r;
   }
 
-  // Next states are NOT run through ltl::simplify: dropping a conjunct because another
-  // implies it loses the acceptance tracking of its eventualities (e.g. F!c & (Ga R XF!c)
-  // -> Ga R XF!c gives a state that postpones F!c forever unnoticed). Only conjuncts that
-  // another conjunct re-checks at every step with the same eventualities are dropped:
-  // c & G(c & x) = G(c & x)  (this keeps F a & G F a at one state).
-  static Formula drop_tracked_conjuncts(Formula f) {
-    if (f->op != Op::And) return f;
-    std::vector<Formula> kept;
-    for (Formula c : f->kids) {
-      bool tracked = false;
-      for (Formula d : f->kids) {
-        if (d == c || d->op != Op::G) continue;
-        Formula x = d->kids[0];
-        tracked = x == c || (x->op == Op::And && std::find(x->kids.begin(), x->kids.end(), c) != x->kids.end());
-        if (tracked) break;
-      }
-      if (!tracked) kept.push_back(c);
-    }
-    return kept.size() == f->kids.size() ? f : ltl::mk_and(kept);
-  }
+  // Next states go through ltl::simplify_state, not ltl::simplify: see simplify.hpp for
+  // why a conjunct holding an eventuality must not be dropped for being implied.
 
   static Term single(Guard g, Formula next) { return Term{std::move(g), next, {}}; }
   static Term postponed(Formula self) {

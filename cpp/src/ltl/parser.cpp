@@ -135,11 +135,20 @@ class Parser {
   }
 
   Formula disjunction() {
+    Formula left = exclusive_or();
+    while (peek().kind == Tok::Or) {
+      next();
+      left = mk_or(left, exclusive_or());
+    }
+    return left;
+  }
+
+  // As in Spot, xor binds tighter than | and looser than &.
+  Formula exclusive_or() {
     Formula left = conjunction();
-    while (peek().kind == Tok::Or || peek().kind == Tok::Xor) {
-      const bool is_xor = next().kind == Tok::Xor;
-      Formula right = conjunction();
-      left = is_xor ? mk_binary(Op::Xor, left, right) : mk_or(left, right);
+    while (peek().kind == Tok::Xor) {
+      next();
+      left = mk_binary(Op::Xor, left, conjunction());
     }
     return left;
   }

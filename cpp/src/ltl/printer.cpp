@@ -9,11 +9,12 @@ namespace {
 int level(Formula f) {
   switch (f->op) {
     case Op::Implies: case Op::Equiv: return 1;
-    case Op::Or: case Op::Xor: return 2;
-    case Op::And: return 3;
-    case Op::U: case Op::R: case Op::W: case Op::M: return 4;
-    case Op::Not: case Op::X: case Op::F: case Op::G: return 5;
-    default: return 6;
+    case Op::Or: return 2;
+    case Op::Xor: return 3;
+    case Op::And: return 4;
+    case Op::U: case Op::R: case Op::W: case Op::M: return 5;
+    case Op::Not: case Op::X: case Op::F: case Op::G: return 6;
+    default: return 7;
   }
 }
 
@@ -28,7 +29,7 @@ const Syntax kSpin{"true", "false", "!", "X", "<>", "[]", " U ", " V ", " W ", "
 void print(Formula f, const Syntax& s, std::string& out);
 
 void print_child(Formula child, int parent_level, const Syntax& s, std::string& out) {
-  const bool paren = level(child) <= parent_level && level(child) < 5;
+  const bool paren = level(child) <= parent_level && level(child) < 6;
   if (paren) out += '(';
   print(child, s, out);
   if (paren) out += ')';
@@ -42,7 +43,7 @@ void print(Formula f, const Syntax& s, std::string& out) {
     case Op::Not: case Op::X: case Op::F: case Op::G: {
       out += f->op == Op::Not ? s.no : f->op == Op::X ? s.x : f->op == Op::F ? s.ev : s.al;
       Formula k = f->kids[0];
-      const bool paren = level(k) < 5;
+      const bool paren = level(k) < 6;
       if (paren) out += '(';
       print(k, s, out);
       if (paren) out += ')';

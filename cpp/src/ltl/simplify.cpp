@@ -10,7 +10,27 @@ namespace {
 
 // Caches are per thread: formulas are global and immutable, so results are identical
 // across threads and no lock is needed (the bindings release the GIL).
-thread_local std::unordered_map<Formula, Formula> nnf_pos_cache, nnf_neg_cache, simp_cache;
+thread_local std::unordered_map<Formula, Formula> nnf_pos_cache, nnf_neg_cache, simp_cache, state_simp_cache;
+// State mode (simplify_state): conjuncts holding an eventuality are never dropped for being
+// implied by another conjunct, unless a G conjunct re-checks them (see simplify.hpp).
+thread_local bool state_mode = false;
+thread_local std::unordered_map<Formula, bool> eventuality_cache;
+
+bool has_eventuality(Formula f) {
+  if (f->op == Op::U || f->op == Op::F || f->op == Op::M) return true;
+  if (auto it = eventuality_cache.find(f); it != eventuality_cache.end()) return it->second;
+  bool r = false;
+  for (Formula k : f->kids) r = r || has_eventuality(k);
+  eventuality_cache.emplace(f, r);
+  return r;
+}
+
+// c is re-checked at every step by the conjunct d = G(... & c & ...).
+bool tracked_by(Formula d, Formula c) {
+  if (d->op != Op::G) return false;
+  Formula x = d->kids[0];
+  return x == c || (x->op == Op::And && std::find(x->kids.begin(), x->kids.end(), c) != x->kids.end());
+}
 thread_local std::map<std::pair<std::uint32_t, std::uint32_t>, bool> implies_cache;
 
 Formula T() { return mk_true(); }
@@ -276,6 +296,10 @@ std::vector<Formula> drop_redundant(const std::vector<Formula>& kids, bool conj,
   for (std::size_t i = 0; i < kids.size(); ++i) {
     for (std::size_t j = 0; j < kids.size() && !dropped[i]; ++j) {
       if (i == j || dropped[j]) continue;
+      if (conj && state_mode && has_eventuality(kids[i])) {
+        if (tracked_by(kids[j], kids[i])) dropped[i] = true;
+        continue;
+      }
       if (conj ? implies_rec(kids[j], kids[i]) : implies_rec(kids[i], kids[j])) dropped[i] = true;
     }
   }
@@ -365,7 +389,8 @@ Formula rewrite_nary(Op op, const std::vector<Formula>& kids_in) {
 thread_local int simp_depth = 0;
 
 Formula simp(Formula f) {
-  if (auto it = simp_cache.find(f); it != simp_cache.end()) return it->second;
+  auto& cache = state_mode ? state_simp_cache : simp_cache;
+  if (auto it = cache.find(f); it != cache.end()) return it->second;
   if (!f->nnf) return simp(nnf_rec(f, false));
   // Deep recursion guard: past this depth we stop rewriting (still a correct formula).
   if (simp_depth > 4000) return f;
@@ -389,7 +414,7 @@ Formula simp(Formula f) {
     default: break;
   }
   --simp_depth;
-  simp_cache.emplace(f, r);
+  cache.emplace(f, r);
   return r;
 }
 
@@ -405,6 +430,15 @@ Formula simplify(Formula f) {
     cur = next;
   }
   return cur;
+}
+
+Formula simplify_state(Formula f) {
+  struct ModeGuard {
+    bool saved = state_mode;
+    ModeGuard() { state_mode = true; }
+    ~ModeGuard() { state_mode = saved; }
+  } guard;
+  return simplify(f);
 }
 
 bool implies(Formula a, Formula b) { return implies_rec(a, b); }

@@ -4,7 +4,7 @@
 /// and LTL2BA/SPIN syntax (`[] <> V`, `/\ \/`). Atomic propositions are
 /// `[a-z_][A-Za-z0-9_]*` or double-quoted strings; operators may be glued (`GFa`).
 ///
-/// Precedence, low to high (as Spot): `-> <->` (right-assoc), `| xor` (left),
+/// Precedence, low to high (as Spot): `-> <->` (right-assoc), `|` (left), `xor` (left),
 /// `&` (left), `U R W M V` (right-assoc), unary `! X F G [] <>`.
 #include <stdexcept>
 #include <string>

@@ -23,6 +23,13 @@ Formula nnf(Formula f);
 /// NNF + the rewriting rules above, to a fixpoint. Memoised; safe from several threads.
 Formula simplify(Formula f);
 
+/// simplify() for the tableau's next states: the same rules, except that a conjunct holding
+/// an eventuality (U, F, M) is kept even when another conjunct implies it, unless a
+/// conjunct G(... & c & ...) re-checks it every step. Dropping it would lose the
+/// acceptance tracking of its promise: F!c & (Ga R XF!c) is equivalent to Ga R XF!c, yet
+/// a tableau state for the latter regenerates F!c forever without ever fulfilling it.
+Formula simplify_state(Formula f);
+
 /// Sound, incomplete syntactic implication (Somenzi & Bloem 2000, Spot's `syntactic_implication`):
 /// true means every word satisfying `a` satisfies `b`. Both arguments must be in NNF.
 bool implies(Formula a, Formula b);

@@ -1,0 +1,131 @@
+#!/usr/bin/env bash
+# One-time (and idempotent) set-up for mvltl on Debian/Ubuntu:
+#   1. installs the Debian packages the C++ build needs, only those that are missing;
+#   2. creates .venv (Python >= 3.10) if it is missing or broken;
+#   3. installs into it the PyPI packages named in pyproject.toml (build-system requires,
+#      project dependencies, the "test" extra).
+# A second run with nothing changed touches no network: apt is asked only when dpkg-query
+# reports a package missing, pip only when pyproject.toml (or this script) changed since the
+# stamp .venv/.deps-stamp was written.
+#
+# Environment knobs: MVLTL_PYTHON=/path/to/python3 picks the interpreter for a new .venv;
+# MVLTL_EXTRAS="test rl" chooses the optional-dependency groups (default: "test").
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+VENV="$ROOT/.venv"
+STAMP="$VENV/.deps-stamp"
+EXTRAS="${MVLTL_EXTRAS:-test}"
+
+log() { printf '[setup] %s\n' "$*"; }
+
+# ---------------------------------------------------------------- Debian packages
+APT_PACKAGES=(
+  build-essential
+  libeigen3-dev        # linear algebra
+  libfcl-dev           # collision checking
+  libompl-dev          # nearest neighbours, samplers, RRT* baselines
+  libboost-serialization-dev libboost-filesystem-dev libboost-system-dev   # OMPL's CMake config links these
+  catch2               # C++ tests (v2 on Debian 12)
+  nlohmann-json3-dev   # plan / spec JSON
+  libyaml-cpp-dev      # spec YAML
+  graphviz             # `dot`: make demo draws the automata as PNG
+)
+
+is_installed() {
+  [ "$(dpkg-query -W -f='${Status}' "$1" 2>/dev/null || true)" = "install ok installed" ]
+}
+
+pick_python() {
+  if [ -n "${MVLTL_PYTHON:-}" ]; then echo "$MVLTL_PYTHON"; return; fi
+  local c
+  for c in python3.11 python3.12 python3.13 python3.10 python3; do
+    if command -v "$c" >/dev/null 2>&1 && "$c" -c 'import sys; sys.exit(sys.version_info < (3, 10))' 2>/dev/null; then
+      command -v "$c"; return
+    fi
+  done
+  echo python3
+}
+
+PY="$(pick_python)"
+
+venv_ok() {
+  [ -x "$VENV/bin/python" ] && "$VENV/bin/python" -c 'import sys, pip; sys.exit(sys.version_info < (3, 10))' >/dev/null 2>&1
+}
+
+missing=()
+if command -v dpkg-query >/dev/null 2>&1; then
+  for p in "${APT_PACKAGES[@]}"; do
+    is_installed "$p" || missing+=("$p")
+  done
+  if ! venv_ok; then
+    # A Debian python3 without python3-venv cannot make a venv with pip (no ensurepip).
+    if ! "$PY" -c 'import venv, ensurepip' >/dev/null 2>&1; then
+      is_installed python3-venv || missing+=(python3-venv)
+    fi
+  fi
+  # The Python module needs the interpreter's headers (Python.h).
+  if ! "$PY" -c 'import os, sysconfig, sys; sys.exit(not os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h")))' >/dev/null 2>&1; then
+    is_installed python3-dev || missing+=(python3-dev)
+  fi
+else
+  log "dpkg-query not found: not a Debian/Ubuntu system; install by hand: ${APT_PACKAGES[*]}"
+fi
+
+if [ "${#missing[@]}" -gt 0 ]; then
+  log "installing Debian packages: ${missing[*]}"
+  SUDO=()
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null 2>&1 || { echo "[setup] error: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
+    SUDO=(sudo)
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${SUDO[@]}" apt-get -o DPkg::Lock::Timeout=300 update
+  "${SUDO[@]}" apt-get -o DPkg::Lock::Timeout=300 install -y --no-install-recommends "${missing[@]}"
+else
+  log "Debian packages: all present"
+fi
+
+# ---------------------------------------------------------------- virtual environment
+if ! venv_ok; then
+  [ -e "$VENV" ] && { log "removing broken $VENV"; rm -rf "$VENV"; }
+  log "creating $VENV with $PY ($("$PY" -V 2>&1))"
+  "$PY" -m venv "$VENV"
+fi
+
+# ---------------------------------------------------------------- PyPI packages
+want="$( { cat pyproject.toml scripts/setup.sh; echo "extras=$EXTRAS"; "$VENV/bin/python" -V 2>&1; } | sha256sum | cut -d' ' -f1)"
+have="$(cat "$STAMP" 2>/dev/null || true)"
+if [ "$want" = "$have" ]; then
+  log "Python packages: up to date ($STAMP)"
+  exit 0
+fi
+
+if ! "$VENV/bin/python" -c 'import tomllib' >/dev/null 2>&1; then
+  "$VENV/bin/python" -m pip install -q tomli    # Python 3.10 has no tomllib
+fi
+reqs_text="$(EXTRAS="$EXTRAS" "$VENV/bin/python" - <<'EOF'
+import os
+try:
+    import tomllib
+except ModuleNotFoundError:
+    import tomli as tomllib
+with open("pyproject.toml", "rb") as f:
+    d = tomllib.load(f)
+reqs = list(d["build-system"]["requires"]) + list(d["project"].get("dependencies", []))
+opt = d["project"].get("optional-dependencies", {})
+for extra in os.environ["EXTRAS"].split():
+    reqs += opt[extra]
+seen = set()
+for r in reqs:
+    if r not in seen:
+        seen.add(r)
+        print(r)
+EOF
+)"
+mapfile -t reqs <<< "$reqs_text"
+log "installing Python packages into .venv: ${reqs[*]}"
+"$VENV/bin/python" -m pip install -q --disable-pip-version-check "${reqs[@]}"
+echo "$want" > "$STAMP"
+log "done"
