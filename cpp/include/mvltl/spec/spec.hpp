@@ -1,0 +1,115 @@
+// The workspace + task file (DESIGN.md, "Workspace + task"; docs/spec_format.md is the
+// full reference): one loader and validator for YAML and JSON, used by `mvplan` and, through
+// the bindings, by Python.
+//
+// Every problem in a file is a SpecError whose message names the file, the key path and
+// what is wrong, e.g.
+//   car.yaml: obstacles[2].type: unknown shape type "cube" (expected box, sphere, cylinder, polygon) (line 7, column 11)
+// Nothing is defaulted silently: unknown keys are errors, and each optional key has one
+// documented default (in-class initialisers below).
+#pragma once
+
+#include "mvltl/geometry/workspace.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mvltl::spec {
+
+/// A problem in a spec. what() is "FILE: KEY.PATH: PROBLEM (line L, column C)"; the parts
+/// are also available alone. line/column are 1-based, 0 when unknown.
+class SpecError : public std::runtime_error {
+ public:
+  SpecError(std::string file, std::string key_path, std::string problem, int line = 0, int column = 0);
+
+  const std::string& file() const { return file_; }
+  const std::string& key_path() const { return key_path_; }  ///< e.g. "obstacles[2].type"; may be empty
+  const std::string& problem() const { return problem_; }
+  int line() const { return line_; }
+  int column() const { return column_; }
+
+ private:
+  std::string file_, key_path_, problem_;
+  int line_ = 0, column_ = 0;
+};
+
+/// Planner settings of the `planner:` key. Same snake_case names in C++, YAML and Python.
+struct PlannerOptions {
+  /// Steering step eta (workspace units). Absent in the file: kAutoStepFraction x the
+  /// longest side of the bounds, filled in by parse_spec (so a loaded Spec always has it).
+  std::optional<double> step;
+  /// Iteration budget of the prefix/suffix trees.
+  std::int64_t iterations = 5000;
+  /// Seed of the planner's random generator (same seed, same plan).
+  std::uint64_t seed = 0;
+  /// Weight of the violation cost in w_P = length + beta * violation (Sec. IV-B). Absent
+  /// (or null, or .inf): lexicographic, violation first then length (the beta -> inf limit).
+  std::optional<double> beta;
+  /// Wall-clock limit in seconds; absent (or null): none, the iteration budget decides.
+  std::optional<double> time_limit;
+  /// Probability of a sample biased toward automaton progress (TL-RRT*'s p = 0.9);
+  /// 0 gives unbiased sampling.
+  double goal_bias = 0.9;
+  /// Near radius = rewire_factor * gamma* (log n / n)^(1/d), capped by step (RRT*).
+  double rewire_factor = 1.1;
+  /// Weight of the suffix in the lasso objective prefix + suffix_weight * suffix.
+  double suffix_weight = 1.0;
+  /// false: the standard, feasible-only product (what `--no-relax` selects).
+  bool relax = true;
+};
+
+/// See PlannerOptions::step.
+inline constexpr double kAutoStepFraction = 0.1;
+
+/// `start_label` binds an AP to a ball (disc in 2D) around the start point.
+struct StartLabel {
+  std::string name;
+  double radius = 0.0;
+};
+
+/// Default radius of the start label's ball: this fraction of the shortest side of the
+/// bounds, but at least the robot radius.
+inline constexpr double kStartLabelRadiusFraction = 0.05;
+
+struct Spec {
+  std::string source;       ///< file name used in messages ("<string>" for text)
+  std::string description;  ///< free text (`description:`), may be empty
+  geometry::Workspace workspace;
+  geometry::Point start = geometry::Point::Zero();  ///< z = 0 in 2D
+  std::optional<std::string> start_region;           ///< set when `start:` named a region
+  /// Set when `start_label:` is given; its ball is then the LAST entry of
+  /// workspace.regions (so labelling needs nothing special).
+  std::optional<StartLabel> start_label;
+  std::string task;            ///< the LTL formula as written (parsed by the ltl module)
+  int task_line = 0;           ///< 1-based position of the task's value in the file, 0 unknown
+  int task_column = 0;
+  PlannerOptions planner;
+
+  /// The APs the workspace defines: regions (with the start label) then the obstacle label.
+  std::vector<std::string> defined_aps() const { return workspace.ap_names(); }
+};
+
+/// Content equality (ignores source and task position).
+bool operator==(const Spec& a, const Spec& b);
+inline bool operator!=(const Spec& a, const Spec& b) { return !(a == b); }
+
+/// Reads and validates a spec file (YAML, or JSON: a JSON document is valid YAML and the
+/// same schema applies). Throws SpecError, also for an unreadable file.
+Spec load_spec(const std::string& path);
+
+/// Same for text; `source_name` is used in messages.
+Spec parse_spec(const std::string& text, const std::string& source_name = "<string>");
+
+/// Throws SpecError (key path "task") naming every AP in `aps_used` that the spec does not
+/// define, and listing the defined ones. Call it with the APs of the parsed task formula.
+void check_task_aps(const Spec& spec, const std::vector<std::string>& aps_used);
+
+/// The spec as normalised JSON in the input schema: every default written out, polygons
+/// counter-clockwise, `start` as written (coordinates or region name), the start label as
+/// {name, radius} and not among `regions`. parse_spec(spec_to_json(s)) == s.
+std::string spec_to_json(const Spec& spec, int indent = 2);
+
+}  // namespace mvltl::spec

@@ -1,0 +1,578 @@
+// Spec loader and validator (docs/spec_format.md). One recursive-descent pass over the
+// yaml-cpp tree; every check names the key path and the source position of the node.
+#include "mvltl/spec/spec.hpp"
+
+#include "mvltl/geometry/fcl_collision_checker.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+namespace mvltl::spec {
+
+using geometry::Point;
+using geometry::Shape;
+
+namespace {
+
+std::string format_message(const std::string& file, const std::string& path, const std::string& problem, int line,
+                           int column) {
+  std::string m = file + ": ";
+  if (!path.empty()) m += path + ": ";
+  m += problem;
+  if (line > 0) m += " (line " + std::to_string(line) + ", column " + std::to_string(column) + ")";
+  return m;
+}
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+
+std::string join(const std::vector<std::string>& items, const std::string& sep = ", ") {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? sep : "") + items[i];
+  return out;
+}
+
+std::string point_text(const Point& p, int dim) {
+  std::string s = "[";
+  for (int i = 0; i < dim; ++i) s += (i ? ", " : "") + num(p[i]);
+  return s + "]";
+}
+
+// Levenshtein distance, for "did you mean" hints on unknown keys.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+bool valid_ap_name(const std::string& s) {
+  static const std::regex re("[a-z_][A-Za-z0-9_]*");
+  static const std::set<std::string> reserved{"true", "false", "xor", "implies", "equiv"};
+  return std::regex_match(s, re) && reserved.count(s) == 0;
+}
+
+const char* const kApRule =
+    "an atomic proposition name starts with a lowercase letter or _, continues with letters, digits or _, "
+    "and is not true/false";
+
+class Parser {
+ public:
+  explicit Parser(std::string file) : file_(std::move(file)) {}
+
+  Spec parse(const std::string& text);
+
+ private:
+  std::string file_;
+  int dim_ = 2;
+
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& path, const std::string& problem) const {
+    int line = 0, column = 0;
+    if (at.IsDefined()) {
+      const YAML::Mark m = at.Mark();
+      if (!m.is_null()) line = m.line + 1, column = m.column + 1;
+    }
+    throw SpecError(file_, path, problem, line, column);
+  }
+
+  static std::string child(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+  static std::string item(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
+
+  static std::string describe(const YAML::Node& n) {
+    if (!n.IsDefined() || n.IsNull()) return "nothing (null)";
+    if (n.IsSequence()) return "a list";
+    if (n.IsMap()) return "a mapping";
+    if (n.Tag() == "!") return "the string " + quoted(n.Scalar());
+    return n.Scalar();
+  }
+
+  // Map checks: a mapping, no duplicate keys, no key outside `allowed`.
+  void check_map(const YAML::Node& n, const std::string& path, const std::vector<std::string>& allowed,
+                 const std::string& what) const {
+    if (!n.IsMap()) fail(n, path, "expected a mapping (" + what + "), got " + describe(n));
+    std::set<std::string> seen;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      if (!it->first.IsScalar()) fail(it->first, path, "keys must be plain names");
+      const std::string key = it->first.Scalar();
+      if (!seen.insert(key).second) fail(it->first, child(path, key), "duplicate key");
+      if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+      // Hint: the closest allowed key within 2 edits, else one that is a prefix of the key
+      // or has it as a prefix (stepsize -> step).
+      std::string hint;
+      std::size_t best = 3;
+      for (const auto& a : allowed) {
+        const std::size_t d = edit_distance(key, a);
+        if (d < best) best = d, hint = a;
+      }
+      if (hint.empty())
+        for (const auto& a : allowed)
+          if (std::min(a.size(), key.size()) >= 3 && (key.rfind(a, 0) == 0 || a.rfind(key, 0) == 0)) {
+            hint = a;
+            break;
+          }
+      if (!hint.empty()) hint = "did you mean " + quoted(hint) + "? ";
+      std::vector<std::string> q;
+      for (const auto& a : allowed) q.push_back(a);
+      fail(it->first, child(path, key), "unknown key " + quoted(key) + " (" + hint + "expected one of: " + join(q) + ")");
+    }
+  }
+
+  YAML::Node required(const YAML::Node& map, const std::string& path, const std::string& key,
+                      const std::string& what) const {
+    const YAML::Node v = map[key];
+    if (!v.IsDefined()) fail(map, child(path, key), "missing required key (" + what + ")");
+    return v;
+  }
+
+  double number(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar() || n.Tag() == "!") fail(n, path, "expected a number, got " + describe(n));
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(n, path, "expected a number, got " + describe(n));
+    }
+    if (!std::isfinite(v)) fail(n, path, "must be a finite number, got " + n.Scalar());
+    return v;
+  }
+
+  // A number where .inf is allowed (beta); NaN is still an error.
+  double number_or_inf(const YAML::Node& n, const std::string& path) const {
+    if (n.IsScalar() && n.Tag() != "!") {
+      try {
+        const double v = n.as<double>();
+        if (std::isinf(v) && v > 0) return v;
+      } catch (const YAML::Exception&) {
+      }
+    }
+    return number(n, path);
+  }
+
+  double positive(const YAML::Node& n, const std::string& path) const {
+    const double v = number(n, path);
+    if (!(v > 0.0)) fail(n, path, "must be positive, got " + num(v));
+    return v;
+  }
+
+  long long integer(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar() || n.Tag() == "!") fail(n, path, "expected an integer, got " + describe(n));
+    try {
+      return n.as<long long>();
+    } catch (const YAML::Exception&) {
+      fail(n, path, "expected an integer, got " + describe(n));
+    }
+  }
+
+  bool boolean(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar() || n.Tag() == "!") fail(n, path, "expected true or false, got " + describe(n));
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(n, path, "expected true or false, got " + describe(n));
+    }
+  }
+
+  std::string string(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar()) fail(n, path, "expected a string, got " + describe(n));
+    return n.Scalar();
+  }
+
+  std::string ap_name(const YAML::Node& n, const std::string& path) const {
+    const std::string s = string(n, path);
+    if (!valid_ap_name(s)) fail(n, path, quoted(s) + " is not a valid name (" + kApRule + ")");
+    return s;
+  }
+
+  // A list of exactly `count` numbers; `shape` says what the list is, e.g. "[x, y]".
+  Point vector(const YAML::Node& n, const std::string& path, int count, const std::string& shape) const {
+    if (!n.IsSequence())
+      fail(n, path, "expected " + shape + " (" + std::to_string(count) + " numbers), got " + describe(n));
+    if (static_cast<int>(n.size()) != count)
+      fail(n, path,
+           "expected " + shape + " (" + std::to_string(count) + " numbers), got " + std::to_string(n.size()) +
+               " numbers");
+    Point p = Point::Zero();
+    for (int i = 0; i < count; ++i) p[i] = number(n[i], item(path, i));
+    return p;
+  }
+
+  Point point(const YAML::Node& n, const std::string& path) const {
+    return vector(n, path, dim_, dim_ == 2 ? "[x, y]" : "[x, y, z]");
+  }
+
+  // [lo, hi] with lo < hi.
+  std::pair<double, double> range(const YAML::Node& n, const std::string& path, const std::string& what) const {
+    const Point p = vector(n, path, 2, what);
+    if (p[0] > p[1]) fail(n, path, "min > max (" + num(p[0]) + " > " + num(p[1]) + ")");
+    if (p[0] == p[1]) fail(n, path, "empty range: min == max (" + num(p[0]) + ")");
+    return {p[0], p[1]};
+  }
+
+  Shape shape(const YAML::Node& n, const std::string& path) const;
+  geometry::Aabb bounds(const YAML::Node& n, const std::string& path) const;
+  PlannerOptions planner(const YAML::Node& n, const std::string& path) const;
+};
+
+Shape Parser::shape(const YAML::Node& n, const std::string& path) const {
+  if (!n.IsMap()) fail(n, path, "expected a shape mapping such as {type: box, min: [...], max: [...]}, got " + describe(n));
+  const YAML::Node type_node = n["type"];
+  if (!type_node.IsDefined()) fail(n, child(path, "type"), "missing required key (box, sphere, cylinder or polygon)");
+  const std::string type = string(type_node, child(path, "type"));
+  const std::string tpath = child(path, "type");
+  auto guarded = [&](auto&& make) -> Shape {
+    try {
+      return make();
+    } catch (const std::invalid_argument& e) {
+      fail(n, path, e.what());
+    }
+  };
+  if (type == "box") {
+    check_map(n, path, {"type", "min", "max"}, "a box: type, min, max");
+    const Point lo = point(required(n, path, "min", "the lower corner"), child(path, "min"));
+    const Point hi = point(required(n, path, "max", "the upper corner"), child(path, "max"));
+    for (int i = 0; i < dim_; ++i)
+      if (!(lo[i] < hi[i])) {
+        const std::string axis(1, "xyz"[i]);
+        fail(n, path,
+             std::string(lo[i] > hi[i] ? "min > max" : "empty box: min == max") + " on axis " + axis + " (" +
+                 num(lo[i]) + (lo[i] > hi[i] ? " > " : " == ") + num(hi[i]) + ")");
+      }
+    return guarded([&] { return Shape::box(dim_, lo, hi); });
+  }
+  if (type == "sphere") {
+    check_map(n, path, {"type", "center", "radius"}, "a sphere: type, center, radius");
+    const Point c = point(required(n, path, "center", "the centre"), child(path, "center"));
+    const YAML::Node rn = required(n, path, "radius", "the radius");
+    const double r = number(rn, child(path, "radius"));
+    if (r < 0) fail(rn, child(path, "radius"), "negative radius " + num(r));
+    if (r == 0) fail(rn, child(path, "radius"), "radius must be positive, got 0");
+    return guarded([&] { return Shape::sphere(dim_, c, r); });
+  }
+  if (type == "cylinder") {
+    if (dim_ != 3) fail(type_node, tpath, "a cylinder exists only in 3D (use a sphere for a disc in 2D)");
+    check_map(n, path, {"type", "center", "radius", "height"}, "a cylinder: type, center, radius, height");
+    const YAML::Node cn = required(n, path, "center", "the axis position [x, y]");
+    if (cn.IsSequence() && cn.size() == 3)
+      fail(cn, child(path, "center"), "expected [x, y] (2 numbers; a cylinder's z extent is its height), got 3 numbers");
+    const Point c = vector(cn, child(path, "center"), 2, "[x, y]");
+    const YAML::Node rn = required(n, path, "radius", "the radius");
+    const double r = number(rn, child(path, "radius"));
+    if (r < 0) fail(rn, child(path, "radius"), "negative radius " + num(r));
+    if (r == 0) fail(rn, child(path, "radius"), "radius must be positive, got 0");
+    const auto h = range(required(n, path, "height", "[zmin, zmax]"), child(path, "height"), "[zmin, zmax]");
+    return guarded([&] { return Shape::cylinder(c.head<2>(), r, h.first, h.second); });
+  }
+  if (type == "polygon") {
+    if (dim_ == 2)
+      check_map(n, path, {"type", "vertices"}, "a 2D polygon: type, vertices (height is only for 3D prisms)");
+    else
+      check_map(n, path, {"type", "vertices", "height"}, "a 3D polygon prism: type, vertices, height");
+    const YAML::Node vn = required(n, path, "vertices", "a list of [x, y] points");
+    const std::string vpath = child(path, "vertices");
+    if (!vn.IsSequence()) fail(vn, vpath, "expected a list of [x, y] points, got " + describe(vn));
+    if (vn.size() < 3) fail(vn, vpath, "a polygon needs at least 3 vertices, got " + std::to_string(vn.size()));
+    std::vector<Eigen::Vector2d> vs;
+    for (std::size_t i = 0; i < vn.size(); ++i) vs.push_back(vector(vn[i], item(vpath, i), 2, "[x, y]").head<2>());
+    if (dim_ == 2) return guarded([&] { return Shape::polygon(vs); });
+    const YAML::Node hn = n["height"];
+    if (!hn.IsDefined())
+      fail(n, child(path, "height"), "missing required key: a polygon in 3D is a prism and needs height: [zmin, zmax]");
+    const auto h = range(hn, child(path, "height"), "[zmin, zmax]");
+    return guarded([&] { return Shape::prism(vs, h.first, h.second); });
+  }
+  fail(type_node, tpath, "unknown shape type " + quoted(type) + " (expected box, sphere, cylinder, polygon)");
+}
+
+geometry::Aabb Parser::bounds(const YAML::Node& n, const std::string& path) const {
+  const std::string shape = dim_ == 2 ? "[[xmin, xmax], [ymin, ymax]]" : "[[xmin, xmax], [ymin, ymax], [zmin, zmax]]";
+  if (!n.IsSequence()) fail(n, path, "expected " + shape + ", got " + describe(n));
+  if (static_cast<int>(n.size()) != dim_)
+    fail(n, path,
+         "expected " + std::to_string(dim_) + " [min, max] pairs (one per axis) for dimension " + std::to_string(dim_) +
+             ", got " + std::to_string(n.size()));
+  geometry::Aabb b;
+  for (int i = 0; i < dim_; ++i) {
+    const auto r = range(n[i], item(path, i), "[min, max]");
+    b.min[i] = r.first;
+    b.max[i] = r.second;
+  }
+  return b;
+}
+
+PlannerOptions Parser::planner(const YAML::Node& n, const std::string& path) const {
+  PlannerOptions o;
+  if (n.IsNull()) return o;
+  check_map(n, path,
+            {"step", "iterations", "seed", "beta", "time_limit", "goal_bias", "rewire_factor", "suffix_weight", "relax"},
+            "planner settings");
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    const YAML::Node v = it->second;
+    const std::string p = child(path, key);
+    if (key == "step") {
+      o.step = positive(v, p);
+    } else if (key == "iterations") {
+      const long long i = integer(v, p);
+      if (i < 1) fail(v, p, "must be at least 1, got " + std::to_string(i));
+      o.iterations = i;
+    } else if (key == "seed") {
+      const long long s = integer(v, p);
+      if (s < 0) fail(v, p, "must be >= 0, got " + std::to_string(s));
+      o.seed = static_cast<std::uint64_t>(s);
+    } else if (key == "beta") {
+      if (v.IsNull()) continue;
+      const double b = number_or_inf(v, p);
+      if (!(b > 0.0)) fail(v, p, "must be positive (or null / .inf for lexicographic), got " + num(b));
+      if (!std::isinf(b)) o.beta = b;
+    } else if (key == "time_limit") {
+      if (v.IsNull()) continue;
+      o.time_limit = positive(v, p);
+    } else if (key == "goal_bias") {
+      const double g = number(v, p);
+      if (g < 0.0 || g > 1.0) fail(v, p, "must be in [0, 1], got " + num(g));
+      o.goal_bias = g;
+    } else if (key == "rewire_factor") {
+      o.rewire_factor = positive(v, p);
+    } else if (key == "suffix_weight") {
+      const double w = number(v, p);
+      if (w < 0.0) fail(v, p, "must be >= 0, got " + num(w));
+      o.suffix_weight = w;
+    } else if (key == "relax") {
+      o.relax = boolean(v, p);
+    }
+  }
+  return o;
+}
+
+bool inside_bounds(const geometry::Aabb& box, const geometry::Aabb& bounds, int dim) {
+  for (int i = 0; i < dim; ++i) {
+    const double tol = 1e-9 * (bounds.max[i] - bounds.min[i]);
+    if (box.min[i] < bounds.min[i] - tol || box.max[i] > bounds.max[i] + tol) return false;
+  }
+  return true;
+}
+
+Spec Parser::parse(const std::string& text) {
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(text);
+  } catch (const YAML::ParserException& e) {
+    throw SpecError(file_, "", "syntax error: " + e.msg, e.mark.is_null() ? 0 : e.mark.line + 1,
+                    e.mark.is_null() ? 0 : e.mark.column + 1);
+  }
+  if (docs.empty() || docs[0].IsNull()) throw SpecError(file_, "", "the file is empty (expected a mapping with dimension, bounds, start, task)");
+  if (docs.size() > 1) fail(docs[1], "", "more than one YAML document (---) in the file");
+  const YAML::Node root = docs[0];
+
+  check_map(root, "",
+            {"description", "dimension", "bounds", "robot", "start", "start_label", "obstacle_label", "obstacles",
+             "regions", "task", "planner"},
+            "the spec: dimension, bounds, start, task and optional keys");
+
+  Spec spec;
+  spec.source = file_;
+  if (root["description"].IsDefined() && !root["description"].IsNull())
+    spec.description = string(root["description"], "description");
+
+  // dimension first: it decides the length of every point.
+  {
+    const YAML::Node n = required(root, "", "dimension", "the workspace dimension, 2 or 3");
+    const long long d = integer(n, "dimension");
+    if (d != 2 && d != 3) fail(n, "dimension", "must be 2 or 3, got " + std::to_string(d));
+    dim_ = static_cast<int>(d);
+  }
+  auto& ws = spec.workspace;
+  ws.dimension = dim_;
+  ws.bounds = bounds(required(root, "", "bounds", "one [min, max] pair per axis"), "bounds");
+  required(root, "", "start", "coordinates or a region name");
+  const YAML::Node task = required(root, "", "task", "the LTL formula");
+
+  if (const YAML::Node r = root["robot"]; r.IsDefined() && !r.IsNull()) {
+    check_map(r, "robot", {"radius"}, "robot settings: radius");
+    if (const YAML::Node rr = r["radius"]; rr.IsDefined()) {
+      const double v = number(rr, "robot.radius");
+      if (v < 0) fail(rr, "robot.radius", "negative radius " + num(v));
+      ws.robot_radius = v;
+    }
+  }
+
+  if (const YAML::Node n = root["obstacle_label"]; n.IsDefined()) ws.obstacle_label = ap_name(n, "obstacle_label");
+
+  if (const YAML::Node obs = root["obstacles"]; obs.IsDefined() && !obs.IsNull()) {
+    if (!obs.IsSequence()) fail(obs, "obstacles", "expected a list of shapes, got " + describe(obs));
+    for (std::size_t i = 0; i < obs.size(); ++i) ws.obstacles.push_back(shape(obs[i], item("obstacles", i)));
+  }
+
+  if (const YAML::Node regs = root["regions"]; regs.IsDefined() && !regs.IsNull()) {
+    if (!regs.IsMap()) fail(regs, "regions", "expected a mapping from AP name to shape, got " + describe(regs));
+    std::set<std::string> seen;
+    for (auto it = regs.begin(); it != regs.end(); ++it) {
+      const std::string name = it->first.IsScalar() ? it->first.Scalar() : std::string();
+      const std::string p = child("regions", name);
+      if (!valid_ap_name(name)) fail(it->first, p, "region name " + quoted(name) + " is not valid (" + kApRule + ")");
+      if (!seen.insert(name).second) fail(it->first, p, "duplicate region name");
+      if (name == ws.obstacle_label)
+        fail(it->first, p, "region name " + quoted(name) + " is the obstacle label (rename one, or set obstacle_label)");
+      Shape s = shape(it->second, p);
+      const geometry::Aabb box = geometry::bounding_box(s);
+      if (!inside_bounds(box, ws.bounds, dim_))
+        fail(it->second, p,
+             "region outside the bounds: its bounding box " + point_text(box.min, dim_) + " - " +
+                 point_text(box.max, dim_) + " is not inside " + point_text(ws.bounds.min, dim_) + " - " +
+                 point_text(ws.bounds.max, dim_));
+      ws.regions.push_back(geometry::Region{name, std::move(s)});
+    }
+  }
+
+  // start: coordinates, or a region name (its centre).
+  const geometry::FclCollisionChecker checker(ws);
+  {
+    const YAML::Node n = root["start"];
+    // A scalar is a region name unless it is an unquoted number or boolean.
+    bool is_name = n.IsScalar() && !n.Scalar().empty();
+    if (is_name && n.Tag() != "!") {
+      double unused_d;
+      bool unused_b;
+      is_name = !YAML::convert<double>::decode(n, unused_d) && !YAML::convert<bool>::decode(n, unused_b);
+    }
+    if (n.IsSequence()) {
+      spec.start = point(n, "start");
+    } else if (is_name) {
+      const std::string name = n.Scalar();
+      const geometry::Region* r = ws.find_region(name);
+      if (!r) {
+        std::vector<std::string> names;
+        for (const auto& reg : ws.regions) names.push_back(reg.name);
+        fail(n, "start",
+             "unknown region " + quoted(name) + " (defined regions: " + (names.empty() ? "none" : join(names)) + ")");
+      }
+      spec.start = geometry::centre(r->shape);
+      spec.start_region = name;
+    } else {
+      fail(n, "start", "expected coordinates " + std::string(dim_ == 2 ? "[x, y]" : "[x, y, z]") +
+                           " or a region name, got " + describe(n));
+    }
+    const std::string what = spec.start_region ? "start (the centre " + point_text(spec.start, dim_) + " of region " +
+                                                     quoted(*spec.start_region) + ")"
+                                               : "start " + point_text(spec.start, dim_);
+    if (!ws.in_bounds(spec.start))
+      fail(n, "start", what + " is outside the bounds " + point_text(ws.bounds.min, dim_) + " - " +
+                           point_text(ws.bounds.max, dim_));
+    if (const auto hit = checker.colliding_obstacle(spec.start))
+      fail(n, "start",
+           what + " is in collision with obstacles[" + std::to_string(*hit) + "] (" +
+               geometry::kind_name(ws.obstacles[*hit].kind) + ") for robot radius " + num(ws.robot_radius));
+  }
+
+  if (const YAML::Node n = root["start_label"]; n.IsDefined()) {
+    StartLabel sl;
+    const double shortest = (ws.bounds.max - ws.bounds.min).head(dim_).minCoeff();
+    sl.radius = std::max(ws.robot_radius, kStartLabelRadiusFraction * shortest);
+    if (n.IsMap()) check_map(n, "start_label", {"name", "radius"}, "start label: name, radius");
+    // (A YAML::Node assignment would write into the tree: bind once.)
+    const YAML::Node name_node = n.IsMap() ? required(n, "start_label", "name", "the AP bound to the start") : n;
+    const std::string npath = n.IsMap() ? "start_label.name" : "start_label";
+    if (n.IsMap()) {
+      if (const YAML::Node rn = n["radius"]; rn.IsDefined()) {
+        const double r = number(rn, "start_label.radius");
+        if (r < 0) fail(rn, "start_label.radius", "negative radius " + num(r));
+        if (r == 0) fail(rn, "start_label.radius", "radius must be positive, got 0");
+        sl.radius = r;
+      }
+    } else if (!n.IsScalar()) {
+      fail(n, "start_label", "expected an AP name or {name: ..., radius: ...}, got " + describe(n));
+    }
+    sl.name = ap_name(name_node, npath);
+    if (ws.find_region(sl.name))
+      fail(name_node, npath, quoted(sl.name) + " is already a region; start_label defines a new AP around the start");
+    if (sl.name == ws.obstacle_label) fail(name_node, npath, quoted(sl.name) + " is the obstacle label");
+    ws.regions.push_back(geometry::Region{sl.name, Shape::sphere(dim_, spec.start, sl.radius)});
+    spec.start_label = sl;
+  }
+
+  if (ws.regions.size() + 1 > 64)
+    fail(root["regions"], "regions",
+         std::to_string(ws.regions.size()) + " regions and the obstacle label exceed the 64 APs of a label mask");
+
+  spec.task = string(task, "task");
+  if (spec.task.find_first_not_of(" \t\r\n") == std::string::npos) fail(task, "task", "empty formula");
+  if (!task.Mark().is_null()) spec.task_line = task.Mark().line + 1, spec.task_column = task.Mark().column + 1;
+
+  if (const YAML::Node p = root["planner"]; p.IsDefined()) spec.planner = planner(p, "planner");
+  if (!spec.planner.step) spec.planner.step = kAutoStepFraction * (ws.bounds.max - ws.bounds.min).head(dim_).maxCoeff();
+  return spec;
+}
+
+}  // namespace
+
+SpecError::SpecError(std::string file, std::string key_path, std::string problem, int line, int column)
+    : std::runtime_error(format_message(file, key_path, problem, line, column)),
+      file_(std::move(file)),
+      key_path_(std::move(key_path)),
+      problem_(std::move(problem)),
+      line_(line),
+      column_(column) {}
+
+bool operator==(const Spec& a, const Spec& b) {
+  const auto& p = a.planner;
+  const auto& q = b.planner;
+  const bool same_start_label =
+      a.start_label.has_value() == b.start_label.has_value() &&
+      (!a.start_label || (a.start_label->name == b.start_label->name && a.start_label->radius == b.start_label->radius));
+  return a.description == b.description && a.workspace == b.workspace && a.start == b.start &&
+         a.start_region == b.start_region && same_start_label && a.task == b.task && p.step == q.step &&
+         p.iterations == q.iterations && p.seed == q.seed && p.beta == q.beta && p.time_limit == q.time_limit &&
+         p.goal_bias == q.goal_bias && p.rewire_factor == q.rewire_factor && p.suffix_weight == q.suffix_weight &&
+         p.relax == q.relax;
+}
+
+Spec parse_spec(const std::string& text, const std::string& source_name) { return Parser(source_name).parse(text); }
+
+Spec load_spec(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SpecError(path, "", std::string("cannot read the file (") + std::strerror(errno) + ")");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  return parse_spec(buf.str(), path);
+}
+
+void check_task_aps(const Spec& spec, const std::vector<std::string>& aps_used) {
+  const std::vector<std::string> defined = spec.defined_aps();
+  std::vector<std::string> unknown;
+  for (const auto& ap : aps_used)
+    if (std::find(defined.begin(), defined.end(), ap) == defined.end() &&
+        std::find(unknown.begin(), unknown.end(), ap) == unknown.end())
+      unknown.push_back(ap);
+  if (unknown.empty()) return;
+  std::vector<std::string> q;
+  for (const auto& u : unknown) q.push_back(quoted(u));
+  const std::string problem = (unknown.size() == 1 ? "atomic proposition " : "atomic propositions ") + join(q) +
+                              (unknown.size() == 1 ? " is" : " are") +
+                              " used in the task but not defined (defined: " + join(defined) +
+                              "; define it as a region, or bind it to the start with start_label)";
+  throw SpecError(spec.source, "task", problem, spec.task_line, spec.task_column);
+}
+
+}  // namespace mvltl::spec
