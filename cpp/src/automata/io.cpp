@@ -112,6 +112,15 @@ class LabelParser {
     return g;
   }
   Guard atom() {
+    // Bound the recursion: a hostile label like [((((...0...)))] must not overflow the stack.
+    struct Depth {
+      int& d;
+      HoaLexer& lex;
+      Depth(int& depth, HoaLexer& l) : d(depth), lex(l) {
+        if (++d > 1000) lex.fail("label nested too deeply");
+      }
+      ~Depth() { --d; }
+    } depth(depth_, lex_);
     skip();
     if (i_ >= s_.size()) lex_.fail("label [" + s_ + "] ends early");
     const char c = s_[i_];
@@ -129,6 +138,7 @@ class LabelParser {
     if (std::isdigit(static_cast<unsigned char>(c))) {
       std::size_t j = i_;
       while (j < s_.size() && std::isdigit(static_cast<unsigned char>(s_[j]))) ++j;
+      if (j - i_ > 4) lex_.fail("label [" + s_ + "] uses AP " + s_.substr(i_, j - i_) + " but only " + std::to_string(num_aps_) + " are declared");
       const int ap = std::stoi(s_.substr(i_, j - i_));
       i_ = j;
       if (ap >= num_aps_) lex_.fail("label [" + s_ + "] uses AP " + std::to_string(ap) + " but only " + std::to_string(num_aps_) + " are declared");
@@ -141,7 +151,18 @@ class LabelParser {
   std::size_t i_ = 0;
   int num_aps_;
   HoaLexer& lex_;
+  int depth_ = 0;
 };
+
+// The text of a quoted HOA string, with \" and \\ unescaped (the inverse of escape_quotes).
+std::string unquote(const std::string& tok) {
+  std::string out;
+  for (std::size_t k = 1; k + 1 < tok.size(); ++k) {
+    if (tok[k] == '\\' && k + 2 < tok.size()) ++k;
+    out += tok[k];
+  }
+  return out;
+}
 
 bool parse_marks(HoaLexer& lex, const std::string& tok, bool all_accepting) {
   // "{0}" or "{}" — we accept only set 0 (Büchi).
@@ -196,6 +217,7 @@ Buchi from_hoa(const std::string& text) {
     if (tok.empty()) lex.fail("missing --BODY--");
     if (tok == "States:") {
       num_states = to_int(lex, lex.next(), "a number of states");
+      if (num_states > 10'000'000) lex.fail("States: " + std::to_string(num_states) + " is more than this reader supports (10^7)");
     } else if (tok == "Start:") {
       if (start >= 0) lex.fail("several initial states are not supported");
       start = to_int(lex, lex.next(), "an initial state");
@@ -205,7 +227,7 @@ Buchi from_hoa(const std::string& text) {
       for (int i = 0; i < num_aps; ++i) {
         std::string ap = lex.next();
         if (ap.size() < 2 || ap.front() != '"') lex.fail("expected a quoted AP name");
-        aps.push_back(ap.substr(1, ap.size() - 2));
+        aps.push_back(unquote(ap));
       }
       if (num_aps > kMaxAps) lex.fail("at most 64 atomic propositions are supported");
     } else if (tok == "Acceptance:") {
@@ -216,7 +238,7 @@ Buchi from_hoa(const std::string& text) {
       else lex.fail("unsupported acceptance '" + std::to_string(sets) + " " + cond + "' (expected Büchi: '1 Inf(0)')");
     } else if (tok == "name:") {
       std::string n = lex.next();
-      name = n.size() >= 2 ? n.substr(1, n.size() - 2) : n;
+      name = n.size() >= 2 && n.front() == '"' ? unquote(n) : n;
     } else if (tok == "Alias:") {
       lex.fail("aliases are not supported");
     } else {

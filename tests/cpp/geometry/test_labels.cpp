@@ -89,7 +89,7 @@ TEST_CASE("label trace through overlapping regions", "[geometry]") {
   check_invariants(tr, 0, 0);
 }
 
-TEST_CASE("label trace: instants, boundaries, end points", "[geometry]") {
+TEST_CASE("label trace: instants / boundaries / end points", "[geometry]") {
   const Workspace ws = overlapping();
   const Labeler lab(ws, {"g1", "g2", "g3", "o"});
   // Tangent to g2's circle at (3, 3)... which is also g1's corner; use the bottom: y = 1

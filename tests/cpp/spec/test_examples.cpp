@@ -81,7 +81,7 @@ std::set<std::string> goals_of(const Spec& s) {
 
 }  // namespace
 
-TEST_CASE("every example loads, uses only defined APs and round-trips", "[spec]") {
+TEST_CASE("every example loads / uses only defined APs and round-trips", "[spec]") {
   int count = 0;
   for (const auto& entry : fs::directory_iterator(examples_dir())) {
     if (entry.path().extension() != ".yaml" && entry.path().extension() != ".json") continue;
@@ -95,7 +95,7 @@ TEST_CASE("every example loads, uses only defined APs and round-trips", "[spec]"
   CHECK(count >= 6);
 }
 
-TEST_CASE("examples: sealed goals are unreachable, all others reachable", "[spec]") {
+TEST_CASE("examples: sealed goals are unreachable / all others reachable", "[spec]") {
   struct Row {
     const char* file;
     std::set<std::string> sealed;

@@ -11,7 +11,7 @@ Buchi remove_useless_states(const Buchi& a);
 
 /// Merges states with equal futures: the coarsest partition where equivalent states have,
 /// for every (class of destination, accepting flag), semantically equal guards.
-/// Guards are compared in Blake canonical form. Preserves state-basedness.
+/// Guards are compared semantically (Guard::equivalent). Preserves state-basedness.
 Buchi merge_bisimilar_states(const Buchi& a);
 
 /// Direct-simulation reduction (Dill, Hu & Wong 1991; Somenzi & Bloem 2000): q simulates p

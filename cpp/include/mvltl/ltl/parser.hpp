@@ -27,7 +27,8 @@ class ParseError : public std::invalid_argument {
   std::string message_;
 };
 
-/// Parses `text`; throws ParseError. Linear time; nesting deeper than 2000 is rejected.
+/// Parses `text`; throws ParseError. Linear time. Nesting is bounded (about 660 levels of
+/// parentheses, 2000 recursion levels) so that hostile input cannot overflow the stack.
 Formula parse(const std::string& text);
 
 }  // namespace mvltl::ltl

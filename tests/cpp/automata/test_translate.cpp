@@ -1,0 +1,462 @@
+// LTL -> Büchi translation (automata/translate.hpp) and the reductions (reduce.hpp).
+// Sizes on the anchor formulas of the project (reference/anchors.md: Spot 2.13's BA sizes),
+// then the property test the issue asks for: seeded random formulas x random lasso words,
+// `accepts_lasso(translate(f))` against a direct LTL-on-lasso evaluator written here,
+// for the transition-based and the state-based automata and after every reduction.
+#include "mvltl/automata/translate.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <random>
+#include <sstream>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "mvltl/automata/analysis.hpp"
+#include "mvltl/automata/reduce.hpp"
+#include "mvltl/ltl/formula.hpp"
+#include "mvltl/ltl/parser.hpp"
+#include "mvltl/ltl/printer.hpp"
+
+using namespace mvltl;
+using automata::Buchi;
+using automata::Letter;
+using automata::TranslateOptions;
+using ltl::Formula;
+using ltl::Op;
+
+namespace {
+
+// ---- the oracle: LTL evaluated directly on a lasso word ----------------------------------
+// A letter is a bitset over `aps` (bit i = aps[i] holds); the word is prefix · cycle^ω. Each
+// subformula gets a truth vector over the |prefix| + |cycle| distinct suffixes (the successor
+// of the last position is |prefix|). U/F/M are least fixpoints of their one-step unfolding,
+// R/G/W greatest fixpoints, computed by plain iteration (at most n+1 rounds).
+struct Lasso {
+  std::vector<Letter> prefix, cycle;
+};
+
+class Evaluator {
+ public:
+  Evaluator(const Lasso& w, const std::vector<std::string>& aps) : aps_(aps) {
+    letters_ = w.prefix;
+    letters_.insert(letters_.end(), w.cycle.begin(), w.cycle.end());
+    n_ = letters_.size();
+    for (std::size_t i = 0; i < n_; ++i) succ_.push_back(i + 1 < n_ ? i + 1 : w.prefix.size());
+  }
+  bool holds(Formula f) { return eval(f)[0] != 0; }
+
+ private:
+  using Vec = std::vector<char>;
+  const std::vector<std::string>& aps_;
+  std::vector<Letter> letters_;
+  std::vector<std::size_t> succ_;
+  std::size_t n_ = 0;
+  std::unordered_map<Formula, Vec> memo_;
+
+  template <class Step>
+  Vec fixpoint(bool greatest, Step step) {
+    Vec cur(n_, greatest ? 1 : 0);
+    for (;;) {
+      Vec nxt(n_);
+      for (std::size_t i = 0; i < n_; ++i) nxt[i] = step(i, cur) ? 1 : 0;
+      if (nxt == cur) return cur;
+      cur.swap(nxt);
+    }
+  }
+
+  const Vec& eval(Formula f) {
+    if (auto it = memo_.find(f); it != memo_.end()) return it->second;
+    Vec r(n_);
+    const auto& k = f->kids;
+    switch (f->op) {
+      case Op::True: r.assign(n_, 1); break;
+      case Op::False: r.assign(n_, 0); break;
+      case Op::Ap: {
+        Letter bit = 0;
+        for (std::size_t i = 0; i < aps_.size(); ++i)
+          if (aps_[i] == f->name) bit = Letter{1} << i;
+        for (std::size_t i = 0; i < n_; ++i) r[i] = (letters_[i] & bit) != 0;
+        break;
+      }
+      case Op::Not: { Vec x = eval(k[0]); for (std::size_t i = 0; i < n_; ++i) r[i] = !x[i]; break; }
+      case Op::X: { Vec x = eval(k[0]); for (std::size_t i = 0; i < n_; ++i) r[i] = x[succ_[i]]; break; }
+      case Op::F: { Vec x = eval(k[0]); r = fixpoint(false, [&](std::size_t i, const Vec& z) { return x[i] || z[succ_[i]]; }); break; }
+      case Op::G: { Vec x = eval(k[0]); r = fixpoint(true, [&](std::size_t i, const Vec& z) { return x[i] && z[succ_[i]]; }); break; }
+      case Op::And: case Op::Or: {
+        const bool conj = f->op == Op::And;
+        r.assign(n_, conj ? 1 : 0);
+        for (Formula c : k) {
+          Vec x = eval(c);
+          for (std::size_t i = 0; i < n_; ++i) r[i] = conj ? (r[i] && x[i]) : (r[i] || x[i]);
+        }
+        break;
+      }
+      default: {
+        Vec x = eval(k[0]), y = eval(k[1]);
+        switch (f->op) {
+          case Op::U: r = fixpoint(false, [&](std::size_t i, const Vec& z) { return y[i] || (x[i] && z[succ_[i]]); }); break;
+          case Op::W: r = fixpoint(true, [&](std::size_t i, const Vec& z) { return y[i] || (x[i] && z[succ_[i]]); }); break;
+          case Op::R: r = fixpoint(true, [&](std::size_t i, const Vec& z) { return y[i] && (x[i] || z[succ_[i]]); }); break;
+          case Op::M: r = fixpoint(false, [&](std::size_t i, const Vec& z) { return y[i] && (x[i] || z[succ_[i]]); }); break;
+          case Op::Implies: for (std::size_t i = 0; i < n_; ++i) r[i] = !x[i] || y[i]; break;
+          case Op::Equiv: for (std::size_t i = 0; i < n_; ++i) r[i] = x[i] == y[i]; break;
+          case Op::Xor: for (std::size_t i = 0; i < n_; ++i) r[i] = x[i] != y[i]; break;
+          default: break;
+        }
+      }
+    }
+    return memo_.emplace(f, std::move(r)).first->second;
+  }
+};
+
+bool oracle(Formula f, const Lasso& w, const std::vector<std::string>& aps) { return Evaluator(w, aps).holds(f); }
+
+// The word in the automaton's own letters (its APs are a subset of `aps`, in its own order).
+Lasso relabel(const Lasso& w, const std::vector<std::string>& aps, const Buchi& a) {
+  std::vector<int> to(aps.size());
+  for (std::size_t i = 0; i < aps.size(); ++i) to[i] = a.ap_index(aps[i]);
+  auto conv = [&](Letter l) {
+    Letter out = 0;
+    for (std::size_t i = 0; i < aps.size(); ++i)
+      if ((l >> i & 1) && to[i] >= 0) out |= Letter{1} << to[i];
+    return out;
+  };
+  Lasso r;
+  for (Letter l : w.prefix) r.prefix.push_back(conv(l));
+  for (Letter l : w.cycle) r.cycle.push_back(conv(l));
+  return r;
+}
+
+bool accepts(const Buchi& a, const Lasso& w, const std::vector<std::string>& aps) {
+  const Lasso v = relabel(w, aps, a);
+  return automata::accepts_lasso(a, v.prefix, v.cycle);
+}
+
+Lasso random_lasso(std::mt19937& rng, std::size_t num_aps, int max_prefix = 3, int max_cycle = 4) {
+  Lasso w;
+  const Letter mask = num_aps >= 64 ? ~Letter{0} : (Letter{1} << num_aps) - 1;
+  const int p = static_cast<int>(rng() % static_cast<unsigned>(max_prefix + 1));
+  const int c = 1 + static_cast<int>(rng() % static_cast<unsigned>(max_cycle));
+  auto letter = [&] { return (static_cast<Letter>(rng()) | static_cast<Letter>(rng()) << 32) & mask; };
+  for (int i = 0; i < p; ++i) w.prefix.push_back(letter());
+  for (int i = 0; i < c; ++i) w.cycle.push_back(letter());
+  return w;
+}
+
+std::string show(const Lasso& w, const std::vector<std::string>& aps) {
+  std::ostringstream o;
+  auto letter = [&](Letter l) {
+    o << '{';
+    bool first = true;
+    for (std::size_t i = 0; i < aps.size(); ++i)
+      if (l >> i & 1) { o << (first ? "" : ",") << aps[i]; first = false; }
+    o << '}';
+  };
+  for (Letter l : w.prefix) letter(l);
+  o << " (";
+  for (Letter l : w.cycle) letter(l);
+  o << ")^w";
+  return o.str();
+}
+
+const std::vector<std::string> kAps = {"a", "b", "c"};
+
+// Random formula of `size` nodes over kAps with every operator, built with the factories.
+Formula random_formula(std::mt19937& rng, int size) {
+  auto pick = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
+  if (size <= 1) {
+    const int k = pick(10);
+    if (k == 8) return ltl::mk_true();
+    if (k == 9) return ltl::mk_false();
+    return ltl::mk_ap(kAps[static_cast<std::size_t>(k % 3)]);
+  }
+  static const Op unary[] = {Op::Not, Op::X, Op::F, Op::G};
+  static const Op binary[] = {Op::U, Op::R, Op::W, Op::M, Op::And, Op::Or, Op::Implies, Op::Equiv, Op::Xor};
+  if (size == 2 || pick(3) == 0) return ltl::mk_unary(unary[pick(4)], random_formula(rng, size - 1));
+  const int left = 1 + pick(size - 2);
+  return ltl::mk_binary(binary[pick(9)], random_formula(rng, left), random_formula(rng, size - 1 - left));
+}
+
+std::string conj(const std::string& head, const std::string& op, int n) {
+  std::string s = head;
+  for (int i = 1; i <= n; ++i) s += " & " + op + " g" + std::to_string(i);
+  return s;
+}
+std::string sequence(int n) {
+  std::string s = "G!o & F(g1";
+  for (int i = 2; i <= n; ++i) s += " & F(g" + std::to_string(i);
+  return s + std::string(static_cast<std::size_t>(n), ')');
+}
+
+// Compares the automaton with the oracle on `count` random words; returns false (after
+// reporting) on the first mismatch.
+bool agrees(const Buchi& a, Formula f, std::mt19937& rng, int count, const std::string& what) {
+  const std::vector<std::string> aps = ltl::atomic_propositions(f);
+  for (int k = 0; k < count; ++k) {
+    const Lasso w = random_lasso(rng, aps.size());
+    const bool expected = oracle(f, w, aps);
+    if (accepts(a, w, aps) != expected) {
+      UNSCOPED_INFO(what << ": formula " << ltl::to_string(f) << ", word " << show(w, aps) << ": the formula is "
+                         << (expected ? "true" : "false") << " but the automaton " << (expected ? "rejects" : "accepts"));
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("translate: sizes on the anchor formulas", "[automata][translate]") {
+  struct Row {
+    std::string formula;
+    int states;
+  };
+  std::vector<Row> rows = {
+      {"G !o & GF g1 & GF g2 & GF g3", 3},                    // c
+      {"G !o & GF(g1 & F(g2 & F(g3 & F ginit)))", 4},         // b
+      {"G!o & F(g1 & F(g2 & F(g3 & F ginit)))", 5},           // a
+      {"G!o & F g1 & F g2 & F g3", 8},                        // d
+      {"GF p -> GF q", 3},                                    // h1
+      {"!(p U q)", 2},                                        // h2
+      {"G(p -> F q)", 2},                                     // h3
+      {"(p U q) U r", 4},                                     // h4
+      {"FG p & GF q", 2},                                     // h5
+      {"true", 1},
+      {"false", 1},
+      {"GF a", 1},
+      {"a", 2},
+  };
+  for (int n = 4; n <= 12; ++n) rows.push_back({conj("G!o", "GF", n), n});  // f-N
+  for (int n : {8, 12}) rows.push_back({sequence(n), n + 1});                // e-N
+  for (int n : {4, 6, 8}) rows.push_back({conj("G!o", "F", n), 1 << n});     // g-N
+  std::mt19937 rng(11);
+  for (const Row& r : rows) {
+    const Buchi a = automata::translate(r.formula);
+    INFO(r.formula << ": " << a.num_states() << " states, " << a.num_edges() << " edges");
+    CHECK(a.num_states() == r.states);
+    CHECK(a.name() == ltl::to_string(ltl::parse(r.formula)));
+    CHECK(agrees(a, ltl::parse(r.formula), rng, a.num_states() > 64 ? 20 : 200, "anchor"));
+  }
+  // The empty language: one state, no edge. true: one state, an accepting true loop.
+  CHECK(automata::translate("false").num_edges() == 0);
+  CHECK(automata::translate("a & !a").num_edges() == 0);
+  const Buchi t = automata::translate("true");
+  REQUIRE(t.num_edges() == 1);
+  CHECK(t.edges()[0].guard.is_true());
+  CHECK(t.edges()[0].accepting);
+}
+
+TEST_CASE("translate: errors", "[automata][translate]") {
+  CHECK_THROWS_AS(automata::translate("a &"), ltl::ParseError);
+  std::string many = "p0";
+  for (int i = 1; i < 65; ++i) many += " & F p" + std::to_string(i);
+  CHECK_THROWS_AS(automata::translate(many), std::invalid_argument);
+  // The automaton's APs are those of the formula as written, even those simplified away.
+  CHECK(automata::translate("a | (b & G !b) | c").aps() == std::vector<std::string>{"a", "b", "c"});
+}
+
+TEST_CASE("translate: random formulas x random lassos agree with the evaluator", "[automata][translate][property]") {
+  const unsigned seed = 2024u;
+  std::mt19937 rng(seed);
+  int cases = 0, accepted = 0;
+  for (int i = 0; i < 2500; ++i) {
+    Formula f = random_formula(rng, 2 + static_cast<int>(rng() % 11));  // sizes 2..12
+    const Buchi a = automata::translate(f);
+    // Words over all three APs, even those not in the formula (they are ignored).
+    for (int k = 0; k < 8; ++k) {
+      const Lasso w = random_lasso(rng, kAps.size());
+      const bool expected = oracle(f, w, kAps);
+      ++cases;
+      accepted += expected;
+      if (accepts(a, w, kAps) != expected)
+        FAIL("seed " << seed << " case " << i << ": formula " << ltl::to_string(f) << ", word " << show(w, kAps)
+                     << ": the formula is " << (expected ? "true" : "false") << " but the automaton "
+                     << (expected ? "rejects" : "accepts"));
+    }
+    // Every state of the reduced automaton is useful (or the language is empty).
+    const auto live = automata::has_accepting_lasso(a);
+    if (a.num_edges() > 0)
+      for (bool b : live)
+        if (!b) FAIL("seed " << seed << " case " << i << ": " << ltl::to_string(f) << " keeps a useless state");
+  }
+  CHECK(cases == 20000);
+  CHECK(accepted > cases / 5);  // both outcomes are well represented
+  CHECK(accepted < cases * 4 / 5);
+}
+
+TEST_CASE("translate: state-based variant agrees with the evaluator", "[automata][translate][property]") {
+  const unsigned seed = 4242u;
+  std::mt19937 rng(seed);
+  TranslateOptions sb;
+  sb.state_based = true;
+  for (int i = 0; i < 2000; ++i) {
+    Formula f = random_formula(rng, 2 + static_cast<int>(rng() % 11));
+    const Buchi a = automata::translate(f, sb);
+    if (!a.is_state_based()) FAIL("seed " << seed << " case " << i << ": " << ltl::to_string(f) << " is not state-based");
+    for (int k = 0; k < 6; ++k) {
+      const Lasso w = random_lasso(rng, kAps.size());
+      const bool expected = oracle(f, w, kAps);
+      if (accepts(a, w, kAps) != expected)
+        FAIL("seed " << seed << " case " << i << ": state-based automaton of " << ltl::to_string(f) << " on "
+                     << show(w, kAps) << ": formula " << (expected ? "true" : "false"));
+    }
+  }
+  // State-based sizes of two anchors: one extra state at most per accepting level.
+  CHECK(automata::translate("GF a", sb).num_states() == 2);
+  CHECK(automata::translate("G !o & GF g1 & GF g2 & GF g3", sb).is_state_based());
+}
+
+TEST_CASE("translate: options (no simplification / no reduction) keep the language", "[automata][translate][property]") {
+  const unsigned seed = 99u;
+  std::mt19937 rng(seed);
+  TranslateOptions raw;
+  raw.simplify = false;
+  raw.reduce = false;
+  TranslateOptions nosimp;
+  nosimp.simplify = false;
+  for (int i = 0; i < 600; ++i) {
+    Formula f = random_formula(rng, 2 + static_cast<int>(rng() % 11));
+    const std::string tag = "seed " + std::to_string(seed) + " case " + std::to_string(i);
+    if (!agrees(automata::translate(f, raw), f, rng, 6, tag + " (no simplify, no reduce)"))
+      FAIL(tag << ": mismatch without simplification or reduction");
+    if (!agrees(automata::translate(f, nosimp), f, rng, 6, tag + " (no simplify)"))
+      FAIL(tag << ": mismatch without simplification");
+  }
+}
+
+TEST_CASE("reductions preserve acceptance and are idempotent in size", "[automata][reduce][property]") {
+  const unsigned seed = 31337u;
+  std::mt19937 rng(seed);
+  TranslateOptions raw;
+  raw.reduce = false;
+  struct Stat { int shrank = 0; int not_idempotent = 0; };
+  Stat reduce_stat, sim_stat, bisim_stat, sb_stat;
+  for (int i = 0; i < 1500; ++i) {
+    Formula f = random_formula(rng, 2 + static_cast<int>(rng() % 11));
+    const Buchi a = automata::translate(f, raw);
+    const std::string tag = "seed " + std::to_string(seed) + " case " + std::to_string(i) + " " + ltl::to_string(f);
+    struct Variant { const char* name; Buchi b; Buchi again; Stat* stat; };
+    const Buchi red = automata::reduce(a);
+    const Buchi sim = automata::reduce_direct_simulation(a);
+    const Buchi bis = automata::merge_bisimilar_states(a);
+    const Buchi sb = automata::to_state_based(a);
+    std::vector<Variant> variants = {
+        {"reduce", red, automata::reduce(red), &reduce_stat},
+        {"reduce_direct_simulation", sim, automata::reduce_direct_simulation(sim), &sim_stat},
+        {"merge_bisimilar_states", bis, automata::merge_bisimilar_states(bis), &bisim_stat},
+        {"to_state_based", sb, automata::to_state_based(sb), &sb_stat},
+        {"remove_useless_states", automata::remove_useless_states(a), automata::remove_useless_states(automata::remove_useless_states(a)), nullptr},
+        {"drop_dominated_edges", automata::drop_dominated_edges(a), automata::drop_dominated_edges(automata::drop_dominated_edges(a)), nullptr},
+    };
+    CHECK(sb.is_state_based());
+    for (const Variant& v : variants) {
+      if (v.b.num_states() > a.num_states()) {
+        if (std::string(v.name) != "to_state_based") FAIL(tag << ": " << v.name << " grew the automaton");
+      }
+      if (v.stat && v.b.num_states() < a.num_states()) ++v.stat->shrank;
+      // One round of direct simulation is not idempotent: merging states can turn an edge
+      // into a little brother of the merged sibling, or make two states mutually simulating,
+      // which only the next round sees (see the hand-built case below). A second round must
+      // not grow the automaton; every other reduction must leave its own output unchanged.
+      const bool one_round = std::string(v.name) == "reduce_direct_simulation";
+      const bool same = v.again.num_states() == v.b.num_states() && v.again.num_edges() == v.b.num_edges();
+      if (!same) {
+        if (v.stat) ++v.stat->not_idempotent;
+        const bool grew = v.again.num_states() > v.b.num_states() || v.again.num_edges() > v.b.num_edges();
+        if (!one_round || grew)
+          FAIL(tag << ": " << v.name << " twice: " << v.b.num_states() << "/" << v.b.num_edges() << " -> "
+                   << v.again.num_states() << "/" << v.again.num_edges());
+      }
+      for (int k = 0; k < 6; ++k) {
+        const Lasso w = random_lasso(rng, kAps.size());
+        const bool expected = oracle(f, w, kAps);
+        if (accepts(v.b, w, kAps) != expected) FAIL(tag << ": " << v.name << " changed the language on " << show(w, kAps));
+        if (accepts(v.again, w, kAps) != expected) FAIL(tag << ": " << v.name << " twice changed the language on " << show(w, kAps));
+      }
+    }
+  }
+  CHECK(reduce_stat.shrank > 50);
+  CHECK(sim_stat.shrank > 10);
+  CHECK(reduce_stat.not_idempotent == 0);
+  if (sim_stat.not_idempotent > 0) WARN(sim_stat.not_idempotent << " automata shrank in a second round of direct simulation");
+}
+
+TEST_CASE("reductions on hand-built automata", "[automata][reduce]") {
+  using automata::Guard;
+  const Guard a = Guard::literal(0, true), na = Guard::literal(0, false), t = Guard::truth();
+  SECTION("unreachable and dead states are removed") {
+    Buchi x({"a"}, 4, 0);
+    x.add_edge(0, 1, a, false);
+    x.add_edge(1, 1, t, true);
+    x.add_edge(0, 2, na, false);  // 2 is a dead end
+    x.add_edge(3, 3, t, true);    // 3 is unreachable
+    const Buchi r = automata::remove_useless_states(x);
+    CHECK(r.num_states() == 2);
+    CHECK(r.num_edges() == 2);
+    CHECK(r.initial() == 0);
+  }
+  SECTION("the empty language gives one state and no edge") {
+    Buchi x({"a"}, 2, 0);
+    x.add_edge(0, 1, a, true);
+    x.add_edge(1, 1, t, false);
+    const Buchi r = automata::reduce(x);
+    CHECK(r.num_states() == 1);
+    CHECK(r.num_edges() == 0);
+  }
+  SECTION("bisimilar states merge") {
+    // 0 -a-> 1, 0 -!a-> 2, 1 and 2 both loop on true accepting: 1 ~ 2.
+    Buchi x({"a"}, 3, 0);
+    x.add_edge(0, 1, a, false);
+    x.add_edge(0, 2, na, false);
+    x.add_edge(1, 1, t, true);
+    x.add_edge(2, 2, t, true);
+    const Buchi r = automata::merge_bisimilar_states(x);
+    CHECK(r.num_states() == 2);
+    // 0 --true--> 1 is simulated by 1's accepting loop, but not the other way round: direct
+    // simulation merges only mutually simulating states, so two states remain.
+    CHECK(automata::reduce(x).num_states() == 2);
+  }
+  SECTION("dominated edges lose the letters an accepting sibling offers") {
+    Buchi x({"a"}, 1, 0);
+    x.add_edge(0, 0, t, false);
+    x.add_edge(0, 0, a, true);
+    const Buchi r = automata::drop_dominated_edges(x);
+    REQUIRE(r.num_edges() == 2);
+    for (const auto& e : r.edges()) CHECK(e.guard == (e.accepting ? a : na));
+  }
+  SECTION("a second round of direct simulation may prune more edges") {
+    // 0 -true-> 0, 0 -a-> 1, 0 -!a-> 2, 1 and 2 accepting true loops. Round 1 merges 1 and 2,
+    // which joins 0's two edges into 0 -true-> 1; only round 2 sees 0 -true-> 0 as its little
+    // brother (1 strictly simulates 0).
+    Buchi x({"a"}, 3, 0);
+    x.add_edge(0, 0, t, false);
+    x.add_edge(0, 1, a, false);
+    x.add_edge(0, 2, na, false);
+    x.add_edge(1, 1, t, true);
+    x.add_edge(2, 2, t, true);
+    const Buchi once = automata::reduce_direct_simulation(x);
+    const Buchi twice = automata::reduce_direct_simulation(once);
+    CHECK(once.num_states() == 2);
+    CHECK(twice.num_states() == 2);
+    CHECK(once.num_edges() == 3);
+    CHECK(twice.num_edges() == 2);
+    CHECK(automata::reduce(x).num_edges() == 2);
+  }
+  SECTION("to_state_based splits by the entering edge") {
+    Buchi x({"a"}, 1, 0);
+    x.add_edge(0, 0, a, true);
+    x.add_edge(0, 0, na, false);
+    const Buchi s = automata::to_state_based(x);
+    CHECK(s.is_state_based());
+    CHECK(s.num_states() == 2);
+    CHECK(s.accepting_states().size() == 1);
+    CHECK(automata::accepts_lasso(s, {}, {0, 1}));
+    CHECK_FALSE(automata::accepts_lasso(s, {1}, {0}));
+    // Identity on a state-based automaton.
+    const Buchi again = automata::to_state_based(s);
+    CHECK(again.num_states() == s.num_states());
+    CHECK(again.num_edges() == s.num_edges());
+  }
+}
