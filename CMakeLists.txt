@@ -19,11 +19,13 @@ find_package(fcl REQUIRED)                 # imported target: fcl
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ompl REQUIRED)               # OMPL_INCLUDE_DIRS / OMPL_LIBRARIES (GNAT nearest neighbours)
 
 file(GLOB_RECURSE MVLTL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
 add_library(mvltl_core STATIC ${MVLTL_SOURCES})
 target_include_directories(mvltl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
-target_link_libraries(mvltl_core PUBLIC Eigen3::Eigen fcl yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+target_include_directories(mvltl_core SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
+target_link_libraries(mvltl_core PUBLIC Eigen3::Eigen fcl yaml-cpp nlohmann_json::nlohmann_json Threads::Threads ${OMPL_LIBRARIES})
 target_compile_options(mvltl_core PRIVATE -Wall -Wextra)
 
 add_executable(mvplan cpp/apps/mvplan.cpp)

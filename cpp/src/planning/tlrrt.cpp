@@ -1,0 +1,677 @@
+// Minimum-violation TL-RRT* (see tlrrt.hpp). One file, one concept per section:
+// spatial index, trees, sampling, steering, choose-parent, rewire, suffix closing, extraction.
+#include "mvltl/planning/tlrrt.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <map>
+#include <random>
+#include <stdexcept>
+
+#include <iostream>  // OMPL 1.5's GNAT header uses std::cout without including it
+#include <ompl/datastructures/NearestNeighborsGNATNoThreadSafety.h>
+
+#include "mvltl/automata/io.hpp"
+#include "mvltl/automata/reduce.hpp"
+#include "mvltl/automata/translate.hpp"
+#include "mvltl/geometry/fcl_collision_checker.hpp"
+#include "mvltl/geometry/labels.hpp"
+#include "mvltl/planning/decompose.hpp"
+#include "mvltl/planning/guide.hpp"
+#include "mvltl/planning/product.hpp"
+
+namespace mvltl::planning {
+
+Termination Termination::after_seconds(double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  return Termination([end] { return std::chrono::steady_clock::now() >= end; });
+}
+
+Termination Termination::operator||(const Termination& other) const {
+  auto a = stop_;
+  auto b = other.stop_;
+  return Termination([a, b] { return a() || b(); });
+}
+
+namespace {
+
+using geometry::Point;
+
+// A sampled position shared by all automaton states (one product node per (x, q)).
+struct Position {
+  Point x;
+  std::uint64_t label = 0;
+  std::vector<std::int8_t> leave;  // D_V(label, q -> q') for all pairs (q * |Q| + q'); -1: none
+};
+
+// Segment facts computed once per pair of positions and reused for every automaton state.
+struct SegmentInfo {
+  bool free = false;
+  double length = 0.0;
+  std::vector<std::uint64_t> labels;  // label trace a -> b (first = L(a), last = L(b))
+};
+
+struct Node {
+  int pos = 0;
+  int q = 0;
+  int parent = -1;
+  Cost cost;
+  std::vector<int> children;
+};
+
+// The workspace side shared by the trees.
+struct World {
+  const geometry::Workspace& ws;
+  geometry::FclCollisionChecker checker;
+  geometry::Labeler labeler;
+  int dim;
+  mutable RegionGuide guide;
+  World(const geometry::Workspace& w, std::vector<std::string> aps)
+      : ws(w), checker(w), labeler(w, std::move(aps)), dim(w.dimension), guide(w, checker) {}
+
+  SegmentInfo segment(const Point& a, const Point& b) const {
+    SegmentInfo s;
+    s.length = (b - a).norm();
+    s.free = checker.segment_free(a, b);
+    if (s.free)
+      for (const auto& span : labeler.trace(a, b)) s.labels.push_back(span.mask);
+    return s;
+  }
+};
+
+// A tree over the product: nodes owned by a vector, positions indexed by OMPL's GNAT.
+class Tree {
+ public:
+  Tree(const World& world, const RelaxedProduct& product, const Objective& objective)
+      : world_(world), product_(product), objective_(objective) {
+    index_.setDistanceFunction([this](const int& a, const int& b) { return (point(a) - point(b)).norm(); });
+  }
+
+  int add_position(const Point& x) {
+    Position p{x, world_.labeler.mask(x), {}};
+    const int nq = product_.num_states();
+    p.leave.resize(static_cast<std::size_t>(nq * nq));
+    for (int q = 0; q < nq; ++q)
+      for (int q2 = 0; q2 < nq; ++q2)
+        p.leave[static_cast<std::size_t>(q * nq + q2)] = static_cast<std::int8_t>(std::min(product_.violation(p.label, q, q2), 127));
+    positions_.push_back(std::move(p));
+    by_pos_.emplace_back(static_cast<std::size_t>(product_.num_states()), -1);
+    const int id = static_cast<int>(positions_.size()) - 1;
+    index_.add(id);
+    return id;
+  }
+  int add_node(int pos, int q, int parent, Cost cost) {
+    nodes_.push_back(Node{pos, q, parent, cost, {}});
+    const int id = static_cast<int>(nodes_.size()) - 1;
+    by_pos_[static_cast<std::size_t>(pos)][static_cast<std::size_t>(q)] = id;
+    if (parent >= 0) nodes_[static_cast<std::size_t>(parent)].children.push_back(id);
+    by_q_.resize(static_cast<std::size_t>(product_.num_states()));
+    best_violation_.resize(static_cast<std::size_t>(product_.num_states()), std::numeric_limits<int>::max());
+    by_q_[static_cast<std::size_t>(q)].push_back(id);
+    note_violation(q, cost.violation);
+    return id;
+  }
+
+  /// The least violation of any node in automaton state q (costs only decrease, so a
+  /// running minimum is exact); INT_MAX when q has no node.
+  int best_violation(int q) const {
+    return static_cast<std::size_t>(q) < best_violation_.size() ? best_violation_[static_cast<std::size_t>(q)] : std::numeric_limits<int>::max();
+  }
+
+  int nearest(const Point& x) {
+    query_ = x;
+    return index_.nearest(-1);
+  }
+  std::vector<int> within(const Point& x, double r) {
+    query_ = x;
+    std::vector<int> out;
+    index_.nearestR(-1, r, out);
+    return out;
+  }
+
+  const Position& position(int p) const { return positions_[static_cast<std::size_t>(p)]; }
+  const Node& node(int n) const { return nodes_[static_cast<std::size_t>(n)]; }
+  int node_at(int pos, int q) const { return by_pos_[static_cast<std::size_t>(pos)][static_cast<std::size_t>(q)]; }
+  const std::vector<int>& nodes_in(int q) const {
+    static const std::vector<int> none;
+    return static_cast<std::size_t>(q) < by_q_.size() ? by_q_[static_cast<std::size_t>(q)] : none;
+  }
+  std::size_t num_nodes() const { return nodes_.size(); }
+  std::size_t num_positions() const { return positions_.size(); }
+
+  // Moves node n under a new parent and updates the costs of its subtree.
+  void reparent(int n, int parent, Cost cost) {
+    Node& nd = nodes_[static_cast<std::size_t>(n)];
+    auto& siblings = nodes_[static_cast<std::size_t>(nd.parent)].children;
+    siblings.erase(std::find(siblings.begin(), siblings.end(), n));
+    nd.parent = parent;
+    nodes_[static_cast<std::size_t>(parent)].children.push_back(n);
+    const Cost delta{cost.violation - nd.cost.violation, cost.length - nd.cost.length};
+    std::vector<int> todo{n};
+    while (!todo.empty()) {
+      const int m = todo.back();
+      todo.pop_back();
+      Node& x = nodes_[static_cast<std::size_t>(m)];
+      x.cost = Cost{x.cost.violation + delta.violation, x.cost.length + delta.length};
+      note_violation(x.q, x.cost.violation);
+      todo.insert(todo.end(), x.children.begin(), x.children.end());
+    }
+  }
+
+  std::vector<int> path_to(int n) const {
+    std::vector<int> path;
+    for (int m = n; m >= 0; m = node(m).parent) path.push_back(m);
+    std::reverse(path.begin(), path.end());
+    return path;
+  }
+
+ private:
+  const Point& point(int id) const { return id < 0 ? query_ : positions_[static_cast<std::size_t>(id)].x; }
+  void note_violation(int q, int v) {
+    auto& b = best_violation_[static_cast<std::size_t>(q)];
+    b = std::min(b, v);
+  }
+  std::vector<int> best_violation_;
+
+  const World& world_;
+  const RelaxedProduct& product_;
+  const Objective& objective_;
+  std::vector<Position> positions_;
+  std::vector<std::vector<int>> by_pos_;  // position -> node per automaton state (-1: none)
+  std::vector<std::vector<int>> by_q_;
+  std::vector<Node> nodes_;
+  ompl::NearestNeighborsGNATNoThreadSafety<int> index_;
+  Point query_ = Point::Zero();
+};
+
+// One TL-RRT* tree growing toward automaton states with distance 0 in `target_dist`.
+class Grower {
+ public:
+  Grower(const World& world, const RelaxedProduct& product, const Objective& objective,
+         const spec::PlannerOptions& opt, std::mt19937_64& rng, std::vector<int> target_dist)
+      : world_(world), product_(product), objective_(objective), opt_(opt), rng_(rng),
+        target_dist_(std::move(target_dist)), tree_(world, product, objective) {
+    const Point lo = world.ws.bounds.min, hi = world.ws.bounds.max;
+    double volume = 1.0;
+    for (int i = 0; i < world.dim; ++i) volume *= std::max(hi[i] - lo[i], 1e-9);
+    const double d = world.dim;
+    const double unit_ball = world.dim == 2 ? M_PI : 4.0 / 3.0 * M_PI;
+    gamma_ = opt.rewire_factor * 2.0 * std::pow((1.0 + 1.0 / d) * volume / unit_ball, 1.0 / d);
+  }
+
+  Tree& tree() { return tree_; }
+  int root(const Point& x, int q) {
+    const int p = tree_.add_position(x);
+    return tree_.add_node(p, q, -1, Cost{});
+  }
+
+  /// One iteration: sample, steer, connect in every automaton state, rewire.
+  /// Returns the new nodes.
+  std::vector<int> iterate() {
+    Point from, target;
+    if (!sample(from, target)) return {};
+    const Point x_new = steer(from, target);
+    if (!world_.checker.point_free(x_new)) return {};
+    return connect(x_new);
+  }
+
+  /// Adds `x` (if collision-free) connected from near nodes; used to close the suffix too.
+  std::vector<int> connect(const Point& x_new) {
+    const std::size_t n = tree_.num_positions() + 1;
+    const double radius = std::min(gamma_ * std::pow(std::log(static_cast<double>(n)) / static_cast<double>(n), 1.0 / world_.dim), step());
+    std::vector<int> near = tree_.within(x_new, std::max(radius, 1e-9));
+    const int nearest = tree_.nearest(x_new);
+    if (std::find(near.begin(), near.end(), nearest) == near.end() && (tree_.position(nearest).x - x_new).norm() <= step() + 1e-9)
+      near.push_back(nearest);
+    std::vector<SegmentInfo> in(near.size());
+    bool any_free = false;
+    for (std::size_t i = 0; i < near.size(); ++i) {
+      in[i] = world_.segment(tree_.position(near[i]).x, x_new);
+      any_free = any_free || (in[i].free && in[i].length > 1e-12);
+    }
+    if (!any_free) return {};
+    // choose_parent, per automaton state. The cost of reading the labels crossed inside a
+    // segment depends only on (segment, q'), the cost of leaving a position only on its label.
+    const int nq = product_.num_states();
+    std::vector<int> inner(near.size() * static_cast<std::size_t>(nq), -1);
+    for (std::size_t i = 0; i < near.size(); ++i) {
+      if (!in[i].free || in[i].length <= 1e-12) continue;
+      for (int q2 = 0; q2 < nq; ++q2) {
+        int v = 0;
+        for (std::size_t j = 1; j + 1 < in[i].labels.size() && v >= 0; ++j) {
+          const int d = product_.violation(in[i].labels[j], q2, q2);
+          v = d < 0 ? -1 : v + d;
+        }
+        inner[i * static_cast<std::size_t>(nq) + static_cast<std::size_t>(q2)] = v;
+      }
+    }
+    std::vector<std::pair<int, std::pair<int, Cost>>> chosen;  // q -> (parent, cost)
+    for (int q2 = 0; q2 < nq; ++q2) {
+      int best_parent = -1;
+      Cost best;
+      for (std::size_t i = 0; i < near.size(); ++i) {
+        const int mid = inner[i * static_cast<std::size_t>(nq) + static_cast<std::size_t>(q2)];
+        if (mid < 0) continue;
+        const Position& from = tree_.position(near[i]);
+        for (int q = 0; q < nq; ++q) {
+          const int first = from.leave[static_cast<std::size_t>(q * nq + q2)];
+          if (first < 0) continue;
+          const int v = tree_.node_at(near[i], q);
+          if (v < 0) continue;
+          const int viol = first + mid;
+          if (!product_.relax() && viol > 0) continue;
+          const Cost c = tree_.node(v).cost + Cost{viol, in[i].length};
+          if (best_parent < 0 || objective_.less(c, best)) { best_parent = v; best = c; }
+        }
+      }
+      if (best_parent >= 0) chosen.push_back({q2, {best_parent, best}});
+    }
+    if (chosen.empty()) return {};
+    const int pos = tree_.add_position(x_new);
+    std::vector<int> added;
+    for (auto& [q2, pc] : chosen) added.push_back(tree_.add_node(pos, q2, pc.first, pc.second));
+    rewire(pos, added, near, in);
+    return added;
+  }
+
+  double step() const { return *opt_.step; }
+
+ private:
+  // Biased sampling (TL-RRT*): with probability goal_bias, grow from a node whose automaton
+  // state is closest to the target toward a region its next transition's guard requires.
+  bool sample(Point& from, Point& target) {
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    if (u01(rng_) < opt_.goal_bias && biased(from, target)) return true;
+    target = uniform_point();
+    from = tree_.position(tree_.nearest(target)).x;
+    return true;
+  }
+
+  bool biased(Point& from, Point& target) {
+    // The most promising automaton state: least violation so far, then closest to the
+    // target (in the relaxed product every state is reached at once, by violating; growing
+    // from those nodes would only spread violation).
+    int best_q = -1;
+    for (int q = 0; q < product_.num_states(); ++q) {
+      const int d = target_dist_[static_cast<std::size_t>(q)];
+      if (d <= 0 || tree_.nodes_in(q).empty()) continue;
+      if (best_q < 0) { best_q = q; continue; }
+      const int v = tree_.best_violation(q), bv = tree_.best_violation(best_q);
+      if (v < bv || (v == bv && d < target_dist_[static_cast<std::size_t>(best_q)])) best_q = q;
+    }
+    if (best_q < 0) return false;
+    const auto& nodes = tree_.nodes_in(best_q);
+    std::uniform_int_distribution<std::size_t> pick(0, nodes.size() - 1);
+    int v = nodes[pick(rng_)];
+    for (int attempt = 0; attempt < 16 && tree_.node(v).cost.violation > tree_.best_violation(best_q); ++attempt) {
+      const int w = nodes[pick(rng_)];
+      if (tree_.node(w).cost.violation < tree_.node(v).cost.violation) v = w;
+    }
+    std::vector<int> closer;
+    for (int q2 : product_.successors(best_q))
+      if (target_dist_[static_cast<std::size_t>(q2)] >= 0 && target_dist_[static_cast<std::size_t>(q2)] < target_dist_[static_cast<std::size_t>(best_q)])
+        closer.push_back(q2);
+    if (closer.empty()) return false;
+    const int q2 = closer[std::uniform_int_distribution<std::size_t>(0, closer.size() - 1)(rng_)];
+    from = tree_.position(tree_.node(v).pos).x;
+    if (goal_point_ && target_dist_[static_cast<std::size_t>(q2)] == 0 && u01_(rng_) < 0.5) {
+      target = *goal_point_;
+      return true;
+    }
+    // Regions named positively by some cube of the guard.
+    std::vector<std::size_t> regions;
+    for (const auto& cube : product_.guard(best_q, q2).cubes())
+      for (std::size_t i = 0; i < world_.labeler.aps().size(); ++i)
+        if ((cube.pos >> i & 1) && world_.ws.find_region(world_.labeler.aps()[i])) regions.push_back(i);
+    if (regions.empty()) {
+      target = goal_point_ && target_dist_[static_cast<std::size_t>(q2)] == 0 ? *goal_point_ : uniform_point();
+      return true;
+    }
+    const std::string& name = world_.labeler.aps()[regions[std::uniform_int_distribution<std::size_t>(0, regions.size() - 1)(rng_)]];
+    // Toward the region along a shortest free route (TL-RRT*'s biased step); inside it when
+    // the grid finds no route (a sealed goal: the relaxed product then pays the violation).
+    if (auto p = world_.guide.toward(from, name, step(), rng_)) {
+      target = *p;
+    } else {
+      target = point_in(world_.ws.find_region(name)->shape);
+    }
+    return true;
+  }
+
+  Point uniform_point() {
+    Point p = Point::Zero();
+    for (int i = 0; i < world_.dim; ++i)
+      p[i] = std::uniform_real_distribution<double>(world_.ws.bounds.min[i], world_.ws.bounds.max[i])(rng_);
+    return p;
+  }
+
+  Point point_in(const geometry::Shape& shape) {
+    const geometry::Aabb box = geometry::bounding_box(shape);
+    for (int attempt = 0; attempt < 32; ++attempt) {
+      Point p = Point::Zero();
+      for (int i = 0; i < world_.dim; ++i) p[i] = std::uniform_real_distribution<double>(box.min[i], box.max[i])(rng_);
+      if (geometry::contains(shape, p)) return p;
+    }
+    return geometry::centre(shape);
+  }
+
+  Point steer(const Point& from, const Point& to) const {
+    const Point d = to - from;
+    const double len = d.norm();
+    return len <= step() ? to : Point(from + d * (step() / len));
+  }
+
+  // rewire: route near nodes through the new ones when that is cheaper.
+  void rewire(int pos, const std::vector<int>& added, const std::vector<int>& near, const std::vector<SegmentInfo>& in) {
+    const int nq = product_.num_states();
+    const Position& from = tree_.position(pos);
+    for (std::size_t i = 0; i < near.size(); ++i) {
+      if (!in[i].free || in[i].length <= 1e-12) continue;
+      for (int q = 0; q < nq; ++q) {
+        const int w = tree_.node_at(near[i], q);
+        if (w < 0 || tree_.node(w).parent < 0) continue;
+        // Labels crossed inside x_new -> near, read in q (the same set as near -> x_new).
+        int mid = 0;
+        for (std::size_t j = 1; j + 1 < in[i].labels.size() && mid >= 0; ++j) {
+          const int d = product_.violation(in[i].labels[j], q, q);
+          mid = d < 0 ? -1 : mid + d;
+        }
+        if (mid < 0) continue;
+        for (int u : added) {
+          const Node& un = tree_.node(u);
+          const int first = from.leave[static_cast<std::size_t>(un.q * nq + q)];
+          if (first < 0) continue;
+          const int viol = first + mid;
+          if (!product_.relax() && viol > 0) continue;
+          const Cost c = un.cost + Cost{viol, in[i].length};
+          if (objective_.less(c, tree_.node(w).cost)) tree_.reparent(w, u, c);
+        }
+      }
+    }
+  }
+
+ public:
+  std::optional<Point> goal_point_;  // suffix trees: the root position to return to
+
+ private:
+  const World& world_;
+  const RelaxedProduct& product_;
+  const Objective& objective_;
+  const spec::PlannerOptions& opt_;
+  std::mt19937_64& rng_;
+  std::vector<int> target_dist_;
+  Tree tree_;
+  double gamma_ = 1.0;
+  std::uniform_real_distribution<double> u01_{0.0, 1.0};
+};
+
+// A suffix tree rooted at an accepting prefix node, and the best cycle found back to it.
+struct SuffixSearch {
+  int prefix_node;
+  std::unique_ptr<Grower> grower;
+  int root = 0;
+  int best_node = -1;    // suffix node closing the cycle; -1 with `trivial`
+  bool trivial = false;  // the root's self-loop is the cycle
+  bool closed = false;
+  Cost cycle;
+};
+
+// Can a robot centre satisfy some cube of q -> q' in this workspace? A cube is possible when
+// no obstacle label must hold and the regions it requires pairwise overlap (bounding boxes:
+// conservative). Steering toward transitions no point can enable is what makes the
+// automaton-only distance useless (q0 -> accept on "l1 & l2 & l3 & l4" is one transition).
+std::function<bool(int, int)> geometric_feasibility(const RelaxedProduct& product, const geometry::Workspace& ws) {
+  const auto& aps = product.nba().aps();
+  std::vector<std::optional<geometry::Aabb>> box(aps.size());
+  std::vector<bool> obstacle(aps.size(), false);
+  for (std::size_t i = 0; i < aps.size(); ++i) {
+    if (const auto* r = ws.find_region(aps[i])) box[i] = geometry::bounding_box(r->shape);
+    obstacle[i] = aps[i] == ws.obstacle_label && !box[i];
+  }
+  auto overlap = [&](const geometry::Aabb& a, const geometry::Aabb& b) {
+    for (int k = 0; k < ws.dimension; ++k)
+      if (a.max[k] < b.min[k] || b.max[k] < a.min[k]) return false;
+    return true;
+  };
+  return [&product, box, obstacle, overlap](int q, int q2) {
+    for (const auto& cube : product.guard(q, q2).cubes()) {
+      bool ok = true;
+      std::vector<std::size_t> req;
+      for (std::size_t i = 0; i < box.size() && ok; ++i) {
+        if (!(cube.pos >> i & 1)) continue;
+        if (obstacle[i] || !box[i]) ok = false;
+        else req.push_back(i);
+      }
+      for (std::size_t a = 0; a < req.size() && ok; ++a)
+        for (std::size_t b = a + 1; b < req.size() && ok; ++b) ok = overlap(*box[req[a]], *box[req[b]]);
+      if (ok) return true;
+    }
+    return false;
+  };
+}
+
+// Distances to `targets` over geometrically possible transitions; where that leaves a state
+// without a route (an infeasible task), the plain automaton distance (plus a penalty) is used.
+std::vector<int> guiding_distances(const RelaxedProduct& product, const std::vector<bool>& targets,
+                                   const std::function<bool(int, int)>& feasible) {
+  std::vector<int> d = product.distances_to(targets, feasible);
+  const std::vector<int> plain = product.distances_to(targets);
+  const int n = product.num_states();
+  for (std::size_t q = 0; q < d.size(); ++q)
+    if (d[q] < 0 && plain[q] >= 0) d[q] = plain[q] + n;
+  return d;
+}
+
+void validate(const spec::PlannerOptions& o) {
+  auto bad = [](const std::string& m) { throw std::invalid_argument("planner option " + m); };
+  if (!o.step || !(*o.step > 0) || !std::isfinite(*o.step)) bad("step must be a positive number");
+  if (o.iterations < 1) bad("iterations must be at least 1");
+  if (o.beta && (!(*o.beta >= 0) || std::isnan(*o.beta))) bad("beta must be >= 0");
+  if (!(o.goal_bias >= 0 && o.goal_bias <= 1)) bad("goal_bias must be in [0, 1]");
+  if (!(o.rewire_factor > 0) || !std::isfinite(o.rewire_factor)) bad("rewire_factor must be positive");
+  if (!(o.suffix_weight >= 0) || !std::isfinite(o.suffix_weight)) bad("suffix_weight must be >= 0");
+  if (o.time_limit && !(*o.time_limit >= 0)) bad("time_limit must be >= 0");
+}
+
+}  // namespace
+
+Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spec::PlannerOptions& options,
+                const Termination& stop_in, const Progress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  validate(options);
+  const automata::Buchi nba = automata::to_state_based(nba_in);
+  const RelaxedProduct product(nba, options.relax);
+  const Objective objective(options.beta);
+  const World world(spec.workspace, nba.aps());
+  if (!world.checker.point_free(spec.start))
+    throw std::invalid_argument(spec.source + ": start: the start point is in collision or outside the bounds");
+  Termination stop = options.time_limit ? (stop_in || Termination::after_seconds(*options.time_limit)) : stop_in;
+  std::mt19937_64 rng(options.seed);
+
+  Plan plan;
+  plan.formula = nba_in.name();
+  plan.aps = nba.aps();
+  plan.automaton_hoa = automata::to_hoa(nba);
+
+  const auto feasible = geometric_feasibility(product, spec.workspace);
+  std::vector<bool> accepting_on_cycle(static_cast<std::size_t>(nba.num_states()), false);
+  for (int q = 0; q < nba.num_states(); ++q)
+    accepting_on_cycle[static_cast<std::size_t>(q)] = product.distance_to_acceptance()[static_cast<std::size_t>(q)] == 0;
+  Grower prefix(world, product, objective, options, rng, guiding_distances(product, accepting_on_cycle, feasible));
+  prefix.root(spec.start, nba.initial());
+  std::vector<SuffixSearch> suffixes;
+  constexpr std::size_t kMaxSuffixTrees = 4;
+  std::int64_t it = 0, prefix_it = 0, suffix_it = 0;
+  std::size_t round_robin = 0;
+
+  auto lasso_cost = [&](const SuffixSearch& s) {
+    const Cost pre = prefix.tree().node(s.prefix_node).cost;
+    return Cost{pre.violation + s.cycle.violation,
+                pre.length + options.suffix_weight * s.cycle.length};
+  };
+  auto best_suffix = [&]() -> const SuffixSearch* {
+    const SuffixSearch* best = nullptr;
+    for (const auto& s : suffixes)
+      if (s.closed && (!best || objective.less(lasso_cost(s), lasso_cost(*best)))) best = &s;
+    return best;
+  };
+  auto note_solution = [&] {
+    if (!plan.stats.first_solution_s) {
+      plan.stats.first_solution_s = elapsed();
+      plan.stats.first_solution_iteration = it;
+    }
+  };
+  // Closing check of a suffix node back to the root (the edge is checked like every other).
+  auto try_close = [&](SuffixSearch& s, int n) {
+    Tree& t = s.grower->tree();
+    const Node& nd = t.node(n);
+    const Point& x = t.position(nd.pos).x;
+    const Point& root_x = t.position(t.node(s.root).pos).x;
+    if (n == s.root || (x - root_x).norm() > s.grower->step() + 1e-9) return;
+    const int q_root = t.node(s.root).q;
+    if (!product.has_transition(nd.q, q_root)) return;
+    const SegmentInfo seg = world.segment(x, root_x);
+    if (!seg.free || seg.length <= 1e-12) return;
+    const auto viol = product.edge_violation(seg.labels, nd.q, q_root);
+    if (!viol) return;
+    const Cost c = nd.cost + Cost{*viol, seg.length};
+    if (!s.closed || objective.less(c, s.cycle)) {
+      s.closed = true;
+      s.trivial = false;
+      s.best_node = n;
+      s.cycle = c;
+      note_solution();
+    }
+  };
+  auto start_suffix = [&](int prefix_node) {
+    const Node& pn = prefix.tree().node(prefix_node);
+    const Point x = prefix.tree().position(pn.pos).x;
+    SuffixSearch s;
+    s.prefix_node = prefix_node;
+    std::vector<bool> target(static_cast<std::size_t>(nba.num_states()), false);
+    target[static_cast<std::size_t>(pn.q)] = true;
+    std::vector<int> dist = guiding_distances(product, target, feasible);
+    // The root itself must leave and come back: distance 0 only after at least one move.
+    s.grower = std::make_unique<Grower>(world, product, objective, options, rng, dist);
+    s.grower->goal_point_ = x;
+    s.root = s.grower->root(x, pn.q);
+    // Trivial suffix: staying put, reading L(x) on a self-loop of the accepting state.
+    const int v = product.violation(prefix.tree().position(pn.pos).label, pn.q, pn.q);
+    if (v >= 0 && (options.relax || v == 0)) {
+      s.closed = true;
+      s.trivial = true;
+      s.cycle = Cost{v, 0.0};
+      note_solution();
+    }
+    suffixes.push_back(std::move(s));
+  };
+
+  const std::int64_t budget = options.iterations;
+  std::vector<bool> used_as_root;
+  for (it = 0; it < budget; ++it) {
+    if (stop()) break;
+    const bool grow_prefix = suffixes.empty() || it % 2 == 0;
+    if (grow_prefix) {
+      ++prefix_it;
+      for (int n : prefix.iterate()) {
+        if (!product.accepting(prefix.tree().node(n).q)) continue;
+        if (suffixes.size() < kMaxSuffixTrees) {
+          start_suffix(n);
+          continue;
+        }
+        // Pool full: replace the root with the worst prefix cost, unless it holds the best lasso.
+        const SuffixSearch* keep = best_suffix();
+        std::size_t worst = suffixes.size();
+        for (std::size_t k = 0; k < suffixes.size(); ++k) {
+          if (&suffixes[k] == keep) continue;
+          if (worst == suffixes.size() || objective.less(prefix.tree().node(suffixes[worst].prefix_node).cost,
+                                                        prefix.tree().node(suffixes[k].prefix_node).cost))
+            worst = k;
+        }
+        // Only a root with less violation replaces one (a shorter prefix alone would restart
+        // suffix searches endlessly; rewiring shortens the kept roots' prefixes anyway).
+        if (worst < suffixes.size() &&
+            prefix.tree().node(n).cost.violation < prefix.tree().node(suffixes[worst].prefix_node).cost.violation) {
+          suffixes.erase(suffixes.begin() + static_cast<long>(worst));
+          start_suffix(n);
+        }
+      }
+    } else {
+      ++suffix_it;
+      SuffixSearch& s = suffixes[round_robin++ % suffixes.size()];
+      if (s.trivial && s.cycle.violation == 0) continue;  // nothing to improve
+      for (int n : s.grower->iterate()) try_close(s, n);
+    }
+    if (progress && it % 256 == 0) progress(it, budget, best_suffix() != nullptr);
+  }
+  if (std::getenv("MVLTL_DEBUG_PLANNER"))
+    for (int q = 0; q < nba.num_states(); ++q)
+      std::fprintf(stderr, "q%d: %zu nodes, best violation %d\n", q, prefix.tree().nodes_in(q).size(),
+                   prefix.tree().best_violation(q));
+  plan.stats.iterations = it;
+  plan.stats.prefix_iterations = prefix_it;
+  plan.stats.suffix_iterations = suffix_it;
+  plan.stats.nodes = prefix.tree().num_nodes();
+  for (const auto& s : suffixes) plan.stats.nodes += s.grower->tree().num_nodes();
+
+  const SuffixSearch* best = best_suffix();
+  if (best) {
+    plan.found = true;
+    auto to_node = [&](const Tree& t, int n) {
+      const Node& nd = t.node(n);
+      return PathNode{t.position(nd.pos).x, nd.q, t.position(nd.pos).label};
+    };
+    for (int n : prefix.tree().path_to(best->prefix_node)) plan.prefix.push_back(to_node(prefix.tree(), n));
+    const Tree& st = best->grower->tree();
+    if (best->trivial) {
+      plan.suffix.push_back(to_node(st, best->root));
+    } else {
+      for (int n : st.path_to(best->best_node)) plan.suffix.push_back(to_node(st, n));
+      plan.suffix.push_back(to_node(st, best->root));
+    }
+    // Costs and violation steps, recomputed along the extracted path.
+    auto account = [&](const std::vector<PathNode>& path, const std::string& part, int& violation, double& length) {
+      violation = 0;
+      length = 0;
+      if (path.size() == 1 && part == "suffix") {  // trivial cycle: one self-loop read
+        const int v = product.violation(path[0].label, path[0].q, path[0].q);
+        if (v > 0) plan.violation_steps.push_back({part, 0, path[0].q, path[0].q, product.guard(path[0].q, path[0].q).to_string(plan.aps), path[0].label, v});
+        violation = std::max(v, 0);
+        return;
+      }
+      for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+        const SegmentInfo seg = world.segment(path[i].x, path[i + 1].x);
+        length += seg.length;
+        const int q = path[i].q, q2 = path[i + 1].q;
+        const int first = product.violation(seg.labels.front(), q, q2);
+        if (first > 0) plan.violation_steps.push_back({part, static_cast<int>(i), q, q2, product.guard(q, q2).to_string(plan.aps), seg.labels.front(), first});
+        violation += std::max(first, 0);
+        for (std::size_t j = 1; j + 1 < seg.labels.size(); ++j) {
+          const int d = product.violation(seg.labels[j], q2, q2);
+          if (d > 0) plan.violation_steps.push_back({part, static_cast<int>(i), q2, q2, product.guard(q2, q2).to_string(plan.aps), seg.labels[j], d});
+          violation += std::max(d, 0);
+        }
+      }
+    };
+    account(plan.prefix, "prefix", plan.violation_prefix, plan.prefix_length);
+    account(plan.suffix, "suffix", plan.violation_suffix, plan.suffix_length);
+    plan.feasible = plan.violation_total() == 0;
+    plan.objective = objective.scalar(Cost{plan.violation_total(), plan.prefix_length + options.suffix_weight * plan.suffix_length});
+    decompose(plan, nba);
+  }
+  plan.stats.time_s = elapsed();
+  if (progress) progress(it, budget, plan.found);
+  return plan;
+}
+
+Plan plan_spec(const spec::Spec& spec, const Termination& stop, const Progress& progress) {
+  const automata::Buchi nba = automata::translate(spec.task);
+  spec::check_task_aps(spec, nba.aps());
+  return plan_tlrrt(spec, nba, spec.planner, stop, progress);
+}
+
+}  // namespace mvltl::planning
