@@ -111,12 +111,14 @@ class Tree {
     by_q_.resize(static_cast<std::size_t>(product_.num_states()));
     best_violation_.resize(static_cast<std::size_t>(product_.num_states()), std::numeric_limits<int>::max());
     by_q_[static_cast<std::size_t>(q)].push_back(id);
-    note_violation(q, cost.violation);
+    note_violation(q, cost.violation, id);
     return id;
   }
 
   /// The least violation of any node in automaton state q (costs only decrease, so a
   /// running minimum is exact); INT_MAX when q has no node.
+  /// Nodes of state q with the least violation (may repeat a node; never stale).
+  const std::vector<int>& frontier(int q) const { return frontier_[static_cast<std::size_t>(q)]; }
   int best_violation(int q) const {
     return static_cast<std::size_t>(q) < best_violation_.size() ? best_violation_[static_cast<std::size_t>(q)] : std::numeric_limits<int>::max();
   }
@@ -156,7 +158,7 @@ class Tree {
       todo.pop_back();
       Node& x = nodes_[static_cast<std::size_t>(m)];
       x.cost = Cost{x.cost.violation + delta.violation, x.cost.length + delta.length};
-      note_violation(x.q, x.cost.violation);
+      note_violation(x.q, x.cost.violation, m);
       todo.insert(todo.end(), x.children.begin(), x.children.end());
     }
   }
@@ -170,11 +172,16 @@ class Tree {
 
  private:
   const Point& point(int id) const { return id < 0 ? query_ : positions_[static_cast<std::size_t>(id)].x; }
-  void note_violation(int q, int v) {
+  void note_violation(int q, int v, int node) {
     auto& b = best_violation_[static_cast<std::size_t>(q)];
-    b = std::min(b, v);
+    frontier_.resize(best_violation_.size());
+    auto& f = frontier_[static_cast<std::size_t>(q)];
+    if (v < b) { b = v; f.clear(); }
+    if (v == b) f.push_back(node);
   }
   std::vector<int> best_violation_;
+  std::vector<std::vector<int>> frontier_;  // per q: nodes whose violation is best_violation_[q]
+
 
   const World& world_;
   const RelaxedProduct& product_;
@@ -191,9 +198,10 @@ class Tree {
 class Grower {
  public:
   Grower(const World& world, const RelaxedProduct& product, const Objective& objective,
-         const spec::PlannerOptions& opt, std::mt19937_64& rng, std::vector<int> target_dist)
+         const spec::PlannerOptions& opt, std::mt19937_64& rng, std::vector<int> target_dist,
+         std::function<bool(int, int)> feasible)
       : world_(world), product_(product), objective_(objective), opt_(opt), rng_(rng),
-        target_dist_(std::move(target_dist)), tree_(world, product, objective) {
+        target_dist_(std::move(target_dist)), feasible_(std::move(feasible)), tree_(world, product, objective) {
     const Point lo = world.ws.bounds.min, hi = world.ws.bounds.max;
     double volume = 1.0;
     for (int i = 0; i < world.dim; ++i) volume *= std::max(hi[i] - lo[i], 1e-9);
@@ -303,17 +311,18 @@ class Grower {
       if (v < bv || (v == bv && d < target_dist_[static_cast<std::size_t>(best_q)])) best_q = q;
     }
     if (best_q < 0) return false;
-    const auto& nodes = tree_.nodes_in(best_q);
-    std::uniform_int_distribution<std::size_t> pick(0, nodes.size() - 1);
-    int v = nodes[pick(rng_)];
-    for (int attempt = 0; attempt < 16 && tree_.node(v).cost.violation > tree_.best_violation(best_q); ++attempt) {
-      const int w = nodes[pick(rng_)];
-      if (tree_.node(w).cost.violation < tree_.node(v).cost.violation) v = w;
-    }
+    const auto& nodes = tree_.frontier(best_q);
+    const int v = nodes[std::uniform_int_distribution<std::size_t>(0, nodes.size() - 1)(rng_)];
     std::vector<int> closer;
     for (int q2 : product_.successors(best_q))
-      if (target_dist_[static_cast<std::size_t>(q2)] >= 0 && target_dist_[static_cast<std::size_t>(q2)] < target_dist_[static_cast<std::size_t>(best_q)])
+      if (q2 != best_q && target_dist_[static_cast<std::size_t>(q2)] >= 0 &&
+          target_dist_[static_cast<std::size_t>(q2)] < target_dist_[static_cast<std::size_t>(best_q)] && feasible_(best_q, q2))
         closer.push_back(q2);
+    if (closer.empty())  // an infeasible task: any step closer, paying violation
+      for (int q2 : product_.successors(best_q))
+        if (q2 != best_q && target_dist_[static_cast<std::size_t>(q2)] >= 0 &&
+            target_dist_[static_cast<std::size_t>(q2)] < target_dist_[static_cast<std::size_t>(best_q)])
+          closer.push_back(q2);
     if (closer.empty()) return false;
     const int q2 = closer[std::uniform_int_distribution<std::size_t>(0, closer.size() - 1)(rng_)];
     from = tree_.position(tree_.node(v).pos).x;
@@ -403,6 +412,7 @@ class Grower {
   const spec::PlannerOptions& opt_;
   std::mt19937_64& rng_;
   std::vector<int> target_dist_;
+  std::function<bool(int, int)> feasible_;  // transitions some point can enable
   Tree tree_;
   double gamma_ = 1.0;
   std::uniform_real_distribution<double> u01_{0.0, 1.0};
@@ -501,12 +511,11 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
   std::vector<bool> accepting_on_cycle(static_cast<std::size_t>(nba.num_states()), false);
   for (int q = 0; q < nba.num_states(); ++q)
     accepting_on_cycle[static_cast<std::size_t>(q)] = product.distance_to_acceptance()[static_cast<std::size_t>(q)] == 0;
-  Grower prefix(world, product, objective, options, rng, guiding_distances(product, accepting_on_cycle, feasible));
+  Grower prefix(world, product, objective, options, rng, guiding_distances(product, accepting_on_cycle, feasible), feasible);
   prefix.root(spec.start, nba.initial());
   std::vector<SuffixSearch> suffixes;
-  constexpr std::size_t kMaxSuffixTrees = 4;
+  constexpr std::size_t kMaxSuffixTrees = 2;
   std::int64_t it = 0, prefix_it = 0, suffix_it = 0;
-  std::size_t round_robin = 0;
 
   auto lasso_cost = [&](const SuffixSearch& s) {
     const Cost pre = prefix.tree().node(s.prefix_node).cost;
@@ -519,10 +528,14 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
       if (s.closed && (!best || objective.less(lasso_cost(s), lasso_cost(*best)))) best = &s;
     return best;
   };
-  auto note_solution = [&] {
+  auto note_solution = [&](const SuffixSearch& s) {
     if (!plan.stats.first_solution_s) {
       plan.stats.first_solution_s = elapsed();
       plan.stats.first_solution_iteration = it;
+    }
+    if (!plan.stats.first_feasible_s && lasso_cost(s).violation == 0) {
+      plan.stats.first_feasible_s = elapsed();
+      plan.stats.first_feasible_iteration = it;
     }
   };
   // Closing check of a suffix node back to the root (the edge is checked like every other).
@@ -544,7 +557,7 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
       s.trivial = false;
       s.best_node = n;
       s.cycle = c;
-      note_solution();
+      note_solution(s);
     }
   };
   auto start_suffix = [&](int prefix_node) {
@@ -556,7 +569,7 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
     target[static_cast<std::size_t>(pn.q)] = true;
     std::vector<int> dist = guiding_distances(product, target, feasible);
     // The root itself must leave and come back: distance 0 only after at least one move.
-    s.grower = std::make_unique<Grower>(world, product, objective, options, rng, dist);
+    s.grower = std::make_unique<Grower>(world, product, objective, options, rng, dist, feasible);
     s.grower->goal_point_ = x;
     s.root = s.grower->root(x, pn.q);
     // Trivial suffix: staying put, reading L(x) on a self-loop of the accepting state.
@@ -565,53 +578,104 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
       s.closed = true;
       s.trivial = true;
       s.cycle = Cost{v, 0.0};
-      note_solution();
+      note_solution(s);
     }
     suffixes.push_back(std::move(s));
   };
 
+  // A new accepting prefix node becomes a suffix root while the pool has room; when full it
+  // replaces the root of most violation (never the one holding the best lasso) if it has less.
+  auto offer_root = [&](int n) {
+    for (const auto& s : suffixes)
+      if (s.prefix_node == n) return;
+    if (suffixes.size() < kMaxSuffixTrees) {
+      start_suffix(n);
+      return;
+    }
+    const SuffixSearch* keep = best_suffix();
+    std::size_t worst = suffixes.size();
+    for (std::size_t k = 0; k < suffixes.size(); ++k) {
+      if (&suffixes[k] == keep) continue;
+      if (worst == suffixes.size() || objective.less(prefix.tree().node(suffixes[worst].prefix_node).cost,
+                                                    prefix.tree().node(suffixes[k].prefix_node).cost))
+        worst = k;
+    }
+    if (worst < suffixes.size() &&
+        prefix.tree().node(n).cost.violation < prefix.tree().node(suffixes[worst].prefix_node).cost.violation) {
+      suffixes.erase(suffixes.begin() + static_cast<long>(worst));
+      start_suffix(n);
+    }
+  };
   const std::int64_t budget = options.iterations;
   std::vector<bool> used_as_root;
-  for (it = 0; it < budget; ++it) {
-    if (stop()) break;
-    const bool grow_prefix = suffixes.empty() || it % 2 == 0;
-    if (grow_prefix) {
-      ++prefix_it;
-      for (int n : prefix.iterate()) {
-        if (!product.accepting(prefix.tree().node(n).q)) continue;
-        if (suffixes.size() < kMaxSuffixTrees) {
-          start_suffix(n);
-          continue;
+  // Phase 1 (TL-RRT*): the prefix tree alone, `iterations` times. Accepting nodes get a
+  // provisional root (its stay-put cycle, if any, is a first plan), not yet a suffix tree.
+  const double phase1_time = options.time_limit ? *options.time_limit / 3.0 : std::numeric_limits<double>::infinity();
+  auto check_feasible = [&] {
+    if (!plan.stats.first_feasible_s && !suffixes.empty())  // prefix rewiring can make a lasso feasible
+      if (const SuffixSearch* b = best_suffix(); b && lasso_cost(*b).violation == 0) note_solution(*b);
+  };
+  for (; prefix_it < budget && !stop() && elapsed() < phase1_time; ++prefix_it, ++it) {
+    for (int n : prefix.iterate())
+      if (product.accepting(prefix.tree().node(n).q)) offer_root(n);
+    if (prefix_it % 32 == 0)  // rewiring lowers the cost of existing accepting nodes
+      for (int q = 0; q < nba.num_states(); ++q)
+        if (product.accepting(q) && !prefix.tree().nodes_in(q).empty()) {
+          int best_node = -1;
+          for (int m : prefix.tree().frontier(q))
+            if (best_node < 0 || objective.less(prefix.tree().node(m).cost, prefix.tree().node(best_node).cost)) best_node = m;
+          if (best_node >= 0) offer_root(best_node);
         }
-        // Pool full: replace the root with the worst prefix cost, unless it holds the best lasso.
-        const SuffixSearch* keep = best_suffix();
-        std::size_t worst = suffixes.size();
-        for (std::size_t k = 0; k < suffixes.size(); ++k) {
-          if (&suffixes[k] == keep) continue;
-          if (worst == suffixes.size() || objective.less(prefix.tree().node(suffixes[worst].prefix_node).cost,
-                                                        prefix.tree().node(suffixes[k].prefix_node).cost))
-            worst = k;
-        }
-        // Only a root with less violation replaces one (a shorter prefix alone would restart
-        // suffix searches endlessly; rewiring shortens the kept roots' prefixes anyway).
-        if (worst < suffixes.size() &&
-            prefix.tree().node(n).cost.violation < prefix.tree().node(suffixes[worst].prefix_node).cost.violation) {
-          suffixes.erase(suffixes.begin() + static_cast<long>(worst));
-          start_suffix(n);
-        }
-      }
-    } else {
-      ++suffix_it;
-      SuffixSearch& s = suffixes[round_robin++ % suffixes.size()];
-      if (s.trivial && s.cycle.violation == 0) continue;  // nothing to improve
-      for (int n : s.grower->iterate()) try_close(s, n);
+    check_feasible();
+    if (progress && it % 256 == 0) progress(it, 3 * budget, best_suffix() != nullptr);
+  }
+  // Phase 2: suffix trees from the best accepting prefix nodes (fresh, so that each gets the
+  // full budget from a root of least violation), `iterations` each, round robin.
+  {
+    std::vector<int> roots;
+    for (int q = 0; q < nba.num_states(); ++q)
+      if (product.accepting(q))
+        for (int m : prefix.tree().nodes_in(q)) roots.push_back(m);
+    std::sort(roots.begin(), roots.end(), [&](int a, int b) { return objective.less(prefix.tree().node(a).cost, prefix.tree().node(b).cost); });
+    const SuffixSearch* best_now = best_suffix();
+    std::vector<SuffixSearch> kept;
+    if (best_now) {  // keep the provisional lasso in case the suffix trees find nothing better
+      for (auto& sf : suffixes)
+        if (&sf == best_now) kept.push_back(std::move(sf));
     }
-    if (progress && it % 256 == 0) progress(it, budget, best_suffix() != nullptr);
+    suffixes = std::move(kept);
+    for (std::size_t k = 0; k < roots.size() && suffixes.size() < kMaxSuffixTrees + (best_now ? 1 : 0); ++k) {
+      bool dup = false;
+      for (const auto& sf : suffixes) dup = dup || sf.prefix_node == roots[k];
+      if (!dup) start_suffix(roots[k]);
+    }
+  }
+  std::vector<std::int64_t> grown(suffixes.size(), 0);
+  for (bool any = true; any && !stop();) {
+    any = false;
+    for (std::size_t k = 0; k < suffixes.size() && !stop(); ++k) {
+      SuffixSearch& sf = suffixes[k];
+      if (grown[k] >= budget || (sf.trivial && sf.cycle.violation == 0)) continue;
+      any = true;
+      ++grown[k];
+      ++suffix_it;
+      ++it;
+      for (int n : sf.grower->iterate()) try_close(sf, n);
+      check_feasible();
+      if (progress && it % 256 == 0) progress(it, 3 * budget, best_suffix() != nullptr);
+    }
   }
   if (std::getenv("MVLTL_DEBUG_PLANNER"))
     for (int q = 0; q < nba.num_states(); ++q)
       std::fprintf(stderr, "q%d: %zu nodes, best violation %d\n", q, prefix.tree().nodes_in(q).size(),
                    prefix.tree().best_violation(q));
+  if (std::getenv("MVLTL_DEBUG_PLANNER"))
+    for (const auto& sf : suffixes) {
+      std::fprintf(stderr, "suffix root q%d prefix viol %d closed %d trivial %d cycle %d/%.2f nodes %zu:", prefix.tree().node(sf.prefix_node).q,
+                   prefix.tree().node(sf.prefix_node).cost.violation, sf.closed, sf.trivial, sf.cycle.violation, sf.cycle.length, sf.grower->tree().num_nodes());
+      for (int q = 0; q < nba.num_states(); ++q) std::fprintf(stderr, " q%d:%d", q, sf.grower->tree().best_violation(q));
+      std::fprintf(stderr, "\n");
+    }
   plan.stats.iterations = it;
   plan.stats.prefix_iterations = prefix_it;
   plan.stats.suffix_iterations = suffix_it;
@@ -664,7 +728,7 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
     decompose(plan, nba);
   }
   plan.stats.time_s = elapsed();
-  if (progress) progress(it, budget, plan.found);
+  if (progress) progress(it, it, plan.found);
   return plan;
 }
 

@@ -55,6 +55,9 @@ struct PlanStats {
   double time_s = 0.0;
   std::optional<double> first_solution_s;          ///< when the first complete lasso was found
   std::optional<std::int64_t> first_solution_iteration;
+  /// When the first lasso of violation 0 was found (none on an infeasible task).
+  std::optional<double> first_feasible_s;
+  std::optional<std::int64_t> first_feasible_iteration;
 };
 
 struct Plan {
