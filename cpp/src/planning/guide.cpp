@@ -69,6 +69,10 @@ const std::vector<int>& RegionGuide::field(const std::string& region) {
   return fields_.back().second;
 }
 
+int RegionGuide::distance(const geometry::Point& p, const std::string& region) {
+  return field(region)[static_cast<std::size_t>(cell_of(p))];
+}
+
 std::optional<geometry::Point> RegionGuide::toward(const geometry::Point& from, const std::string& region, double distance,
                                                    std::mt19937_64& rng) {
   const std::vector<int>& f = field(region);

@@ -157,8 +157,9 @@ class Tree {
       const int m = todo.back();
       todo.pop_back();
       Node& x = nodes_[static_cast<std::size_t>(m)];
+      const int old_violation = x.cost.violation;
       x.cost = Cost{x.cost.violation + delta.violation, x.cost.length + delta.length};
-      note_violation(x.q, x.cost.violation, m);
+      if (x.cost.violation != old_violation) note_violation(x.q, x.cost.violation, m);
       todo.insert(todo.end(), x.children.begin(), x.children.end());
     }
   }
@@ -299,20 +300,25 @@ class Grower {
   }
 
   bool biased(Point& from, Point& target) {
-    // The most promising automaton state: least violation so far, then closest to the
-    // target (in the relaxed product every state is reached at once, by violating; growing
-    // from those nodes would only spread violation).
-    int best_q = -1;
+    // The most promising automaton states: those not dominated in (least violation so far,
+    // distance to the target); one of them at random. Least violation alone would keep
+    // pushing at a sealed goal forever; distance alone would spread violation (in the relaxed
+    // product every state is reached at once, by violating).
+    std::vector<int> pareto;
     for (int q = 0; q < product_.num_states(); ++q) {
       const int d = target_dist_[static_cast<std::size_t>(q)];
       if (d <= 0 || tree_.nodes_in(q).empty()) continue;
-      if (best_q < 0) { best_q = q; continue; }
-      const int v = tree_.best_violation(q), bv = tree_.best_violation(best_q);
-      if (v < bv || (v == bv && d < target_dist_[static_cast<std::size_t>(best_q)])) best_q = q;
+      bool dominated = false;
+      for (int r = 0; r < product_.num_states() && !dominated; ++r) {
+        const int dr = target_dist_[static_cast<std::size_t>(r)];
+        if (r == q || dr <= 0 || tree_.nodes_in(r).empty()) continue;
+        const int v = tree_.best_violation(q), vr = tree_.best_violation(r);
+        dominated = vr <= v && dr <= d && (vr < v || dr < d);
+      }
+      if (!dominated) pareto.push_back(q);
     }
-    if (best_q < 0) return false;
-    const auto& nodes = tree_.frontier(best_q);
-    const int v = nodes[std::uniform_int_distribution<std::size_t>(0, nodes.size() - 1)(rng_)];
+    if (pareto.empty()) return false;
+    const int best_q = pareto[std::uniform_int_distribution<std::size_t>(0, pareto.size() - 1)(rng_)];
     std::vector<int> closer;
     for (int q2 : product_.successors(best_q))
       if (q2 != best_q && target_dist_[static_cast<std::size_t>(q2)] >= 0 &&
@@ -325,27 +331,41 @@ class Grower {
           closer.push_back(q2);
     if (closer.empty()) return false;
     const int q2 = closer[std::uniform_int_distribution<std::size_t>(0, closer.size() - 1)(rng_)];
-    from = tree_.position(tree_.node(v).pos).x;
-    if (goal_point_ && target_dist_[static_cast<std::size_t>(q2)] == 0 && u01_(rng_) < 0.5) {
-      target = *goal_point_;
-      return true;
-    }
     // Regions named positively by some cube of the guard.
     std::vector<std::size_t> regions;
     for (const auto& cube : product_.guard(best_q, q2).cubes())
       for (std::size_t i = 0; i < world_.labeler.aps().size(); ++i)
         if ((cube.pos >> i & 1) && world_.ws.find_region(world_.labeler.aps()[i])) regions.push_back(i);
-    if (regions.empty()) {
+    const std::string* name = regions.empty() ? nullptr
+        : &world_.labeler.aps()[regions[std::uniform_int_distribution<std::size_t>(0, regions.size() - 1)(rng_)]];
+    // The node to grow: of least violation in best_q and, by a small tournament, nearest to
+    // the region along free space (growing random nodes of a large tree creeps too slowly).
+    const auto& nodes = tree_.frontier(best_q);
+    std::uniform_int_distribution<std::size_t> pick(0, nodes.size() - 1);
+    int v = nodes[pick(rng_)];
+    if (name) {
+      int best_d = world_.guide.distance(tree_.position(tree_.node(v).pos).x, *name);
+      for (int k = 0; k < 8; ++k) {
+        const int w = nodes[pick(rng_)];
+        const int d = world_.guide.distance(tree_.position(tree_.node(w).pos).x, *name);
+        if (d >= 0 && (best_d < 0 || d < best_d)) { v = w; best_d = d; }
+      }
+    }
+    from = tree_.position(tree_.node(v).pos).x;
+    if (goal_point_ && target_dist_[static_cast<std::size_t>(q2)] == 0 && u01_(rng_) < 0.5) {
+      target = *goal_point_;
+      return true;
+    }
+    if (!name) {
       target = goal_point_ && target_dist_[static_cast<std::size_t>(q2)] == 0 ? *goal_point_ : uniform_point();
       return true;
     }
-    const std::string& name = world_.labeler.aps()[regions[std::uniform_int_distribution<std::size_t>(0, regions.size() - 1)(rng_)]];
     // Toward the region along a shortest free route (TL-RRT*'s biased step); inside it when
     // the grid finds no route (a sealed goal: the relaxed product then pays the violation).
-    if (auto p = world_.guide.toward(from, name, step(), rng_)) {
+    if (auto p = world_.guide.toward(from, *name, 0.5 * step(), rng_)) {
       target = *p;
     } else {
-      target = point_in(world_.ws.find_region(name)->shape);
+      target = point_in(world_.ws.find_region(*name)->shape);
     }
     return true;
   }
@@ -627,6 +647,12 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
           if (best_node >= 0) offer_root(best_node);
         }
     check_feasible();
+    if (std::getenv("MVLTL_DEBUG_PLANNER") && prefix_it % 500 == 0) {
+      std::fprintf(stderr, "it %ld:", (long)prefix_it);
+      for (int q = 0; q < nba.num_states(); ++q)
+        if (!prefix.tree().nodes_in(q).empty()) std::fprintf(stderr, " q%d v%d f%zu", q, prefix.tree().best_violation(q), prefix.tree().frontier(q).size());
+      std::fprintf(stderr, "\n");
+    }
     if (progress && it % 256 == 0) progress(it, 3 * budget, best_suffix() != nullptr);
   }
   // Phase 2: suffix trees from the best accepting prefix nodes (fresh, so that each gets the

@@ -21,6 +21,9 @@ class RegionGuide {
   /// A point about `distance` along a shortest free route from `from` to the region named
   /// `region` (with a little Gaussian noise); nullopt when the region is unreachable from
   /// `from` on the grid or unknown.
+  /// Grid steps from `p` to the region along free cells; -1 when unreachable or unknown.
+  int distance(const geometry::Point& p, const std::string& region);
+
   std::optional<geometry::Point> toward(const geometry::Point& from, const std::string& region, double distance,
                                         std::mt19937_64& rng);
 
