@@ -4,15 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <map>
 #include <random>
 #include <stdexcept>
-
-#include <iostream>  // OMPL 1.5's GNAT header uses std::cout without including it
-#include <ompl/datastructures/NearestNeighborsGNATNoThreadSafety.h>
 
 #include "mvltl/automata/io.hpp"
 #include "mvltl/automata/reduce.hpp"
@@ -22,6 +17,7 @@
 #include "mvltl/planning/decompose.hpp"
 #include "mvltl/planning/guide.hpp"
 #include "mvltl/planning/product.hpp"
+#include "product_tree.hpp"
 
 namespace mvltl::planning {
 
@@ -39,161 +35,11 @@ Termination Termination::operator||(const Termination& other) const {
 namespace {
 
 using geometry::Point;
-
-// A sampled position shared by all automaton states (one product node per (x, q)).
-struct Position {
-  Point x;
-  std::uint64_t label = 0;
-  std::vector<std::int8_t> leave;  // D_V(label, q -> q') for all pairs (q * |Q| + q'); -1: none
-};
-
-// Segment facts computed once per pair of positions and reused for every automaton state.
-struct SegmentInfo {
-  bool free = false;
-  double length = 0.0;
-  std::vector<std::uint64_t> labels;  // label trace a -> b (first = L(a), last = L(b))
-};
-
-struct Node {
-  int pos = 0;
-  int q = 0;
-  int parent = -1;
-  Cost cost;
-  std::vector<int> children;
-};
-
-// The workspace side shared by the trees.
-struct World {
-  const geometry::Workspace& ws;
-  geometry::FclCollisionChecker checker;
-  geometry::Labeler labeler;
-  int dim;
-  mutable RegionGuide guide;
-  World(const geometry::Workspace& w, std::vector<std::string> aps)
-      : ws(w), checker(w), labeler(w, std::move(aps)), dim(w.dimension), guide(w, checker) {}
-
-  SegmentInfo segment(const Point& a, const Point& b) const {
-    SegmentInfo s;
-    s.length = (b - a).norm();
-    s.free = checker.segment_free(a, b);
-    if (s.free)
-      for (const auto& span : labeler.trace(a, b)) s.labels.push_back(span.mask);
-    return s;
-  }
-};
-
-// A tree over the product: nodes owned by a vector, positions indexed by OMPL's GNAT.
-class Tree {
- public:
-  Tree(const World& world, const RelaxedProduct& product, const Objective& objective)
-      : world_(world), product_(product), objective_(objective) {
-    index_.setDistanceFunction([this](const int& a, const int& b) { return (point(a) - point(b)).norm(); });
-  }
-
-  int add_position(const Point& x) {
-    Position p{x, world_.labeler.mask(x), {}};
-    const int nq = product_.num_states();
-    p.leave.resize(static_cast<std::size_t>(nq * nq));
-    for (int q = 0; q < nq; ++q)
-      for (int q2 = 0; q2 < nq; ++q2)
-        p.leave[static_cast<std::size_t>(q * nq + q2)] = static_cast<std::int8_t>(std::min(product_.violation(p.label, q, q2), 127));
-    positions_.push_back(std::move(p));
-    by_pos_.emplace_back(static_cast<std::size_t>(product_.num_states()), -1);
-    const int id = static_cast<int>(positions_.size()) - 1;
-    index_.add(id);
-    return id;
-  }
-  int add_node(int pos, int q, int parent, Cost cost) {
-    nodes_.push_back(Node{pos, q, parent, cost, {}});
-    const int id = static_cast<int>(nodes_.size()) - 1;
-    by_pos_[static_cast<std::size_t>(pos)][static_cast<std::size_t>(q)] = id;
-    if (parent >= 0) nodes_[static_cast<std::size_t>(parent)].children.push_back(id);
-    by_q_.resize(static_cast<std::size_t>(product_.num_states()));
-    best_violation_.resize(static_cast<std::size_t>(product_.num_states()), std::numeric_limits<int>::max());
-    by_q_[static_cast<std::size_t>(q)].push_back(id);
-    note_violation(q, cost.violation, id);
-    return id;
-  }
-
-  /// The least violation of any node in automaton state q (costs only decrease, so a
-  /// running minimum is exact); INT_MAX when q has no node.
-  /// Nodes of state q with the least violation (may repeat a node; never stale).
-  const std::vector<int>& frontier(int q) const { return frontier_[static_cast<std::size_t>(q)]; }
-  int best_violation(int q) const {
-    return static_cast<std::size_t>(q) < best_violation_.size() ? best_violation_[static_cast<std::size_t>(q)] : std::numeric_limits<int>::max();
-  }
-
-  int nearest(const Point& x) {
-    query_ = x;
-    return index_.nearest(-1);
-  }
-  std::vector<int> within(const Point& x, double r) {
-    query_ = x;
-    std::vector<int> out;
-    index_.nearestR(-1, r, out);
-    return out;
-  }
-
-  const Position& position(int p) const { return positions_[static_cast<std::size_t>(p)]; }
-  const Node& node(int n) const { return nodes_[static_cast<std::size_t>(n)]; }
-  int node_at(int pos, int q) const { return by_pos_[static_cast<std::size_t>(pos)][static_cast<std::size_t>(q)]; }
-  const std::vector<int>& nodes_in(int q) const {
-    static const std::vector<int> none;
-    return static_cast<std::size_t>(q) < by_q_.size() ? by_q_[static_cast<std::size_t>(q)] : none;
-  }
-  std::size_t num_nodes() const { return nodes_.size(); }
-  std::size_t num_positions() const { return positions_.size(); }
-
-  // Moves node n under a new parent and updates the costs of its subtree.
-  void reparent(int n, int parent, Cost cost) {
-    Node& nd = nodes_[static_cast<std::size_t>(n)];
-    auto& siblings = nodes_[static_cast<std::size_t>(nd.parent)].children;
-    siblings.erase(std::find(siblings.begin(), siblings.end(), n));
-    nd.parent = parent;
-    nodes_[static_cast<std::size_t>(parent)].children.push_back(n);
-    const Cost delta{cost.violation - nd.cost.violation, cost.length - nd.cost.length};
-    std::vector<int> todo{n};
-    while (!todo.empty()) {
-      const int m = todo.back();
-      todo.pop_back();
-      Node& x = nodes_[static_cast<std::size_t>(m)];
-      const int old_violation = x.cost.violation;
-      x.cost = Cost{x.cost.violation + delta.violation, x.cost.length + delta.length};
-      if (x.cost.violation != old_violation) note_violation(x.q, x.cost.violation, m);
-      todo.insert(todo.end(), x.children.begin(), x.children.end());
-    }
-  }
-
-  std::vector<int> path_to(int n) const {
-    std::vector<int> path;
-    for (int m = n; m >= 0; m = node(m).parent) path.push_back(m);
-    std::reverse(path.begin(), path.end());
-    return path;
-  }
-
- private:
-  const Point& point(int id) const { return id < 0 ? query_ : positions_[static_cast<std::size_t>(id)].x; }
-  void note_violation(int q, int v, int node) {
-    auto& b = best_violation_[static_cast<std::size_t>(q)];
-    frontier_.resize(best_violation_.size());
-    auto& f = frontier_[static_cast<std::size_t>(q)];
-    if (v < b) { b = v; f.clear(); }
-    if (v == b) f.push_back(node);
-  }
-  std::vector<int> best_violation_;
-  std::vector<std::vector<int>> frontier_;  // per q: nodes whose violation is best_violation_[q]
-
-
-  const World& world_;
-  const RelaxedProduct& product_;
-  const Objective& objective_;
-  std::vector<Position> positions_;
-  std::vector<std::vector<int>> by_pos_;  // position -> node per automaton state (-1: none)
-  std::vector<std::vector<int>> by_q_;
-  std::vector<Node> nodes_;
-  ompl::NearestNeighborsGNATNoThreadSafety<int> index_;
-  Point query_ = Point::Zero();
-};
+using detail::Node;
+using detail::Position;
+using detail::SegmentInfo;
+using detail::Tree;
+using detail::World;
 
 // One TL-RRT* tree growing toward automaton states with distance 0 in `target_dist`.
 class Grower {
@@ -647,12 +493,6 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
           if (best_node >= 0) offer_root(best_node);
         }
     check_feasible();
-    if (std::getenv("MVLTL_DEBUG_PLANNER") && prefix_it % 500 == 0) {
-      std::fprintf(stderr, "it %ld:", (long)prefix_it);
-      for (int q = 0; q < nba.num_states(); ++q)
-        if (!prefix.tree().nodes_in(q).empty()) std::fprintf(stderr, " q%d v%d f%zu", q, prefix.tree().best_violation(q), prefix.tree().frontier(q).size());
-      std::fprintf(stderr, "\n");
-    }
     if (progress && it % 256 == 0) progress(it, 3 * budget, best_suffix() != nullptr);
   }
   // Phase 2: suffix trees from the best accepting prefix nodes (fresh, so that each gets the
@@ -691,17 +531,6 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
       if (progress && it % 256 == 0) progress(it, 3 * budget, best_suffix() != nullptr);
     }
   }
-  if (std::getenv("MVLTL_DEBUG_PLANNER"))
-    for (int q = 0; q < nba.num_states(); ++q)
-      std::fprintf(stderr, "q%d: %zu nodes, best violation %d\n", q, prefix.tree().nodes_in(q).size(),
-                   prefix.tree().best_violation(q));
-  if (std::getenv("MVLTL_DEBUG_PLANNER"))
-    for (const auto& sf : suffixes) {
-      std::fprintf(stderr, "suffix root q%d prefix viol %d closed %d trivial %d cycle %d/%.2f nodes %zu:", prefix.tree().node(sf.prefix_node).q,
-                   prefix.tree().node(sf.prefix_node).cost.violation, sf.closed, sf.trivial, sf.cycle.violation, sf.cycle.length, sf.grower->tree().num_nodes());
-      for (int q = 0; q < nba.num_states(); ++q) std::fprintf(stderr, " q%d:%d", q, sf.grower->tree().best_violation(q));
-      std::fprintf(stderr, "\n");
-    }
   plan.stats.iterations = it;
   plan.stats.prefix_iterations = prefix_it;
   plan.stats.suffix_iterations = suffix_it;
