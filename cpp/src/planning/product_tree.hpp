@@ -100,14 +100,25 @@ class Tree {
     return static_cast<std::size_t>(q) < best_violation_.size() ? best_violation_[static_cast<std::size_t>(q)] : std::numeric_limits<int>::max();
   }
 
+  // Queries are made deterministic: GNAT breaks distance ties by element address, so equal
+  // distances (e.g. a suffix root re-added at x*) are ordered by position id here.
   int nearest(const Point& x) {
     query_ = x;
-    return index_.nearest(-1);
+    std::vector<int> out;
+    index_.nearestK(-1, 2, out);
+    return out.size() == 2 && distance_to(out[1], x) == distance_to(out[0], x) ? std::min(out[0], out[1]) : out[0];
   }
-  std::vector<int> within(const Point& x, double r) {
+  /// The at most `k` nearest positions within radius r, ordered by (distance, id): the
+  /// k-nearest cap of RRT* keeps near sets small where biased sampling clusters nodes.
+  std::vector<int> near(const Point& x, double r, std::size_t k) {
     query_ = x;
     std::vector<int> out;
-    index_.nearestR(-1, r, out);
+    index_.nearestK(-1, k, out);
+    out.erase(std::remove_if(out.begin(), out.end(), [&](int p) { return distance_to(p, x) > r; }), out.end());
+    std::sort(out.begin(), out.end(), [&](int a, int b) {
+      const double da = distance_to(a, x), db = distance_to(b, x);
+      return da != db ? da < db : a < b;
+    });
     return out;
   }
 
@@ -150,6 +161,7 @@ class Tree {
 
  private:
   const Point& point(int id) const { return id < 0 ? query_ : positions_[static_cast<std::size_t>(id)].x; }
+  double distance_to(int id, const Point& x) const { return (point(id) - x).norm(); }
   void note_violation(int q, int v, int node) {
     auto& b = best_violation_[static_cast<std::size_t>(q)];
     frontier_.resize(best_violation_.size());

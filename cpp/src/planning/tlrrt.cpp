@@ -77,7 +77,9 @@ class Grower {
   std::vector<int> connect(const Point& x_new) {
     const std::size_t n = tree_.num_positions() + 1;
     const double radius = std::min(gamma_ * std::pow(std::log(static_cast<double>(n)) / static_cast<double>(n), 1.0 / world_.dim), step());
-    std::vector<int> near = tree_.within(x_new, std::max(radius, 1e-9));
+    // k-nearest RRT*: k = e (1 + 1/d) log n (Karaman & Frazzoli 2011), also within the radius.
+    const auto k = static_cast<std::size_t>(std::ceil(M_E * (1.0 + 1.0 / world_.dim) * std::log(static_cast<double>(n)))) + 1;
+    std::vector<int> near = tree_.near(x_new, std::max(radius, 1e-9), k);
     const int nearest = tree_.nearest(x_new);
     if (std::find(near.begin(), near.end(), nearest) == near.end() && (tree_.position(nearest).x - x_new).norm() <= step() + 1e-9)
       near.push_back(nearest);
