@@ -51,3 +51,9 @@ if(MVLTL_BUILD_TESTS AND NOT SKBUILD)
   include(Catch)
   catch_discover_tests(mvltl_tests)
 endif()
+
+# benchmark apps
+if(NOT SKBUILD)
+  add_executable(bench_ompl_rrtstar cpp/apps/bench_ompl_rrtstar.cpp)
+  target_link_libraries(bench_ompl_rrtstar PRIVATE mvltl_core)
+endif()

@@ -1,13 +1,29 @@
 // mvplan: the standalone command-line front end of the C++ engine (JSON/HOA out).
 // Subcommands: ltl2nba (translate a formula), plan (TL-RRT* on a spec file; see --help).
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <iostream>
+#include <limits>
+#include <optional>
+#include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "mvltl/automata/io.hpp"
 #include "mvltl/automata/translate.hpp"
+#include "mvltl/ltl/formula.hpp"
 #include "mvltl/ltl/parser.hpp"
+#include "mvltl/planning/plan_json.hpp"
+#include "mvltl/planning/tlrrt.hpp"
+#include "mvltl/spec/spec.hpp"
 
 namespace {
 
@@ -16,6 +32,7 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  ltl2nba FORMULA   translate an LTL formula to a Buchi automaton\n"
+    "  plan SPEC         minimum-violation TL-RRT* plan for a workspace + task file (JSON out)\n"
     "\n"
     "Run 'mvplan <command> --help' for the options of a command.\n";
 
@@ -30,6 +47,33 @@ constexpr const char* kLtl2nbaUsage =
     "  --state-based   accepting states instead of accepting transitions\n"
     "  --no-simplify   skip the LTL rewriting before translation\n"
     "exit status: 0 on success, 2 on a malformed formula or bad option\n";
+
+constexpr const char* kPlanUsage =
+    "usage: mvplan plan SPEC [--task LTL | --nba FILE.hoa] [--out PLAN.json] [--seed N]\n"
+    "                        [--iterations N] [--time-limit S] [--no-relax] [--beta B] [--step S]\n"
+    "                        [--quiet]\n"
+    "\n"
+    "Plan a minimally-violating lasso path (TL-RRT* on the relaxed product automaton) for the\n"
+    "workspace and task of SPEC (YAML or JSON, docs/spec_format.md) and write the plan JSON\n"
+    "(docs/formats.md) to PLAN.json or stdout. Options override the spec's `planner:` keys.\n"
+    "\n"
+    "options:\n"
+    "  --task LTL        plan for this formula instead of the spec's task\n"
+    "  --nba FILE.hoa    plan with this Buchi automaton (HOA v1) instead of translating the task;\n"
+    "                    its APs must be defined by the spec\n"
+    "  --out FILE        write the plan JSON to FILE (default: stdout)\n"
+    "  --seed N          random seed (same seed and no time limit: same plan)\n"
+    "  --iterations N    iteration budget of the prefix and suffix trees\n"
+    "  --time-limit S    stop after S seconds (wall clock) even if iterations remain\n"
+    "  --no-relax        standard product (feasible plans only): an infeasible task gives no plan\n"
+    "  --beta B          weighted objective length + B * violation (inf: lexicographic, violation\n"
+    "                    first; the default unless the spec sets beta)\n"
+    "  --step S          steering step eta (workspace units)\n"
+    "  --quiet           no progress and no summary on stderr\n"
+    "\n"
+    "Ctrl-C stops planning early and writes the best plan found so far.\n"
+    "exit status: 0 a plan was found, 3 no plan was found (the JSON has found = false),\n"
+    "             2 bad input (spec, formula, automaton or option), 1 internal error\n";
 
 int usage_error(const std::string& msg, const char* usage) {
   std::cerr << "mvplan: error: " << msg << "\n\n" << usage;
@@ -81,6 +125,263 @@ int cmd_ltl2nba(const std::vector<std::string>& args) {
   return 0;
 }
 
+// ---------------------------------------------------------------- mvplan plan
+
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void on_sigint(int) {
+  g_interrupted.store(true);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C kills
+}
+
+// Strict number parsing: the whole string must be the number.
+template <class T>
+std::optional<T> parse_number(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  try {
+    std::size_t used = 0;
+    T v{};
+    if constexpr (std::is_same_v<T, double>) v = std::stod(text, &used);
+    else if constexpr (std::is_same_v<T, std::uint64_t>) {
+      if (text[0] == '-') return std::nullopt;
+      v = std::stoull(text, &used);
+    } else v = static_cast<T>(std::stoll(text, &used));
+    if (used != text.size()) return std::nullopt;
+    return v;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+// "FILE: task: malformed formula at column C: MESSAGE" plus the formula and a caret.
+std::string formula_error(const std::string& where, const std::string& formula, const mvltl::ltl::ParseError& e) {
+  std::ostringstream out;
+  out << where << "malformed formula at column " << e.column() << ": " << e.message() << "\n  " << formula << "\n  "
+      << std::string(e.column() > 0 ? e.column() - 1 : 0, ' ') << "^";
+  return out.str();
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot read the file (" + std::strerror(errno) + ")");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  return buf.str();
+}
+
+struct PlanArgs {
+  std::string spec_path, out_path, task, nba_path;
+  bool have_spec = false, have_task = false, have_nba = false, quiet = false, no_relax = false;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::int64_t> iterations;
+  std::optional<double> time_limit, beta, step;
+};
+
+// Parses the options of `plan`; returns an exit status >= 0 to stop (help, error), -1 to go on.
+int parse_plan_args(const std::vector<std::string>& args, PlanArgs& p) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::string a = args[i], value;
+    bool inline_value = false;
+    if (a.rfind("--", 0) == 0) {
+      const auto eq = a.find('=');
+      if (eq != std::string::npos) value = a.substr(eq + 1), a = a.substr(0, eq), inline_value = true;
+    }
+    auto take = [&]() -> bool {
+      if (inline_value) return true;
+      if (i + 1 >= args.size()) return false;
+      value = args[++i];
+      return true;
+    };
+    auto missing = [&]() { return usage_error(a + " needs a value", kPlanUsage); };
+    auto bad = [&](const char* expected) {
+      return usage_error(a + ": expected " + expected + ", got '" + value + "'", kPlanUsage);
+    };
+    if (a == "-h" || a == "--help") { std::cout << kPlanUsage; return 0; }
+    if (a == "--quiet" || a == "-q") {
+      p.quiet = true;
+    } else if (a == "--no-relax") {
+      p.no_relax = true;
+    } else if (a == "--task") {
+      if (!take()) return missing();
+      p.task = value, p.have_task = true;
+    } else if (a == "--nba") {
+      if (!take()) return missing();
+      p.nba_path = value, p.have_nba = true;
+    } else if (a == "--out" || a == "-o") {
+      if (!take()) return missing();
+      p.out_path = value;
+    } else if (a == "--seed") {
+      if (!take()) return missing();
+      p.seed = parse_number<std::uint64_t>(value);
+      if (!p.seed) return bad("a non-negative integer");
+    } else if (a == "--iterations") {
+      if (!take()) return missing();
+      p.iterations = parse_number<std::int64_t>(value);
+      if (!p.iterations || *p.iterations < 0) return bad("a non-negative integer");
+    } else if (a == "--time-limit") {
+      if (!take()) return missing();
+      p.time_limit = parse_number<double>(value);
+      if (!p.time_limit || !(*p.time_limit > 0) || std::isnan(*p.time_limit)) return bad("a positive number of seconds");
+    } else if (a == "--beta") {
+      if (!take()) return missing();
+      p.beta = parse_number<double>(value);
+      if (!p.beta || std::isnan(*p.beta) || *p.beta < 0) return bad("a non-negative number or inf");
+    } else if (a == "--step") {
+      if (!take()) return missing();
+      p.step = parse_number<double>(value);
+      if (!p.step || !(*p.step > 0) || !std::isfinite(*p.step)) return bad("a positive number");
+    } else if (!p.have_spec && (a.empty() || a[0] != '-')) {
+      p.spec_path = a, p.have_spec = true;
+    } else if (!a.empty() && a[0] == '-') {
+      return usage_error("unknown option '" + a + "'", kPlanUsage);
+    } else {
+      return usage_error("unexpected argument '" + a + "'", kPlanUsage);
+    }
+  }
+  if (!p.have_spec) return usage_error("missing SPEC", kPlanUsage);
+  if (p.have_task && p.have_nba) return usage_error("--task and --nba exclude each other", kPlanUsage);
+  return -1;
+}
+
+// The automaton to plan with: --nba, --task or the spec's task. Prints the error and
+// returns nothing on bad input.
+std::optional<mvltl::automata::Buchi> task_automaton(mvltl::spec::Spec& spec, const PlanArgs& p) {
+  namespace sp = mvltl::spec;
+  if (p.have_nba) {
+    mvltl::automata::Buchi nba;
+    try {
+      nba = mvltl::automata::from_hoa(read_file(p.nba_path));
+    } catch (const mvltl::automata::HoaError& e) {
+      std::cerr << "mvplan: error: " << p.nba_path << ": " << e.what() << "\n";
+      return std::nullopt;
+    } catch (const std::runtime_error& e) {
+      std::cerr << "mvplan: error: " << e.what() << "\n";
+      return std::nullopt;
+    }
+    try {
+      sp::check_task_aps(spec, nba.aps());
+    } catch (const sp::SpecError& e) {
+      std::cerr << "mvplan: error: " << p.nba_path << ": the automaton's " << e.problem() << " (in " << spec.source
+                << ")\n";
+      return std::nullopt;
+    }
+    spec.task = nba.name();  // the formula the automaton came from, if its HOA names it
+    spec.task_line = spec.task_column = 0;
+    return nba;
+  }
+  if (p.have_task) {
+    spec.task = p.task;
+    spec.task_line = spec.task_column = 0;
+  }
+  const std::string where = p.have_task ? std::string("--task: ") : spec.source + ": task: ";
+  mvltl::ltl::Formula f = nullptr;
+  try {
+    f = mvltl::ltl::parse(spec.task);
+  } catch (const mvltl::ltl::ParseError& e) {
+    std::cerr << "mvplan: error: " << formula_error(where, spec.task, e) << "\n";
+    return std::nullopt;
+  }
+  try {
+    sp::check_task_aps(spec, mvltl::ltl::atomic_propositions(f));
+  } catch (const sp::SpecError& e) {
+    std::cerr << "mvplan: error: " << (p.have_task ? "--task: " + e.problem() : std::string(e.what())) << "\n";
+    return std::nullopt;
+  }
+  try {
+    return mvltl::automata::translate(f);
+  } catch (const std::invalid_argument& e) {  // e.g. more than 64 APs
+    std::cerr << "mvplan: error: " << where << e.what() << "\n";
+    return std::nullopt;
+  }
+}
+
+int cmd_plan(const std::vector<std::string>& args) {
+  namespace sp = mvltl::spec;
+  namespace pl = mvltl::planning;
+  PlanArgs p;
+  if (const int rc = parse_plan_args(args, p); rc >= 0) return rc;
+
+  sp::Spec spec;
+  try {
+    spec = sp::load_spec(p.spec_path);
+  } catch (const sp::SpecError& e) {
+    std::cerr << "mvplan: error: " << e.what() << "\n";
+    return 2;
+  }
+  auto nba = task_automaton(spec, p);
+  if (!nba) return 2;
+
+  sp::PlannerOptions& opt = spec.planner;
+  if (p.seed) opt.seed = *p.seed;
+  if (p.iterations) opt.iterations = *p.iterations;
+  if (p.time_limit) opt.time_limit = *p.time_limit;
+  if (p.no_relax) opt.relax = false;
+  if (p.beta) opt.beta = std::isinf(*p.beta) ? std::nullopt : std::optional<double>(*p.beta);
+  if (p.step) opt.step = *p.step;
+
+  // Progress: a percentage line redrawn with \r, only on a terminal.
+  const bool tty = !p.quiet && isatty(STDERR_FILENO);
+  int last_percent = -1;
+  bool last_solved = false;
+  bool drew = false;
+  pl::Progress progress;
+  if (tty) {
+    progress = [&](std::int64_t done, std::int64_t budget, bool solved) {
+      const int percent = budget > 0 ? static_cast<int>(100.0 * static_cast<double>(done) / static_cast<double>(budget)) : 0;
+      if (percent == last_percent && solved == last_solved) return;
+      last_percent = percent, last_solved = solved, drew = true;
+      std::fprintf(stderr, "\rmvplan: planning %3d%% (%lld/%lld iterations)%s", percent, static_cast<long long>(done),
+                   static_cast<long long>(budget), solved ? ", plan found" : "");
+      std::fflush(stderr);
+    };
+  }
+
+  // Ctrl-C stops the search; plan_tlrrt adds options.time_limit itself.
+  pl::Termination stop([] { return g_interrupted.load(std::memory_order_relaxed); });
+  const auto previous = std::signal(SIGINT, on_sigint);
+  pl::Plan plan;
+  try {
+    plan = pl::plan_tlrrt(spec, *nba, opt, stop, progress);
+  } catch (const std::invalid_argument& e) {
+    std::signal(SIGINT, previous);
+    if (drew) std::fputs("\n", stderr);
+    std::cerr << "mvplan: error: " << spec.source << ": " << e.what() << "\n";
+    return 2;
+  }
+  std::signal(SIGINT, previous);
+  if (drew) std::fputs("\n", stderr);
+
+  const std::string text = pl::plan_to_json(plan, spec.workspace.dimension);
+  if (p.out_path.empty() || p.out_path == "-") {
+    std::cout << text << std::flush;
+  } else {
+    std::ofstream out(p.out_path, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.close();
+    if (!out) {
+      std::cerr << "mvplan: error: " << p.out_path << ": cannot write the plan (" << std::strerror(errno) << ")\n";
+      return 2;
+    }
+  }
+  if (g_interrupted.load() && !p.quiet) std::cerr << "mvplan: interrupted; wrote the best plan found so far\n";
+  if (!plan.found) {
+    std::cerr << "mvplan: no plan found (" << plan.stats.iterations << " iterations, " << plan.stats.time_s << " s"
+              << (spec.planner.relax ? "" : "; --no-relax: the task may be infeasible") << ")\n";
+    return 3;
+  }
+  if (!p.quiet) {
+    std::ostringstream s;
+    s.precision(4);
+    s << "mvplan: plan found: violation " << plan.violation_total() << " (prefix " << plan.violation_prefix
+      << ", suffix " << plan.violation_suffix << "), length " << plan.prefix_length << " + " << plan.suffix_length
+      << ", " << plan.segments.size() << " segments, " << plan.stats.iterations << " iterations, " << plan.stats.time_s
+      << " s";
+    if (!p.out_path.empty() && p.out_path != "-") s << " -> " << p.out_path;
+    std::cerr << s.str() << "\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -92,6 +393,7 @@ int main(int argc, char** argv) {
   if (cmd == "--version") { std::cout << "mvplan 0.1.0\n"; return 0; }
   try {
     if (cmd == "ltl2nba") return cmd_ltl2nba(args);
+    if (cmd == "plan") return cmd_plan(args);
   } catch (const std::exception& e) {
     std::cerr << "mvplan: error: " << e.what() << "\n";
     return 1;

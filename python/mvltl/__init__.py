@@ -13,6 +13,7 @@ from ._core import (
     simplify_formula,
     translate,
 )
+from .planning import Plan, Segment, Spec, SpecError, load_spec, parse_spec, plan
 
 __version__ = "0.1.0"
 
@@ -21,8 +22,15 @@ __all__ = [
     "Edge",
     "Formula",
     "LtlSyntaxError",
+    "Plan",
+    "Segment",
+    "Spec",
+    "SpecError",
+    "load_spec",
     "nnf_formula",
     "parse_formula",
+    "parse_spec",
+    "plan",
     "simplify_formula",
     "translate",
 ]

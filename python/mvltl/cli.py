@@ -6,7 +6,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import LtlSyntaxError, translate
+from . import LtlSyntaxError, SpecError, translate
 
 # The paper's task formulas (Sec. V) and the anchor formulas of the benchmarks.
 DEMO_FORMULAS = {
@@ -50,6 +50,73 @@ def _cmd_translate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plan_summary(plan) -> str:
+    st = plan.stats
+    if not plan.found:
+        return f"no plan found ({st['iterations']} iterations, {st['time_s']:.3f} s)"
+    v, c = plan.violation, plan.cost
+    first = st.get("first_solution_s")
+    first_text = f", first plan after {first * 1000:.1f} ms" if first is not None else ""
+    return (
+        f"plan found: {'satisfies the task' if plan.feasible else 'violates the task'}, violation {v['total']} "
+        f"(prefix {v['prefix']}, suffix {v['suffix']}), length {c['prefix_length']:.3f} + {c['suffix_length']:.3f}, "
+        f"{len(plan.segments)} segments, {st['iterations']} iterations, {st['nodes']} nodes, "
+        f"{st['time_s']:.3f} s{first_text}"
+    )
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from .planning import load_spec, plan
+
+    spec = load_spec(args.spec)
+    nba = Path(args.nba).read_text() if args.nba else None
+    bar = tqdm(total=1, unit="it", desc="planning", disable=True if args.quiet else None, leave=False)
+
+    def progress(done: int, budget: int, solved: bool) -> None:
+        if bar.total != budget:
+            bar.reset(total=budget)
+        bar.n = done
+        bar.set_postfix_str("plan found" if solved else "searching", refresh=False)
+        bar.refresh()
+
+    try:
+        result = plan(spec, task=args.task, nba=nba, seed=args.seed, iterations=args.iterations,
+                      time_limit=args.time_limit, relax=False if args.no_relax else None, beta=args.beta,
+                      step=args.step, progress=progress)
+    finally:
+        bar.close()
+    to_stdout = args.out == "-"
+    if to_stdout:
+        sys.stdout.write(result.to_json())
+    elif args.out:
+        result.save(args.out)
+    summary = sys.stderr if to_stdout else sys.stdout
+    print(_plan_summary(result) + (f" -> {args.out}" if args.out and not to_stdout else ""), file=summary)
+    if args.png:
+        from .plotting import plot_plan
+
+        plot_plan(result, spec, args.png)
+        print(f"wrote {args.png}", file=summary)
+    if not result.found:
+        print("mvltl: no plan" + ("" if not args.no_relax else " (--no-relax: the task may be infeasible)"),
+              file=sys.stderr)
+        return 3
+    return 0
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from .planning import Plan
+    from .plotting import plot_plan
+
+    plan = Plan.load(args.plan)
+    out = Path(args.out) if args.out else Path(args.plan).with_suffix(".png")
+    plot_plan(plan, args.spec, out, trees=args.trees)
+    print(f"wrote {out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="mvltl", description="Minimally-violating LTL planning and learning.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -64,6 +131,37 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--state-based", action="store_true", help="accepting states instead of accepting edges")
     tr.add_argument("--png", metavar="FILE", help="also draw the automaton to FILE")
     tr.set_defaults(func=_cmd_translate)
+
+    pl = sub.add_parser("plan", help="minimum-violation TL-RRT* plan for a spec file (as `mvplan plan`)",
+                        description="Plan a minimally-violating lasso path for the workspace + task of SPEC. "
+                                    "Options override the spec's planner keys. Exit status: 0 plan found, "
+                                    "3 no plan, 2 bad input.")
+    pl.add_argument("spec", metavar="SPEC", help="workspace + task file (YAML or JSON)")
+    task = pl.add_mutually_exclusive_group()
+    task.add_argument("--task", metavar="LTL", help="plan for this formula instead of the spec's task")
+    task.add_argument("--nba", metavar="FILE.hoa", help="plan with this Buchi automaton (HOA) instead")
+    pl.add_argument("--out", metavar="PLAN.json", help="write the plan JSON here ('-': stdout)")
+    pl.add_argument("--seed", type=int, help="random seed (same seed, same plan)")
+    pl.add_argument("--iterations", type=int, metavar="N", help="iteration budget")
+    pl.add_argument("--time-limit", type=float, metavar="S", help="stop after S seconds")
+    pl.add_argument("--no-relax", action="store_true", help="feasible plans only (standard TL-RRT*)")
+    pl.add_argument("--beta", type=float, metavar="B",
+                    help="weighted objective length + B * violation (inf: lexicographic, the default)")
+    pl.add_argument("--step", type=float, metavar="S", help="steering step eta")
+    pl.add_argument("--png", metavar="FILE", help="also draw the plan to FILE")
+    pl.add_argument("--quiet", action="store_true", help="no progress bar")
+    pl.set_defaults(func=_cmd_plan)
+
+    pp = sub.add_parser("plot", help="draw a plan JSON over its workspace to PNG")
+    pp.add_argument("plan", metavar="PLAN.json")
+    pp.add_argument("--spec", required=True, metavar="SPEC", help="the spec the plan was made for")
+    pp.add_argument("--out", metavar="PNG", help="output file (default: PLAN.png)")
+    pp.add_argument("--trees", action="store_true", help="also draw the planner's trees (when the plan has them)")
+    pp.set_defaults(func=_cmd_plot)
+
+    from .cli_experiment import add_parser as add_experiment_parser
+
+    add_experiment_parser(sub)
     return parser
 
 
@@ -73,6 +171,9 @@ def main(argv: list[str] | None = None) -> int:
         return args.func(args)
     except LtlSyntaxError as err:
         print(f"mvltl: error: malformed formula: {err}", file=sys.stderr)
+        return 2
+    except SpecError as err:
+        print(f"mvltl: error: {err}", file=sys.stderr)
         return 2
     except (ValueError, OSError) as err:
         print(f"mvltl: error: {err}", file=sys.stderr)

@@ -81,6 +81,9 @@ class Grower {
     const auto k = static_cast<std::size_t>(std::ceil(M_E * (1.0 + 1.0 / world_.dim) * std::log(static_cast<double>(n)))) + 1;
     std::vector<int> near = tree_.near(x_new, std::max(radius, 1e-9), k);
     const int nearest = tree_.nearest(x_new);
+    // A point already in the tree adds nothing (and exact duplicates would make the k-nearest
+    // set, hence the plan, depend on the index's internal order).
+    if ((tree_.position(nearest).x - x_new).norm() < 1e-9) return {};
     if (std::find(near.begin(), near.end(), nearest) == near.end() && (tree_.position(nearest).x - x_new).norm() <= step() + 1e-9)
       near.push_back(nearest);
     std::vector<SegmentInfo> in(near.size());
@@ -512,7 +515,7 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
         if (&sf == best_now) kept.push_back(std::move(sf));
     }
     suffixes = std::move(kept);
-    for (std::size_t k = 0; k < roots.size() && suffixes.size() < kMaxSuffixTrees + (best_now ? 1 : 0); ++k) {
+    for (std::size_t k = 0; k < roots.size() && suffixes.size() < kMaxSuffixTrees; ++k) {
       bool dup = false;
       for (const auto& sf : suffixes) dup = dup || sf.prefix_node == roots[k];
       if (!dup) start_suffix(roots[k]);
@@ -531,6 +534,34 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
       for (int n : sf.grower->iterate()) try_close(sf, n);
       check_feasible();
       if (progress && it % 256 == 0) progress(it, 3 * budget, best_suffix() != nullptr);
+    }
+  }
+  // Phase 3 (anytime): time left under a time limit goes to the prefix tree (rewiring shortens
+  // the roots' prefixes; stay-put cycles of new accepting nodes are considered below).
+  if (options.time_limit)
+    for (; prefix_it < budget && !stop(); ++prefix_it, ++it) {
+      prefix.iterate();
+      if (progress && it % 256 == 0) progress(it, 3 * budget, best_suffix() != nullptr);
+    }
+  // Any accepting prefix node whose stay-put cycle beats the best lasso becomes the answer
+  // (co-safe tasks: the best accepting node of the prefix tree, whenever it was found).
+  {
+    int best_trivial = -1;
+    Cost best_cost;
+    for (int q = 0; q < nba.num_states(); ++q) {
+      if (!product.accepting(q)) continue;
+      for (int n : prefix.tree().nodes_in(q)) {
+        const int v = product.violation(prefix.tree().position(prefix.tree().node(n).pos).label, q, q);
+        if (v < 0 || (!options.relax && v > 0)) continue;
+        const Cost c = prefix.tree().node(n).cost + Cost{v, 0.0};
+        if (best_trivial < 0 || objective.less(c, best_cost)) { best_trivial = n; best_cost = c; }
+      }
+    }
+    const SuffixSearch* current = best_suffix();
+    if (best_trivial >= 0 && (!current || objective.less(best_cost, lasso_cost(*current)))) {
+      bool present = false;
+      for (const auto& sf : suffixes) present = present || sf.prefix_node == best_trivial;
+      if (!present) start_suffix(best_trivial);
     }
   }
   plan.stats.iterations = it;

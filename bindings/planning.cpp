@@ -1,0 +1,103 @@
+// Bindings of the planning module: one call, plan(), returning the plan JSON text (the
+// Python layer, mvltl.planning, wraps it). Thin: option overrides and task selection only.
+#include <pybind11/functional.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <optional>
+
+#include "mvltl/automata/io.hpp"
+#include "mvltl/automata/translate.hpp"
+#include "mvltl/ltl/formula.hpp"
+#include "mvltl/ltl/parser.hpp"
+#include "mvltl/planning/plan_json.hpp"
+#include "mvltl/planning/tlrrt.hpp"
+#include "mvltl/spec/spec.hpp"
+
+namespace py = pybind11;
+namespace pl = mvltl::planning;
+namespace sp = mvltl::spec;
+
+namespace {
+
+// The automaton of `nba_hoa`, else of `task`, else of the spec's task; checks its APs.
+mvltl::automata::Buchi task_automaton(sp::Spec& spec, const std::optional<std::string>& task,
+                                      const std::optional<std::string>& nba_hoa) {
+  if (nba_hoa) {
+    auto nba = mvltl::automata::from_hoa(*nba_hoa);
+    spec.task = nba.name();
+    spec.task_line = spec.task_column = 0;
+    sp::check_task_aps(spec, nba.aps());
+    return nba;
+  }
+  if (task) spec.task = *task, spec.task_line = spec.task_column = 0;
+  const auto f = mvltl::ltl::parse(spec.task);
+  sp::check_task_aps(spec, mvltl::ltl::atomic_propositions(f));
+  return mvltl::automata::translate(f);
+}
+
+constexpr auto kProgressPeriod = std::chrono::milliseconds(100);
+
+}  // namespace
+
+void bind_planning(py::module_& m) {
+  m.def(
+      "plan",
+      [](const sp::Spec& spec_in, std::optional<std::string> task, std::optional<std::string> nba_hoa,
+         std::optional<std::uint64_t> seed, std::optional<std::int64_t> iterations, std::optional<double> time_limit,
+         std::optional<bool> relax, std::optional<double> beta, std::optional<double> step,
+         std::optional<py::function> progress) {
+        if (task && nba_hoa) throw std::invalid_argument("task and nba_hoa exclude each other");
+        sp::Spec spec = spec_in;
+        auto& opt = spec.planner;
+        if (seed) opt.seed = *seed;
+        if (iterations) opt.iterations = *iterations;
+        if (time_limit) opt.time_limit = *time_limit;
+        if (relax) opt.relax = *relax;
+        if (beta) opt.beta = std::isinf(*beta) && *beta > 0 ? std::nullopt : std::optional<double>(*beta);
+        if (step) opt.step = *step;
+
+        std::string json;
+        std::exception_ptr callback_error;
+        {
+          py::gil_scoped_release release;
+          const auto nba = task_automaton(spec, task, nba_hoa);
+          // Progress and Ctrl-C: at most every kProgressPeriod, with the GIL. An exception in
+          // the callback (KeyboardInterrupt included) stops the planner and is re-raised.
+          std::atomic<bool> stop_flag{false};
+          auto last = std::chrono::steady_clock::now() - kProgressPeriod;
+          pl::Progress on_progress = [&](std::int64_t done, std::int64_t budget, bool solved) {
+            if (stop_flag.load()) return;
+            const auto now = std::chrono::steady_clock::now();
+            if (done < budget && now - last < kProgressPeriod) return;
+            last = now;
+            py::gil_scoped_acquire gil;
+            try {
+              if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+              if (progress) (*progress)(done, budget, solved);
+            } catch (...) {
+              callback_error = std::current_exception();
+              stop_flag.store(true);
+            }
+          };
+          // plan_tlrrt adds options.time_limit itself.
+          pl::Termination stop([&] { return stop_flag.load(std::memory_order_relaxed); });
+          const pl::Plan plan = pl::plan_tlrrt(spec, nba, opt, stop, on_progress);
+          if (!callback_error) json = pl::plan_to_json(plan, spec.workspace.dimension);
+        }
+        if (callback_error) std::rethrow_exception(callback_error);
+        return json;
+      },
+      py::arg("spec"), py::kw_only(), py::arg("task") = py::none(), py::arg("nba_hoa") = py::none(),
+      py::arg("seed") = py::none(), py::arg("iterations") = py::none(), py::arg("time_limit") = py::none(),
+      py::arg("relax") = py::none(), py::arg("beta") = py::none(), py::arg("step") = py::none(),
+      py::arg("progress") = py::none(),
+      "Minimum-violation TL-RRT* on `spec`; returns the plan JSON text (docs/formats.md). Keyword options "
+      "override the spec's planner keys (beta=inf: lexicographic); task / nba_hoa (HOA text) replace its task. "
+      "progress(done, budget, solved) is called about 10 times a second. The GIL is released while planning. "
+      "Raises SpecError / LtlSyntaxError / ValueError on bad input.");
+}

@@ -1,0 +1,144 @@
+// The plan JSON (DESIGN.md "Plan"). Keys, in this order:
+//   formula, found, feasible, dimension, aps,
+//   violation {prefix, suffix, total, steps: [{segment, part, edge, required, label, cost, q, q_next}]},
+//   cost {prefix_length, suffix_length, objective},
+//   prefix / suffix: [{x, q, label}], segments: [{index, part, q, q_next, goal, goal_label,
+//   waypoints, cost_to_go, violation}],
+//   stats {iterations, prefix_iterations, suffix_iterations, nodes, time_s, first_solution_s,
+//   first_solution_iteration, first_feasible_s, first_feasible_iteration}, automaton {hoa}.
+// Labels are lists of AP names (in `aps` order). Points have `dimension` coordinates.
+// No plan (found == false): the same keys; prefix, suffix, segments and violation.steps are
+// empty, feasible is false, and violation.{prefix, suffix, total} and the three costs are
+// null. A non-finite number (an infinite objective) is written as null; so is an absent
+// first_solution_* / first_feasible_* (no lasso, or none of violation 0).
+#include "mvltl/planning/plan_json.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+namespace mvltl::planning {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+json names(std::uint64_t label, const std::vector<std::string>& aps) {
+  json out = json::array();
+  for (std::size_t i = 0; i < aps.size() && i < 64; ++i)
+    if (label >> i & 1u) out.push_back(aps[i]);
+  return out;
+}
+
+json point(const Point& p, int dimension) {
+  json out = json::array();
+  for (int i = 0; i < dimension; ++i) out.push_back(p[i]);
+  return out;
+}
+
+json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json nodes(const std::vector<PathNode>& path, const std::vector<std::string>& aps, int dimension) {
+  json out = json::array();
+  for (const auto& n : path) {
+    json j = json::object();
+    j["x"] = point(n.x, dimension);
+    j["q"] = n.q;
+    j["label"] = names(n.label, aps);
+    out.push_back(std::move(j));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string plan_to_json(const Plan& plan, int dimension, int indent) {
+  if (dimension != 2 && dimension != 3)
+    throw std::invalid_argument("plan_to_json: dimension must be 2 or 3, got " + std::to_string(dimension));
+  const auto& aps = plan.aps;
+  json j = json::object();
+  j["formula"] = plan.formula;
+  j["found"] = plan.found;
+  j["feasible"] = plan.found && plan.feasible;
+  j["dimension"] = dimension;
+  j["aps"] = aps;
+
+  json steps = json::array();
+  json violation = json::object();
+  if (plan.found) {
+    for (const auto& s : plan.violation_steps) {
+      json st = json::object();
+      st["segment"] = s.segment >= 0 ? json(s.segment) : json(nullptr);
+      st["part"] = s.part;
+      st["edge"] = s.edge;
+      st["required"] = s.required;
+      st["label"] = names(s.label, aps);
+      st["cost"] = s.cost;
+      st["q"] = s.q;
+      st["q_next"] = s.q_next;
+      steps.push_back(std::move(st));
+    }
+    violation["prefix"] = plan.violation_prefix;
+    violation["suffix"] = plan.violation_suffix;
+    violation["total"] = plan.violation_total();
+  } else {
+    violation["prefix"] = nullptr;
+    violation["suffix"] = nullptr;
+    violation["total"] = nullptr;
+  }
+  violation["steps"] = std::move(steps);
+  j["violation"] = std::move(violation);
+
+  json cost = json::object();
+  cost["prefix_length"] = plan.found ? number(plan.prefix_length) : json(nullptr);
+  cost["suffix_length"] = plan.found ? number(plan.suffix_length) : json(nullptr);
+  cost["objective"] = plan.found ? number(plan.objective) : json(nullptr);
+  j["cost"] = std::move(cost);
+
+  j["prefix"] = plan.found ? nodes(plan.prefix, aps, dimension) : json::array();
+  j["suffix"] = plan.found ? nodes(plan.suffix, aps, dimension) : json::array();
+
+  json segments = json::array();
+  if (plan.found) {
+    for (const auto& s : plan.segments) {
+      json sj = json::object();
+      sj["index"] = s.index;
+      sj["part"] = s.part;
+      sj["q"] = s.q;
+      sj["q_next"] = s.q_next;
+      sj["goal"] = s.goal;
+      sj["goal_label"] = names(s.goal_label, aps);
+      json wp = json::array();
+      for (const auto& p : s.waypoints) wp.push_back(point(p, dimension));
+      sj["waypoints"] = std::move(wp);
+      json ctg = json::array();
+      for (double c : s.cost_to_go) ctg.push_back(number(c));
+      sj["cost_to_go"] = std::move(ctg);
+      sj["violation"] = s.violation;
+      segments.push_back(std::move(sj));
+    }
+  }
+  j["segments"] = std::move(segments);
+
+  const auto& st = plan.stats;
+  json stats = json::object();
+  stats["iterations"] = st.iterations;
+  stats["prefix_iterations"] = st.prefix_iterations;
+  stats["suffix_iterations"] = st.suffix_iterations;
+  stats["nodes"] = st.nodes;
+  stats["time_s"] = number(st.time_s);
+  stats["first_solution_s"] = st.first_solution_s ? number(*st.first_solution_s) : json(nullptr);
+  stats["first_solution_iteration"] = st.first_solution_iteration ? json(*st.first_solution_iteration) : json(nullptr);
+  stats["first_feasible_s"] = st.first_feasible_s ? number(*st.first_feasible_s) : json(nullptr);
+  stats["first_feasible_iteration"] = st.first_feasible_iteration ? json(*st.first_feasible_iteration) : json(nullptr);
+  j["stats"] = std::move(stats);
+
+  json automaton = json::object();
+  automaton["hoa"] = plan.automaton_hoa;
+  j["automaton"] = std::move(automaton);
+
+  // Replace invalid UTF-8 (an AP name from a hostile HOA file) instead of throwing.
+  return j.dump(indent, ' ', false, json::error_handler_t::replace) + (indent >= 0 ? "\n" : "");
+}
+
+}  // namespace mvltl::planning
