@@ -310,7 +310,9 @@ def test_sealed_goal_costs_exactly_one_per_visit():
 
 
 def test_sealed_goal_costs_exactly_one_finite():
-    plan, spec = planned("car_phi1.yaml", task=PHI1_FIN)
+    # 3000 iterations per tree sometimes settle for 2 (skipping g1 and g2 at once); the
+    # minimum needs a few thousand more on this 10 x 10 cluttered workspace.
+    plan, spec = planned("car_phi1.yaml", task=PHI1_FIN, iterations=6000)
     check_plan(plan, spec)
     assert plan.violation["total"] == 1
     (step,) = [s for s in plan.violation["steps"] if s["cost"] > 0]

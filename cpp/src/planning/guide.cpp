@@ -6,11 +6,15 @@
 
 namespace mvltl::planning {
 
-RegionGuide::RegionGuide(const geometry::Workspace& ws, const geometry::CollisionChecker& checker) : ws_(ws) {
-  const int per_axis = ws.dimension == 2 ? 100 : 30;
+RegionGuide::RegionGuide(const geometry::Workspace& ws, const geometry::CollisionChecker& checker, double step)
+    : ws_(ws) {
+  // Cells of a quarter step (a guided target is half a step away), 20..100 per axis in 2D,
+  // 10..30 in 3D: building the grid is then a few thousand collision checks.
+  const int lo = ws.dimension == 2 ? 20 : 10, hi = ws.dimension == 2 ? 100 : 30;
   for (int k = 0; k < ws.dimension; ++k) {
-    n_[k] = per_axis;
-    size_[k] = (ws.bounds.max[k] - ws.bounds.min[k]) / per_axis;
+    const double extent = ws.bounds.max[k] - ws.bounds.min[k];
+    n_[k] = std::clamp(static_cast<int>(std::ceil(extent / (0.25 * step))), lo, hi);
+    size_[k] = extent / n_[k];
   }
   free_.assign(static_cast<std::size_t>(n_[0] * n_[1] * n_[2]), 0);
   for (int c = 0; c < static_cast<int>(free_.size()); ++c) free_[static_cast<std::size_t>(c)] = checker.point_free(centre_of(c));

@@ -46,8 +46,8 @@ struct World {
   geometry::Labeler labeler;
   int dim;
   mutable RegionGuide guide;
-  World(const geometry::Workspace& w, std::vector<std::string> aps)
-      : ws(w), checker(w), labeler(w, std::move(aps)), dim(w.dimension), guide(w, checker) {}
+  World(const geometry::Workspace& w, std::vector<std::string> aps, double step)
+      : ws(w), checker(w), labeler(w, std::move(aps)), dim(w.dimension), guide(w, checker, step) {}
 
   SegmentInfo segment(const Point& a, const Point& b) const {
     SegmentInfo s;

@@ -49,6 +49,7 @@ class Grower {
          std::function<bool(int, int)> feasible)
       : world_(world), product_(product), objective_(objective), opt_(opt), rng_(rng),
         target_dist_(std::move(target_dist)), feasible_(std::move(feasible)), tree_(world, product, objective) {
+    goal_bias_ = opt.goal_bias;
     const Point lo = world.ws.bounds.min, hi = world.ws.bounds.max;
     double volume = 1.0;
     for (int i = 0; i < world.dim; ++i) volume *= std::max(hi[i] - lo[i], 1e-9);
@@ -144,7 +145,7 @@ class Grower {
   // state is closest to the target toward a region its next transition's guard requires.
   bool sample(Point& from, Point& target) {
     std::uniform_real_distribution<double> u01(0.0, 1.0);
-    if (u01(rng_) < opt_.goal_bias && biased(from, target)) return true;
+    if (u01(rng_) < goal_bias_ && biased(from, target)) return true;
     target = uniform_point();
     from = tree_.position(tree_.nearest(target)).x;
     return true;
@@ -275,6 +276,7 @@ class Grower {
 
  public:
   std::optional<Point> goal_point_;  // suffix trees: the root position to return to
+  double goal_bias_ = 0.9;           // set from the options; lowered for refinement
 
  private:
   const World& world_;
@@ -367,7 +369,7 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
   const automata::Buchi nba = automata::to_state_based(nba_in);
   const RelaxedProduct product(nba, options.relax);
   const Objective objective(options.beta);
-  const World world(spec.workspace, nba.aps());
+  const World world(spec.workspace, nba.aps(), *options.step);
   if (!world.checker.point_free(spec.start))
     throw std::invalid_argument(spec.source + ": start: the start point is in collision or outside the bounds");
   Termination stop = options.time_limit ? (stop_in || Termination::after_seconds(*options.time_limit)) : stop_in;
@@ -521,9 +523,17 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
       if (!dup) start_suffix(roots[k]);
     }
   }
+  // From here on the prefix tree only refines (uniform samples shorten paths best; the
+  // biased ones served to find the accepting states). It gets one iteration per round.
+  prefix.goal_bias_ = std::min(options.goal_bias, 0.1);
   std::vector<std::int64_t> grown(suffixes.size(), 0);
   for (bool any = true; any && !stop();) {
     any = false;
+    if (prefix_it < budget) {
+      prefix.iterate();
+      ++prefix_it;
+      ++it;
+    }
     for (std::size_t k = 0; k < suffixes.size() && !stop(); ++k) {
       SuffixSearch& sf = suffixes[k];
       if (grown[k] >= budget || (sf.trivial && sf.cycle.violation == 0)) continue;

@@ -4,7 +4,7 @@
 /// toward the region along a shortest path"). A coarse occupancy grid of the workspace and,
 /// per region, a breadth-first distance field to it over free cells; `toward` walks the
 /// field downhill from a point by about one steering step. Built lazily, per region.
-/// Cost: one collision check per grid cell at construction (10^4 cells in 2D, 27 000 in 3D).
+/// Cost: one collision check per grid cell at construction (at most 10^4 cells in 2D, 27 000 in 3D).
 #include <optional>
 #include <random>
 #include <vector>
@@ -16,7 +16,8 @@ namespace mvltl::planning {
 
 class RegionGuide {
  public:
-  RegionGuide(const geometry::Workspace& ws, const geometry::CollisionChecker& checker);
+  /// `step`: the planner's steering step (sets the grid's resolution).
+  RegionGuide(const geometry::Workspace& ws, const geometry::CollisionChecker& checker, double step);
 
   /// A point about `distance` along a shortest free route from `from` to the region named
   /// `region` (with a little Gaussian noise); nullopt when the region is unreachable from
