@@ -41,6 +41,14 @@ using detail::SegmentInfo;
 using detail::Tree;
 using detail::World;
 
+// A segment from a near position to the new point, checked on first use.
+struct LazySegment {
+  bool checked = false;
+  bool usable = false;     // collision-free and of positive length
+  SegmentInfo info;
+  std::vector<int> inner;  // per q': violation of the labels crossed inside, read in q' (-1: invalid)
+};
+
 // One TL-RRT* tree growing toward automaton states with distance 0 in `target_dist`.
 class Grower {
  public:
@@ -87,46 +95,68 @@ class Grower {
     if ((tree_.position(nearest).x - x_new).norm() < 1e-9) return {};
     if (std::find(near.begin(), near.end(), nearest) == near.end() && (tree_.position(nearest).x - x_new).norm() <= step() + 1e-9)
       near.push_back(nearest);
-    std::vector<SegmentInfo> in(near.size());
-    bool any_free = false;
-    for (std::size_t i = 0; i < near.size(); ++i) {
-      in[i] = world_.segment(tree_.position(near[i]).x, x_new);
-      any_free = any_free || (in[i].free && in[i].length > 1e-12);
-    }
-    if (!any_free) return {};
-    // choose_parent, per automaton state. The cost of reading the labels crossed inside a
-    // segment depends only on (segment, q'), the cost of leaving a position only on its label.
+    // Segments are checked lazily (collision and label trace are most of an iteration's
+    // cost): candidates are visited in order of a lower bound of their cost (the labels
+    // crossed inside a segment only add violation), and a segment is checked only when
+    // its candidate could still win.
     const int nq = product_.num_states();
-    std::vector<int> inner(near.size() * static_cast<std::size_t>(nq), -1);
-    for (std::size_t i = 0; i < near.size(); ++i) {
-      if (!in[i].free || in[i].length <= 1e-12) continue;
+    std::vector<LazySegment> in(near.size());
+    auto ensure = [&](std::size_t i) -> const LazySegment& {
+      LazySegment& l = in[i];
+      if (l.checked) return l;
+      l.checked = true;
+      l.info = world_.segment(tree_.position(near[i]).x, x_new);
+      l.usable = l.info.free && l.info.length > 1e-12;
+      if (!l.usable) return l;
+      l.inner.assign(static_cast<std::size_t>(nq), 0);
       for (int q2 = 0; q2 < nq; ++q2) {
         int v = 0;
-        for (std::size_t j = 1; j + 1 < in[i].labels.size() && v >= 0; ++j) {
-          const int d = product_.violation(in[i].labels[j], q2, q2);
+        for (std::size_t j = 1; j + 1 < l.info.labels.size() && v >= 0; ++j) {
+          const int d = product_.violation(l.info.labels[j], q2, q2);
           v = d < 0 ? -1 : v + d;
         }
-        inner[i * static_cast<std::size_t>(nq) + static_cast<std::size_t>(q2)] = v;
+        l.inner[static_cast<std::size_t>(q2)] = v;
       }
-    }
+      return l;
+    };
+    std::vector<double> length(near.size());
+    for (std::size_t i = 0; i < near.size(); ++i) length[i] = (tree_.position(near[i]).x - x_new).norm();
+    struct Candidate { Cost bound; std::size_t i; int node; int first; };
     std::vector<std::pair<int, std::pair<int, Cost>>> chosen;  // q -> (parent, cost)
+    std::vector<Candidate> cands;
     for (int q2 = 0; q2 < nq; ++q2) {
-      int best_parent = -1;
-      Cost best;
+      cands.clear();
       for (std::size_t i = 0; i < near.size(); ++i) {
-        const int mid = inner[i * static_cast<std::size_t>(nq) + static_cast<std::size_t>(q2)];
-        if (mid < 0) continue;
+        if (length[i] <= 1e-12) continue;
         const Position& from = tree_.position(near[i]);
         for (int q = 0; q < nq; ++q) {
           const int first = from.leave[static_cast<std::size_t>(q * nq + q2)];
-          if (first < 0) continue;
+          if (first < 0 || (!product_.relax() && first > 0)) continue;
           const int v = tree_.node_at(near[i], q);
           if (v < 0) continue;
-          const int viol = first + mid;
-          if (!product_.relax() && viol > 0) continue;
-          const Cost c = tree_.node(v).cost + Cost{viol, in[i].length};
-          if (best_parent < 0 || objective_.less(c, best)) { best_parent = v; best = c; }
+          cands.push_back({tree_.node(v).cost + Cost{first, length[i]}, i, v, first});
         }
+      }
+      // A heap: usually only the first few candidates are popped.
+      auto worse = [&](const Candidate& x, const Candidate& y) {
+        if (objective_.less(y.bound, x.bound)) return true;
+        if (objective_.less(x.bound, y.bound)) return false;
+        return x.node > y.node;
+      };
+      std::make_heap(cands.begin(), cands.end(), worse);
+      int best_parent = -1;
+      Cost best;
+      while (!cands.empty()) {
+        std::pop_heap(cands.begin(), cands.end(), worse);
+        const Candidate c = cands.back();
+        cands.pop_back();
+        if (best_parent >= 0 && !objective_.less(c.bound, best)) break;
+        const LazySegment& seg = ensure(c.i);
+        if (!seg.usable) continue;
+        const int mid = seg.inner[static_cast<std::size_t>(q2)];
+        if (mid < 0 || (!product_.relax() && mid > 0)) continue;
+        const Cost cost = c.bound + Cost{mid, 0.0};
+        if (best_parent < 0 || objective_.less(cost, best)) { best_parent = c.node; best = cost; }
       }
       if (best_parent >= 0) chosen.push_back({q2, {best_parent, best}});
     }
@@ -134,7 +164,7 @@ class Grower {
     const int pos = tree_.add_position(x_new);
     std::vector<int> added;
     for (auto& [q2, pc] : chosen) added.push_back(tree_.add_node(pos, q2, pc.first, pc.second));
-    rewire(pos, added, near, in);
+    rewire(pos, added, near, length, ensure);
     return added;
   }
 
@@ -246,28 +276,32 @@ class Grower {
   }
 
   // rewire: route near nodes through the new ones when that is cheaper.
-  void rewire(int pos, const std::vector<int>& added, const std::vector<int>& near, const std::vector<SegmentInfo>& in) {
+  template <class Ensure>
+  void rewire(int pos, const std::vector<int>& added, const std::vector<int>& near, const std::vector<double>& length,
+              Ensure&& ensure) {
     const int nq = product_.num_states();
     const Position& from = tree_.position(pos);
     for (std::size_t i = 0; i < near.size(); ++i) {
-      if (!in[i].free || in[i].length <= 1e-12) continue;
+      if (length[i] <= 1e-12) continue;
       for (int q = 0; q < nq; ++q) {
         const int w = tree_.node_at(near[i], q);
         if (w < 0 || tree_.node(w).parent < 0) continue;
-        // Labels crossed inside x_new -> near, read in q (the same set as near -> x_new).
-        int mid = 0;
-        for (std::size_t j = 1; j + 1 < in[i].labels.size() && mid >= 0; ++j) {
-          const int d = product_.violation(in[i].labels[j], q, q);
-          mid = d < 0 ? -1 : mid + d;
-        }
-        if (mid < 0) continue;
         for (int u : added) {
           const Node& un = tree_.node(u);
           const int first = from.leave[static_cast<std::size_t>(un.q * nq + q)];
-          if (first < 0) continue;
-          const int viol = first + mid;
-          if (!product_.relax() && viol > 0) continue;
-          const Cost c = un.cost + Cost{viol, in[i].length};
+          if (first < 0 || (!product_.relax() && first > 0)) continue;
+          const Cost bound = un.cost + Cost{first, length[i]};
+          if (!objective_.less(bound, tree_.node(w).cost)) continue;
+          // x_new -> near crosses the same labels as near -> x_new, read in q.
+          const auto& seg = ensure(i);
+          if (!seg.usable) break;
+          int mid = 0;
+          for (std::size_t j = 1; j + 1 < seg.info.labels.size() && mid >= 0; ++j) {
+            const int d = product_.violation(seg.info.labels[j], q, q);
+            mid = d < 0 ? -1 : mid + d;
+          }
+          if (mid < 0 || (!product_.relax() && mid > 0)) continue;
+          const Cost c = bound + Cost{mid, 0.0};
           if (objective_.less(c, tree_.node(w).cost)) tree_.reparent(w, u, c);
         }
       }
