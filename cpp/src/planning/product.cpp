@@ -27,16 +27,21 @@ int RelaxedProduct::violation(std::uint64_t label, int q, int q2) const {
   return g.is_false() ? -1 : g.distance(label);
 }
 
-std::optional<int> RelaxedProduct::edge_violation(const std::vector<std::uint64_t>& labels, int q, int q2) const {
-  int v = violation(labels.front(), q, q2);
-  if (v < 0) return std::nullopt;
-  for (std::size_t j = 1; j + 1 < labels.size(); ++j) {  // labels crossed inside the segment
-    const int d = violation(labels[j], q2, q2);
-    if (d < 0) return std::nullopt;
+int RelaxedProduct::crossing_violation(const std::vector<std::uint64_t>& labels, int q) const {
+  int v = 0;
+  for (std::size_t j = 1; j + 1 < labels.size(); ++j) {
+    const int d = violation(labels[j], q, q);
+    if (d < 0) return -1;
     v += d;
   }
-  if (!relax_ && v > 0) return std::nullopt;
   return v;
+}
+
+std::optional<int> RelaxedProduct::edge_violation(const std::vector<std::uint64_t>& labels, int q, int q2) const {
+  const int first = violation(labels.front(), q, q2);
+  const int inside = crossing_violation(labels, q2);
+  if (first < 0 || inside < 0 || (!relax_ && first + inside > 0)) return std::nullopt;
+  return first + inside;
 }
 
 std::vector<int> RelaxedProduct::distances_to(const std::vector<bool>& targets,

@@ -58,6 +58,10 @@ class RelaxedProduct {
   /// D_V(label, q -> q'), -1 without transition.
   int violation(std::uint64_t label, int q, int q2) const;
 
+  /// Violation of reading the labels strictly inside a segment's trace (all but the first
+  /// and the last) while staying in q; -1 when one is read and q has no self-loop.
+  int crossing_violation(const std::vector<std::uint64_t>& labels, int q) const;
+
   /// Violation of a product edge whose segment carries `labels` (the label trace: first =
   /// L(x), last = L(x')); nullopt when the edge is not in the product.
   std::optional<int> edge_violation(const std::vector<std::uint64_t>& labels, int q, int q2) const;

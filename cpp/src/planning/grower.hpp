@@ -1,0 +1,335 @@
+#pragma once
+// Private to planning/: one TL-RRT* tree growing toward target automaton states (sampling,
+// steering, choose-parent, rewiring), and the automaton distances that guide it.
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "mvltl/spec/spec.hpp"
+#include "product_tree.hpp"
+
+namespace mvltl::planning::detail {
+
+// Can a robot centre satisfy some cube of q -> q' in this workspace? A cube is possible when
+// no obstacle label must hold and the regions it requires pairwise overlap (bounding boxes:
+// conservative). Steering toward transitions no point can enable is what makes the
+// automaton-only distance useless (q0 -> accept on "l1 & l2 & l3 & l4" is one transition).
+inline std::function<bool(int, int)> geometric_feasibility(const RelaxedProduct& product, const geometry::Workspace& ws) {
+  const auto& aps = product.nba().aps();
+  std::vector<std::optional<geometry::Aabb>> box(aps.size());
+  std::vector<bool> obstacle(aps.size(), false);
+  for (std::size_t i = 0; i < aps.size(); ++i) {
+    if (const auto* r = ws.find_region(aps[i])) box[i] = geometry::bounding_box(r->shape);
+    obstacle[i] = aps[i] == ws.obstacle_label && !box[i];
+  }
+  auto overlap = [&](const geometry::Aabb& a, const geometry::Aabb& b) {
+    for (int k = 0; k < ws.dimension; ++k)
+      if (a.max[k] < b.min[k] || b.max[k] < a.min[k]) return false;
+    return true;
+  };
+  return [&product, box, obstacle, overlap](int q, int q2) {
+    for (const auto& cube : product.guard(q, q2).cubes()) {
+      bool ok = true;
+      std::vector<std::size_t> req;
+      for (std::size_t i = 0; i < box.size() && ok; ++i) {
+        if (!(cube.pos >> i & 1)) continue;
+        if (obstacle[i] || !box[i]) ok = false;
+        else req.push_back(i);
+      }
+      for (std::size_t a = 0; a < req.size() && ok; ++a)
+        for (std::size_t b = a + 1; b < req.size() && ok; ++b) ok = overlap(*box[req[a]], *box[req[b]]);
+      if (ok) return true;
+    }
+    return false;
+  };
+}
+
+// Distances to `targets` over geometrically possible transitions; where that leaves a state
+// without a route (an infeasible task), the plain automaton distance (plus a penalty) is used.
+inline std::vector<int> guiding_distances(const RelaxedProduct& product, const std::vector<bool>& targets,
+                                   const std::function<bool(int, int)>& feasible) {
+  std::vector<int> d = product.distances_to(targets, feasible);
+  const std::vector<int> plain = product.distances_to(targets);
+  const int n = product.num_states();
+  for (std::size_t q = 0; q < d.size(); ++q)
+    if (d[q] < 0 && plain[q] >= 0) d[q] = plain[q] + n;
+  return d;
+}
+
+// A segment from a near position to the new point, checked on first use.
+struct LazySegment {
+  bool checked = false;
+  bool usable = false;     // collision-free and of positive length
+  SegmentInfo info;
+  std::vector<int> inner;  // per q': violation of the labels crossed inside, read in q' (-1: invalid)
+};
+
+// One TL-RRT* tree growing toward automaton states with distance 0 in `target_dist`.
+class Grower {
+ public:
+  Grower(const World& world, const RelaxedProduct& product, const Objective& objective,
+         const spec::PlannerOptions& opt, std::mt19937_64& rng, std::vector<int> target_dist,
+         std::function<bool(int, int)> feasible)
+      : world_(world), product_(product), objective_(objective), opt_(opt), rng_(rng),
+        target_dist_(std::move(target_dist)), feasible_(std::move(feasible)), tree_(world, product, objective) {
+    goal_bias_ = opt.goal_bias;
+    const Point lo = world.ws.bounds.min, hi = world.ws.bounds.max;
+    double volume = 1.0;
+    for (int i = 0; i < world.dim; ++i) volume *= std::max(hi[i] - lo[i], 1e-9);
+    const double d = world.dim;
+    const double unit_ball = world.dim == 2 ? M_PI : 4.0 / 3.0 * M_PI;
+    gamma_ = opt.rewire_factor * 2.0 * std::pow((1.0 + 1.0 / d) * volume / unit_ball, 1.0 / d);
+  }
+
+  Tree& tree() { return tree_; }
+  int root(const Point& x, int q) {
+    const int p = tree_.add_position(x);
+    return tree_.add_node(p, q, -1, Cost{});
+  }
+
+  /// One iteration: sample, steer, connect in every automaton state, rewire.
+  /// Returns the new nodes.
+  std::vector<int> iterate() {
+    Point from, target;
+    if (!sample(from, target)) return {};
+    const Point x_new = steer(from, target);
+    if (!world_.checker.point_free(x_new)) return {};
+    return connect(x_new);
+  }
+
+  /// Adds `x` (if collision-free) connected from near nodes; used to close the suffix too.
+  std::vector<int> connect(const Point& x_new) {
+    const std::size_t n = tree_.num_positions() + 1;
+    const double radius = std::min(gamma_ * std::pow(std::log(static_cast<double>(n)) / static_cast<double>(n), 1.0 / world_.dim), step());
+    // k-nearest RRT*: k = e (1 + 1/d) log n (Karaman & Frazzoli 2011), also within the radius.
+    const auto k = static_cast<std::size_t>(std::ceil(M_E * (1.0 + 1.0 / world_.dim) * std::log(static_cast<double>(n)))) + 1;
+    std::vector<int> near = tree_.near(x_new, std::max(radius, 1e-9), k);
+    const int nearest = tree_.nearest(x_new);
+    // A point already in the tree adds nothing (and exact duplicates would make the k-nearest
+    // set, hence the plan, depend on the index's internal order).
+    if ((tree_.position(nearest).x - x_new).norm() < 1e-9) return {};
+    if (std::find(near.begin(), near.end(), nearest) == near.end() && (tree_.position(nearest).x - x_new).norm() <= step() + 1e-9)
+      near.push_back(nearest);
+    // Segments are checked lazily (collision and label trace are most of an iteration's
+    // cost): candidates are visited in order of a lower bound of their cost (the labels
+    // crossed inside a segment only add violation), and a segment is checked only when
+    // its candidate could still win.
+    const int nq = product_.num_states();
+    std::vector<LazySegment> in(near.size());
+    auto ensure = [&](std::size_t i) -> const LazySegment& {
+      LazySegment& l = in[i];
+      if (l.checked) return l;
+      l.checked = true;
+      l.info = world_.segment(tree_.position(near[i]).x, x_new);
+      l.usable = l.info.free && l.info.length > 1e-12;
+      if (!l.usable) return l;
+      l.inner.resize(static_cast<std::size_t>(nq));
+      for (int q2 = 0; q2 < nq; ++q2) l.inner[static_cast<std::size_t>(q2)] = product_.crossing_violation(l.info.labels, q2);
+      return l;
+    };
+    std::vector<double> length(near.size());
+    for (std::size_t i = 0; i < near.size(); ++i) length[i] = (tree_.position(near[i]).x - x_new).norm();
+    struct Candidate { Cost bound; std::size_t i; int node; int first; };
+    std::vector<std::pair<int, std::pair<int, Cost>>> chosen;  // q -> (parent, cost)
+    std::vector<Candidate> cands;
+    for (int q2 = 0; q2 < nq; ++q2) {
+      cands.clear();
+      for (std::size_t i = 0; i < near.size(); ++i) {
+        if (length[i] <= 1e-12) continue;
+        const Position& from = tree_.position(near[i]);
+        for (int q = 0; q < nq; ++q) {
+          const int first = from.leave[static_cast<std::size_t>(q * nq + q2)];
+          if (first < 0 || (!product_.relax() && first > 0)) continue;
+          const int v = tree_.node_at(near[i], q);
+          if (v < 0) continue;
+          cands.push_back({tree_.node(v).cost + Cost{first, length[i]}, i, v, first});
+        }
+      }
+      // A heap: usually only the first few candidates are popped.
+      auto worse = [&](const Candidate& x, const Candidate& y) {
+        if (objective_.less(y.bound, x.bound)) return true;
+        if (objective_.less(x.bound, y.bound)) return false;
+        return x.node > y.node;
+      };
+      std::make_heap(cands.begin(), cands.end(), worse);
+      int best_parent = -1;
+      Cost best;
+      while (!cands.empty()) {
+        std::pop_heap(cands.begin(), cands.end(), worse);
+        const Candidate c = cands.back();
+        cands.pop_back();
+        if (best_parent >= 0 && !objective_.less(c.bound, best)) break;
+        const LazySegment& seg = ensure(c.i);
+        if (!seg.usable) continue;
+        const int mid = seg.inner[static_cast<std::size_t>(q2)];
+        if (mid < 0 || (!product_.relax() && mid > 0)) continue;
+        const Cost cost = c.bound + Cost{mid, 0.0};
+        if (best_parent < 0 || objective_.less(cost, best)) { best_parent = c.node; best = cost; }
+      }
+      if (best_parent >= 0) chosen.push_back({q2, {best_parent, best}});
+    }
+    if (chosen.empty()) return {};
+    const int pos = tree_.add_position(x_new);
+    std::vector<int> added;
+    for (auto& [q2, pc] : chosen) added.push_back(tree_.add_node(pos, q2, pc.first, pc.second));
+    rewire(pos, added, near, length, ensure);
+    return added;
+  }
+
+  double step() const { return *opt_.step; }
+
+ private:
+  // Biased sampling (TL-RRT*): with probability goal_bias, grow from a node whose automaton
+  // state is closest to the target toward a region its next transition's guard requires.
+  bool sample(Point& from, Point& target) {
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    if (u01(rng_) < goal_bias_ && biased(from, target)) return true;
+    target = uniform_point();
+    from = tree_.position(tree_.nearest(target)).x;
+    return true;
+  }
+
+  bool biased(Point& from, Point& target) {
+    // The most promising automaton states: those not dominated in (least violation so far,
+    // distance to the target); one of them at random. Least violation alone would keep
+    // pushing at a sealed goal forever; distance alone would spread violation (in the relaxed
+    // product every state is reached at once, by violating).
+    std::vector<int> pareto;
+    for (int q = 0; q < product_.num_states(); ++q) {
+      const int d = target_dist_[static_cast<std::size_t>(q)];
+      if (d <= 0 || tree_.nodes_in(q).empty()) continue;
+      bool dominated = false;
+      for (int r = 0; r < product_.num_states() && !dominated; ++r) {
+        const int dr = target_dist_[static_cast<std::size_t>(r)];
+        if (r == q || dr <= 0 || tree_.nodes_in(r).empty()) continue;
+        const int v = tree_.best_violation(q), vr = tree_.best_violation(r);
+        dominated = vr <= v && dr <= d && (vr < v || dr < d);
+      }
+      if (!dominated) pareto.push_back(q);
+    }
+    if (pareto.empty()) return false;
+    const int best_q = pareto[std::uniform_int_distribution<std::size_t>(0, pareto.size() - 1)(rng_)];
+    std::vector<int> closer;
+    for (int q2 : product_.successors(best_q))
+      if (q2 != best_q && target_dist_[static_cast<std::size_t>(q2)] >= 0 &&
+          target_dist_[static_cast<std::size_t>(q2)] < target_dist_[static_cast<std::size_t>(best_q)] && feasible_(best_q, q2))
+        closer.push_back(q2);
+    if (closer.empty())  // an infeasible task: any step closer, paying violation
+      for (int q2 : product_.successors(best_q))
+        if (q2 != best_q && target_dist_[static_cast<std::size_t>(q2)] >= 0 &&
+            target_dist_[static_cast<std::size_t>(q2)] < target_dist_[static_cast<std::size_t>(best_q)])
+          closer.push_back(q2);
+    if (closer.empty()) return false;
+    const int q2 = closer[std::uniform_int_distribution<std::size_t>(0, closer.size() - 1)(rng_)];
+    // Regions named positively by some cube of the guard.
+    std::vector<std::size_t> regions;
+    for (const auto& cube : product_.guard(best_q, q2).cubes())
+      for (std::size_t i = 0; i < world_.labeler.aps().size(); ++i)
+        if ((cube.pos >> i & 1) && world_.ws.find_region(world_.labeler.aps()[i])) regions.push_back(i);
+    const std::string* name = regions.empty() ? nullptr
+        : &world_.labeler.aps()[regions[std::uniform_int_distribution<std::size_t>(0, regions.size() - 1)(rng_)]];
+    // The node to grow: of least violation in best_q and, by a small tournament, nearest to
+    // the region along free space (growing random nodes of a large tree creeps too slowly).
+    const auto& nodes = tree_.frontier(best_q);
+    std::uniform_int_distribution<std::size_t> pick(0, nodes.size() - 1);
+    int v = nodes[pick(rng_)];
+    if (name) {
+      int best_d = world_.guide.distance(tree_.position(tree_.node(v).pos).x, *name);
+      for (int k = 0; k < 8; ++k) {
+        const int w = nodes[pick(rng_)];
+        const int d = world_.guide.distance(tree_.position(tree_.node(w).pos).x, *name);
+        if (d >= 0 && (best_d < 0 || d < best_d)) { v = w; best_d = d; }
+      }
+    }
+    from = tree_.position(tree_.node(v).pos).x;
+    if (goal_point_ && target_dist_[static_cast<std::size_t>(q2)] == 0 && u01_(rng_) < 0.5) {
+      target = *goal_point_;
+      return true;
+    }
+    if (!name) {
+      target = goal_point_ && target_dist_[static_cast<std::size_t>(q2)] == 0 ? *goal_point_ : uniform_point();
+      return true;
+    }
+    // Toward the region along a shortest free route (TL-RRT*'s biased step); inside it when
+    // the grid finds no route (a sealed goal: the relaxed product then pays the violation).
+    if (auto p = world_.guide.toward(from, *name, 0.5 * step(), rng_)) {
+      target = *p;
+    } else {
+      target = point_in(world_.ws.find_region(*name)->shape);
+    }
+    return true;
+  }
+
+  Point uniform_point() {
+    Point p = Point::Zero();
+    for (int i = 0; i < world_.dim; ++i)
+      p[i] = std::uniform_real_distribution<double>(world_.ws.bounds.min[i], world_.ws.bounds.max[i])(rng_);
+    return p;
+  }
+
+  Point point_in(const geometry::Shape& shape) {
+    const geometry::Aabb box = geometry::bounding_box(shape);
+    for (int attempt = 0; attempt < 32; ++attempt) {
+      Point p = Point::Zero();
+      for (int i = 0; i < world_.dim; ++i) p[i] = std::uniform_real_distribution<double>(box.min[i], box.max[i])(rng_);
+      if (geometry::contains(shape, p)) return p;
+    }
+    return geometry::centre(shape);
+  }
+
+  Point steer(const Point& from, const Point& to) const {
+    const Point d = to - from;
+    const double len = d.norm();
+    return len <= step() ? to : Point(from + d * (step() / len));
+  }
+
+  // rewire: route near nodes through the new ones when that is cheaper.
+  template <class Ensure>
+  void rewire(int pos, const std::vector<int>& added, const std::vector<int>& near, const std::vector<double>& length,
+              Ensure&& ensure) {
+    const int nq = product_.num_states();
+    const Position& from = tree_.position(pos);
+    for (std::size_t i = 0; i < near.size(); ++i) {
+      if (length[i] <= 1e-12) continue;
+      for (int q = 0; q < nq; ++q) {
+        const int w = tree_.node_at(near[i], q);
+        if (w < 0 || tree_.node(w).parent < 0) continue;
+        for (int u : added) {
+          const Node& un = tree_.node(u);
+          const int first = from.leave[static_cast<std::size_t>(un.q * nq + q)];
+          if (first < 0 || (!product_.relax() && first > 0)) continue;
+          const Cost bound = un.cost + Cost{first, length[i]};
+          if (!objective_.less(bound, tree_.node(w).cost)) continue;
+          // x_new -> near crosses the same labels as near -> x_new, read in q.
+          const auto& seg = ensure(i);
+          if (!seg.usable) break;
+          const int mid = seg.inner[static_cast<std::size_t>(q)];
+          if (mid < 0 || (!product_.relax() && mid > 0)) continue;
+          const Cost c = bound + Cost{mid, 0.0};
+          if (objective_.less(c, tree_.node(w).cost)) tree_.reparent(w, u, c);
+        }
+      }
+    }
+  }
+
+ public:
+  std::optional<Point> goal_point_;  // suffix trees: the root position to return to
+  double goal_bias_ = 0.9;           // set from the options; lowered for refinement
+
+ private:
+  const World& world_;
+  const RelaxedProduct& product_;
+  const Objective& objective_;
+  const spec::PlannerOptions& opt_;
+  std::mt19937_64& rng_;
+  std::vector<int> target_dist_;
+  std::function<bool(int, int)> feasible_;  // transitions some point can enable
+  Tree tree_;
+  double gamma_ = 1.0;
+  std::uniform_real_distribution<double> u01_{0.0, 1.0};
+};
+
+}  // namespace mvltl::planning::detail
