@@ -1,0 +1,391 @@
+"""Spec (the planner's workspace) -> static PyBullet bodies in a DIRECT client.
+
+Shapes (the spec's normalised JSON, see docs/spec_format.md):
+
+* ``box``      ``min``/``max``                  -> GEOM_BOX
+* ``sphere``   ``center``/``radius``            -> GEOM_SPHERE in 3D; a tall GEOM_CYLINDER in 2D
+* ``cylinder`` ``center`` (xy), ``radius``, ``height`` [lo, hi] (3D) -> GEOM_CYLINDER
+* ``polygon``  ``vertices`` (xy), ``height`` (3D, optional) -> a prism. Convex polygons are one
+  GEOM_MESH collision shape (PyBullet takes the convex hull of the vertices); non-convex ones are
+  ear-clipped into triangles, one convex prism body each, so the collision shape is exact.
+
+In 2D every obstacle is a prism from z = 0 to ``WALL_HEIGHT_2D``; the car moves in the plane
+z = ``PLANE_Z_2D``. Regions are visual-only bodies (no collision shape), so they never collide.
+The workspace bounds are not bodies: :meth:`World.out_of_bounds` checks them analytically.
+"""
+from __future__ import annotations
+
+import json
+from typing import Any, Mapping
+
+import gymnasium as gym
+import numpy as np
+import pybullet as p
+
+WALL_HEIGHT_2D = 1.0   # m, height of the 2D obstacle prisms
+PLANE_Z_2D = 0.5       # m, height of the car's centre in 2D worlds
+
+OBSTACLE_RGBA = (0.45, 0.45, 0.5, 1.0)
+REGION_RGBAS = [
+    (0.2, 0.7, 0.3, 0.45), (0.2, 0.4, 0.9, 0.45), (0.9, 0.6, 0.1, 0.45),
+    (0.7, 0.2, 0.7, 0.45), (0.1, 0.7, 0.8, 0.45), (0.9, 0.3, 0.3, 0.45),
+]
+
+
+def spec_dict(spec: Any) -> dict:
+    """Accepts a ``mvltl.Spec`` (anything with ``to_json()``), a path, JSON text or a dict."""
+    if isinstance(spec, Mapping):
+        return dict(spec)
+    if hasattr(spec, "to_json"):
+        return json.loads(spec.to_json())
+    if isinstance(spec, str) and spec.lstrip().startswith("{"):
+        return json.loads(spec)
+    from mvltl import load_spec  # a path
+
+    return json.loads(load_spec(spec).to_json())
+
+
+def _polygon_area(v: np.ndarray) -> float:
+    x, y = v[:, 0], v[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def _is_convex(v: np.ndarray) -> bool:
+    n = len(v)
+    if n <= 3:
+        return True
+    signs = set()
+    for i in range(n):
+        a, b, c = v[i], v[(i + 1) % n], v[(i + 2) % n]
+        cr = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0])
+        if abs(cr) > 1e-12:
+            signs.add(cr > 0)
+    return len(signs) <= 1
+
+
+def _ear_clip(v: np.ndarray) -> list[np.ndarray]:
+    """Triangulate a simple polygon (ear clipping, O(n^3), n is small)."""
+    pts = [np.asarray(x, float) for x in v]
+    if _polygon_area(np.asarray(pts)) < 0:
+        pts = pts[::-1]
+    tris = []
+
+    def inside(pt, a, b, c):
+        d1 = (b[0] - a[0]) * (pt[1] - a[1]) - (b[1] - a[1]) * (pt[0] - a[0])
+        d2 = (c[0] - b[0]) * (pt[1] - b[1]) - (c[1] - b[1]) * (pt[0] - b[0])
+        d3 = (a[0] - c[0]) * (pt[1] - c[1]) - (a[1] - c[1]) * (pt[0] - c[0])
+        return d1 >= 0 and d2 >= 0 and d3 >= 0
+
+    guard = 0
+    while len(pts) > 3 and guard < 10000:
+        guard += 1
+        n = len(pts)
+        for i in range(n):
+            a, b, c = pts[i - 1], pts[i], pts[(i + 1) % n]
+            cr = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0])
+            if cr <= 1e-12:
+                continue
+            if any(inside(q, a, b, c) for j, q in enumerate(pts) if j not in (i - 1 if i else n - 1, i, (i + 1) % n)):
+                continue
+            tris.append(np.array([a, b, c]))
+            del pts[i]
+            break
+        else:  # degenerate: fall back to a fan
+            break
+    for k in range(1, len(pts) - 1):
+        tris.append(np.array([pts[0], pts[k], pts[k + 1]]))
+    return tris
+
+
+def contains(shape: Mapping[str, Any], x: np.ndarray, dim: int) -> bool:
+    """Whether point ``x`` lies in a spec shape (same semantics as the planner's labels)."""
+    x = np.asarray(x, float)
+    t = shape["type"]
+    if t == "box":
+        return bool(np.all(x[:dim] >= np.asarray(shape["min"])[:dim]) and np.all(x[:dim] <= np.asarray(shape["max"])[:dim]))
+    if t == "sphere":
+        c = np.asarray(shape["center"], float)
+        return float(np.sum((x[: len(c)] - c) ** 2)) <= shape["radius"] ** 2
+    if dim == 3 and "height" in shape and shape["height"] is not None:
+        lo, hi = shape["height"]
+        if not lo <= x[2] <= hi:
+            return False
+    if t == "cylinder":
+        c = np.asarray(shape["center"], float)[:2]
+        return float(np.sum((x[:2] - c) ** 2)) <= shape["radius"] ** 2
+    if t == "polygon":
+        v = np.asarray(shape["vertices"], float)
+        inside = False
+        px, py = x[0], x[1]
+        for i in range(len(v)):
+            (x1, y1), (x2, y2) = v[i - 1], v[i]
+            if (y1 > py) != (y2 > py) and px < (x2 - x1) * (py - y1) / (y2 - y1) + x1:
+                inside = not inside
+        return inside
+    raise ValueError(f"unknown shape type {t!r}")
+
+
+class World:
+    """The static world of one spec in its own PyBullet DIRECT client.
+
+    ``obstacle_ids`` are the static collision bodies, ``region_ids`` maps region name -> visual ids.
+    """
+
+    def __init__(self, spec: Any, gravity: float = 0.0, time_step: float = 1.0 / 240.0):
+        self.spec = spec_dict(spec)
+        self.dim = int(self.spec["dimension"])
+        self.bounds = np.asarray(self.spec["bounds"], float)
+        self.robot_radius = float(self.spec["robot"]["radius"])
+        self.client = p.connect(p.DIRECT)
+        c = self.client
+        p.setGravity(0, 0, -gravity, physicsClientId=c)
+        p.setTimeStep(time_step, physicsClientId=c)
+        self.obstacle_ids: list[int] = []
+        self.region_ids: dict[str, list[int]] = {}
+        for ob in self.spec.get("obstacles", []):
+            self.obstacle_ids += self._add(ob, OBSTACLE_RGBA, collide=True)
+        for k, (name, reg) in enumerate(self.spec.get("regions", {}).items()):
+            self.region_ids[name] = self._add(reg, REGION_RGBAS[k % len(REGION_RGBAS)], collide=False)
+        sl = self.spec.get("start_label")
+        if sl:
+            st = list(self.spec["start"])  # drawn as a flat disc (floor in 3D), not to hide the robot
+            disc = {"type": "cylinder", "center": st[:2], "radius": sl["radius"],
+                    "height": [float(self.bounds[-1, 0]), float(self.bounds[-1, 0]) + 0.02]}
+            self.region_ids[sl["name"]] = self._add(disc, (0.6, 0.6, 0.6, 0.6), collide=False)
+        self._markers: list[int] = []
+
+    # ---------------------------------------------------------------- geometry
+    def z_range(self, shape: Mapping[str, Any], collide: bool = True) -> tuple[float, float]:
+        if self.dim == 2:
+            return (0.0, WALL_HEIGHT_2D) if collide else (0.0, 0.02)  # regions: flat, under the car
+        h = shape.get("height")
+        if h is None:
+            return float(self.bounds[2, 0]), float(self.bounds[2, 1])
+        return float(h[0]), float(h[1])
+
+    def _body(self, col: int, vis: int, pos, collide: bool) -> int:
+        return p.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col if collide else -1,
+                                 baseVisualShapeIndex=vis, basePosition=list(map(float, pos)),
+                                 physicsClientId=self.client)
+
+    def _add(self, shape: Mapping[str, Any], rgba, collide: bool) -> list[int]:
+        c = self.client
+        t = shape["type"]
+        if t == "box":
+            lo = np.asarray(shape["min"], float)
+            hi = np.asarray(shape["max"], float)
+            if self.dim == 2:
+                lo = np.r_[lo, 0.0]
+                hi = np.r_[hi, self.z_range(shape, collide)[1]]
+            he = (hi - lo) / 2
+            col = p.createCollisionShape(p.GEOM_BOX, halfExtents=he.tolist(), physicsClientId=c) if collide else -1
+            vis = p.createVisualShape(p.GEOM_BOX, halfExtents=he.tolist(), rgbaColor=rgba, physicsClientId=c)
+            return [self._body(col, vis, (lo + hi) / 2, collide)]
+        if t == "sphere" and self.dim == 3:
+            r = float(shape["radius"])
+            col = p.createCollisionShape(p.GEOM_SPHERE, radius=r, physicsClientId=c) if collide else -1
+            vis = p.createVisualShape(p.GEOM_SPHERE, radius=r, rgbaColor=rgba, physicsClientId=c)
+            return [self._body(col, vis, shape["center"], collide)]
+        if t in ("sphere", "cylinder"):
+            r = float(shape["radius"])
+            z0, z1 = self.z_range(shape, collide)
+            hgt = z1 - z0
+            col = p.createCollisionShape(p.GEOM_CYLINDER, radius=r, height=hgt, physicsClientId=c) if collide else -1
+            vis = p.createVisualShape(p.GEOM_CYLINDER, radius=r, length=hgt, rgbaColor=rgba, physicsClientId=c)
+            cx, cy = shape["center"][:2]
+            return [self._body(col, vis, (cx, cy, (z0 + z1) / 2), collide)]
+        if t == "polygon":
+            v = np.asarray(shape["vertices"], float)
+            z0, z1 = self.z_range(shape, collide)
+            pieces = [v] if _is_convex(v) else _ear_clip(v)
+            ids = []
+            for piece in pieces:
+                ids.append(self._prism(piece, z0, z1, rgba, collide))
+            return ids
+        raise ValueError(f"unknown shape type {t!r}")
+
+    def _prism(self, v: np.ndarray, z0: float, z1: float, rgba, collide: bool) -> int:
+        c = self.client
+        if _polygon_area(v) < 0:
+            v = v[::-1]
+        centre = v.mean(axis=0)
+        zc = (z0 + z1) / 2
+        hz = (z1 - z0) / 2
+        local = v - centre
+        n = len(local)
+        verts = [[float(a), float(b), -hz] for a, b in local] + [[float(a), float(b), hz] for a, b in local]
+        idx: list[int] = []
+        for k in range(1, n - 1):           # bottom (facing down) and top (facing up) fans
+            idx += [0, k + 1, k]
+            idx += [n, n + k, n + k + 1]
+        for k in range(n):                  # sides
+            a, b = k, (k + 1) % n
+            idx += [a, b, n + b, a, n + b, n + a]
+        col = p.createCollisionShape(p.GEOM_MESH, vertices=verts, physicsClientId=c) if collide else -1
+        vis = p.createVisualShape(p.GEOM_MESH, vertices=verts, indices=idx, rgbaColor=rgba, physicsClientId=c)
+        return self._body(col, vis, (centre[0], centre[1], zc), collide)
+
+    # ------------------------------------------------------------------ queries
+    def out_of_bounds(self, x: np.ndarray) -> bool:
+        """The robot (ball/disc of ``robot_radius``) leaves the workspace box."""
+        r = self.robot_radius
+        x = np.asarray(x[: self.dim], float)
+        return bool(np.any(x - r < self.bounds[:, 0]) or np.any(x + r > self.bounds[:, 1]))
+
+    def in_contact(self, body: int) -> bool:
+        """Whether ``body`` penetrates or touches an obstacle (PyBullet narrow phase; call after
+        ``stepSimulation`` or ``performCollisionDetection``)."""
+        for cp in p.getContactPoints(bodyA=body, physicsClientId=self.client):
+            if cp[8] <= 0.0:
+                return True
+        return False
+
+    def region(self, name: str) -> Mapping[str, Any]:
+        if name in self.spec.get("regions", {}):
+            return self.spec["regions"][name]
+        sl = self.spec.get("start_label")
+        if sl and sl["name"] == name:
+            return {"type": "sphere", "center": list(self.spec["start"]), "radius": sl["radius"]}
+        raise KeyError(name)
+
+    def set_markers(self, points: np.ndarray, radius: float = 0.05, rgba=(1.0, 0.1, 0.1, 1.0)) -> None:
+        """Visual-only markers (e.g. the segment's waypoints), for rendering."""
+        c = self.client
+        for b in self._markers:
+            p.removeBody(b, physicsClientId=c)
+        self._markers = []
+        vis = p.createVisualShape(p.GEOM_SPHERE, radius=radius, rgbaColor=rgba, physicsClientId=c)
+        for pt in np.asarray(points, float):
+            pos = list(pt) + ([PLANE_Z_2D] if self.dim == 2 else [])
+            self._markers.append(p.createMultiBody(0.0, -1, vis, basePosition=pos, physicsClientId=c))
+
+    def close(self) -> None:
+        if self.client is not None and p.isConnected(self.client):
+            p.disconnect(self.client)
+        self.client = None
+
+
+# ====================================================================== base env
+def _default_reward(segment, max_steps: int):
+    """``TubeReward(segment)`` with its Theorem-1 horizon n_bar set to the env's step limit."""
+    from mvltl.rewards import TubeReward
+
+    return TubeReward(segment, max_steps=max_steps)
+
+
+class SegmentEnv(gym.Env):
+    """Common part of the car and drone envs: one reach-avoid segment of a plan.
+
+    Subclasses set ``state_dim``, ``v_max`` (m/s, for the step limit) and ``dt`` (control period, s)
+    and implement ``_make_robot``, ``_place`` (set the initial state), ``_advance`` (one control
+    period; returns ``collided``), ``_position`` and ``_state_obs``.
+
+    Step limit (truncation): ``max_steps = ceil(time_slack * L / (v_max * dt)) + extra_steps``
+    with ``L`` the segment's path length (``segment.cost_to_go[0]``), ``time_slack = 3``,
+    ``extra_steps = 100`` (turning, spinning up); override with ``max_steps=``.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    state_dim = 0
+    v_max = 1.0
+    dt = 0.1
+    gravity = 0.0
+    time_step = 1.0 / 240.0
+
+    def __init__(self, spec, segment, reward=None, *, pos_noise: float = 0.05, vel_scale: float = 0.5,
+                 heading_noise: float = float(np.pi), max_steps: int | None = None, time_slack: float = 3.0,
+                 extra_steps: int = 100, render_mode: str | None = None, render_size: tuple[int, int] = (320, 320)):
+        super().__init__()
+        self.world = World(spec, gravity=self.gravity, time_step=self.time_step)
+        self.dim = self.world.dim
+        self.segment = segment
+        self.waypoints = np.asarray(segment.waypoints, float)
+        self.pos_noise = float(pos_noise)
+        self.vel_scale = float(vel_scale)
+        self.heading_noise = float(heading_noise)
+        length = float(getattr(segment, "length", np.sum(np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1))))
+        self.max_steps = int(max_steps) if max_steps is not None else int(
+            np.ceil(time_slack * length / (self.v_max * self.dt))) + int(extra_steps)
+        self.reward = reward if reward is not None else _default_reward(segment, self.max_steps)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.render_size = tuple(render_size)
+        ed = int(self.reward.extra_dim)
+        elo = np.broadcast_to(np.asarray(getattr(self.reward, "extra_low", 0.0), np.float32), (ed,))
+        ehi = np.broadcast_to(np.asarray(getattr(self.reward, "extra_high", 1.0), np.float32), (ed,))
+        self._obs_low = np.r_[-np.ones(self.state_dim, np.float32), elo].astype(np.float32)
+        self._obs_high = np.r_[np.ones(self.state_dim, np.float32), ehi].astype(np.float32)
+        self.observation_space = gym.spaces.Box(self._obs_low, self._obs_high, dtype=np.float32)
+        self.robot = self._make_robot()
+        self._steps = 0
+        self._x = np.zeros(self.dim)
+        self._markers_set = False
+
+    # ------------------------------------------------------------------ gym API
+    def _check_action(self, action) -> np.ndarray:
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action {action!r} has shape {a.shape}, expected {self.action_space.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action {action!r} is not finite (NaN/inf components are rejected)")
+        return np.clip(a, -1.0, 1.0)
+
+    def _sample_start(self) -> np.ndarray:
+        w0 = self.waypoints[0]
+        for _ in range(200):
+            x = w0 + self.np_random.normal(0.0, self.pos_noise, size=self.dim) if self.pos_noise > 0 else w0.copy()
+            if not self.world.out_of_bounds(x) and not self._collides_at(x):
+                return x
+        return w0.copy()
+
+    def _collides_at(self, x) -> bool:
+        return False
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        x0 = self._sample_start()
+        if options and "x0" in options:
+            x0 = np.asarray(options["x0"], float)
+        self._place(x0, options or {})
+        self._steps = 0
+        self._x = self._position()
+        self.reward.reset(self._x.copy())
+        return self._obs(), {"x": self._x.copy()}
+
+    def step(self, action):
+        a = self._check_action(action)
+        x_prev = self._x
+        collided = bool(self._advance(a))
+        self._x = self._position()
+        if self.world.out_of_bounds(self._x):
+            collided = True
+        self._steps += 1
+        r, reached = self.reward(x_prev.copy(), self._x.copy(), collided)
+        terminated = bool(collided or reached)
+        truncated = bool(self._steps >= self.max_steps and not terminated)
+        info = {"x": self._x.copy(), "collided": collided, "reached": bool(reached), "steps": self._steps}
+        return self._obs(), float(r), terminated, truncated, info
+
+    def _obs(self) -> np.ndarray:
+        o = np.r_[self._state_obs(), np.asarray(self.reward.extra(), np.float32).reshape(-1)]
+        return np.clip(o.astype(np.float32), self._obs_low, self._obs_high)
+
+    def _norm_pos(self, x) -> np.ndarray:
+        lo, hi = self.world.bounds[:, 0], self.world.bounds[:, 1]
+        return 2.0 * (np.asarray(x[: self.dim]) - lo) / (hi - lo) - 1.0
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from .render import render_world
+
+        if not self._markers_set:
+            self.world.set_markers(self.waypoints)
+            self._markers_set = True
+        return render_world(self.world, self._x, size=self.render_size)
+
+    def close(self):
+        if getattr(self, "world", None) is not None:
+            self.world.close()
+            self.world = None
