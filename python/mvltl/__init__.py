@@ -17,6 +17,17 @@ from .planning import Plan, Segment, Spec, SpecError, load_spec, parse_spec, pla
 
 __version__ = "0.1.0"
 
+
+def __getattr__(name: str):
+    # mvltl.envs / mvltl.rewards load on first use: importing PyBullet and gymnasium costs
+    # a second that users of the translator and the planner should not pay.
+    if name in ("envs", "rewards", "experiments", "plotting"):
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'mvltl' has no attribute {name!r}")
+
+
 __all__ = [
     "Buchi",
     "Edge",
