@@ -13,7 +13,7 @@ pytest.importorskip("pybullet")
 
 import mvltl  # noqa: E402
 from gymnasium.utils.env_checker import check_env  # noqa: E402
-from mvltl import envs  # noqa: E402
+from mvltl import envs, rewards  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 CAR_SPEC = ROOT / "examples" / "car_phi1_feasible.yaml"
@@ -217,4 +217,38 @@ def test_nonconvex_polygon_is_exact():
     assert len(env.world.obstacle_ids) > 1      # ear-clipped
     assert not env._collides_at([2.0, 2.5])     # inside the notch: free
     assert env._collides_at([1.25, 2.5])        # in the left arm
+    env.close()
+
+
+@pytest.mark.parametrize("baseline", ["tl", "grrt"])
+def test_whole_task_baselines_run_in_the_env(car_plan, baseline):
+    """The TL and G-RRT* rewards drive one episode over the whole lasso: the env checker
+    passes, and tracking the lasso reaches acceptance (TL) or the lap's end (G-RRT*) with the
+    plan's own violation."""
+    spec, plan = car_plan
+    segment = envs.lasso_segment(plan)
+    if baseline == "tl":
+        reward = rewards.TlReward(plan, rewards.labeler_from_spec(spec))
+    else:
+        reward = rewards.GrrtReward(plan)
+    # The test's turn-then-drive tracker stops to turn at every waypoint: slower than the
+    # step limit derived from the path length assumes, hence an explicit limit.
+    env = envs.make("car", spec, segment, reward=reward, pos_noise=0.0, vel_scale=0.0, heading_noise=0.0,
+                    max_steps=6000)
+    _check(env)
+    env.reset(seed=0)
+    act = _tracker(env)
+    info = {}
+    for _ in range(env.max_steps):
+        _, _, term, trunc, info = env.step(act())
+        if term or trunc:
+            break
+    assert not info["collided"], info
+    if baseline == "tl":
+        assert reward.accepting_visits >= 1
+        # The monitor's run on the driven path violates no more than the plan said (the
+        # plan may be suboptimal within its budget; the monitor picks its own run).
+        assert reward.total_violation <= plan.violation["total"]
+    else:
+        assert info["reached"]
     env.close()

@@ -6,12 +6,38 @@ Keyword arguments (all optional): ``pos_noise`` (m, std of the start around ``wa
 ``vel_scale`` (initial velocities drawn uniformly in ``[-vel_scale, vel_scale]`` times the maxima),
 ``heading_noise`` (rad, initial heading/yaw spread around the direction to ``waypoints[1]``),
 ``max_steps`` / ``time_slack`` / ``extra_steps`` (truncation), ``render_mode="rgb_array"``,
-``render_size``.
+``render_size``. ``lasso_segment(plan)`` turns a whole plan into one segment for the
+whole-task baselines (TL, G-RRT*).
 """
 from __future__ import annotations
 
+from types import SimpleNamespace
+
+import numpy as np
+
 from .render import render_world, save_rollout
 from .world import SegmentEnv, World
+
+
+def lasso_segment(plan, laps: int = 1) -> SimpleNamespace:
+    """The whole lasso of a plan (prefix, then ``laps`` rounds of the suffix cycle) as one
+    segment-like object, for the baselines that learn one policy for the whole task (the TL
+    and G-RRT* rewards): ``make(robot, spec, lasso_segment(plan), reward=TlReward(...))``."""
+    if not plan.found:
+        raise ValueError("lasso_segment: the plan has no path (found is False)")
+    if laps < 0:
+        raise ValueError(f"lasso_segment: laps must be >= 0, got {laps}")
+    points = [np.asarray(n["x"], float) for n in plan.prefix]
+    cycle = [np.asarray(n["x"], float) for n in plan.suffix[1:]]
+    points += cycle * laps
+    # Consecutive duplicates (a transition taken in place) add no length and no waypoint.
+    waypoints = [points[0]] + [p for a, p in zip(points, points[1:]) if np.linalg.norm(p - a) > 1e-12]
+    w = np.vstack(waypoints)
+    step = np.linalg.norm(np.diff(w, axis=0), axis=1)
+    cost_to_go = np.concatenate([np.cumsum(step[::-1])[::-1], [0.0]])
+    return SimpleNamespace(index=-1, part="lasso", q=plan.prefix[0]["q"], q_next=plan.suffix[-1]["q"],
+                           goal="", goal_label=0, waypoints=w, cost_to_go=cost_to_go,
+                           length=float(step.sum()), violation=plan.violation["total"])
 
 
 def make(robot: str, spec, segment, reward=None, **kw):
@@ -26,4 +52,4 @@ def make(robot: str, spec, segment, reward=None, **kw):
     raise ValueError(f"unknown robot {robot!r} (expected 'car' or 'drone')")
 
 
-__all__ = ["make", "SegmentEnv", "World", "render_world", "save_rollout"]
+__all__ = ["make", "lasso_segment", "SegmentEnv", "World", "render_world", "save_rollout"]
