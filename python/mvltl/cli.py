@@ -35,6 +35,23 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         draw_automaton(nba, out / f"{name}.png", title=f"{name}: {formula}")
     print(f"\nwrote HOA, DOT and PNG drawings of each automaton to {out}/")
     print(f"\n{DEMO_FORMULAS['phi2_inf']} as HOA:\n{translate(DEMO_FORMULAS['phi2_inf']).to_hoa()}")
+    # The main job: a minimally-violating plan for an infeasible task (g2 is walled in).
+    from .planning import load_spec, plan
+    from .plotting import plot_plan
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "car_phi1.yaml"
+    if example.exists():
+        spec = load_spec(example)
+        result = plan(spec, seed=0)
+        v = result.violation
+        print(f"plan for {example.name} ({spec.task}): found {result.found}, violation {v['total']} "
+              f"(prefix {v['prefix']}, suffix {v['suffix']}), {len(result.segments)} reach-avoid segments, "
+              f"{result.stats['time_s']:.2f} s")
+        for step in v["steps"]:
+            print(f"  violated: {step['part']} needs '{step['required']}', reads {step['label'] or '{}'} (cost {step['cost']})")
+        result.save(out / "car_phi1_plan.json")
+        plot_plan(result, spec, out / "car_phi1_plan.png")
+        print(f"wrote {out}/car_phi1_plan.json and {out}/car_phi1_plan.png")
     return 0
 
 
@@ -121,7 +138,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="mvltl", description="Minimally-violating LTL planning and learning.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    demo = sub.add_parser("demo", help="translate the paper's task formulas and draw their automata")
+    demo = sub.add_parser("demo", help="translate the paper's formulas, draw their automata, plan an infeasible task")
     demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
     demo.set_defaults(func=_cmd_demo)
 
