@@ -139,14 +139,21 @@ class Grower {
       cands.clear();
       for (std::size_t i = 0; i < near.size(); ++i) {
         if (length[i] <= 1e-12) continue;
+        // All nodes at one position share the segment (its collision check and crossed
+        // labels): only the cheapest of them can be the parent through it.
         const Position& from = tree_.position(near[i]);
+        Candidate best_here{Cost{}, i, -1, 0};
         for (int q = 0; q < nq; ++q) {
           const int first = from.leave[static_cast<std::size_t>(q * nq + q2)];
           if (first < 0 || (!product_.relax() && first > 0)) continue;
           const int v = tree_.node_at(near[i], q);
           if (v < 0) continue;
-          cands.push_back({tree_.node(v).cost + Cost{first, length[i]}, i, v, first});
+          const Cost bound = tree_.node(v).cost + Cost{first, length[i]};
+          if (best_here.node < 0 || objective_.less(bound, best_here.bound) ||
+              (!objective_.less(best_here.bound, bound) && v < best_here.node))
+            best_here = {bound, i, v, first};
         }
+        if (best_here.node >= 0) cands.push_back(best_here);
       }
       // A heap: usually only the first few candidates are popped.
       auto worse = [&](const Candidate& x, const Candidate& y) {
