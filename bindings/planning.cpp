@@ -10,10 +10,6 @@
 #include <exception>
 #include <optional>
 
-#include "mvltl/automata/io.hpp"
-#include "mvltl/automata/translate.hpp"
-#include "mvltl/ltl/formula.hpp"
-#include "mvltl/ltl/parser.hpp"
 #include "mvltl/planning/plan_json.hpp"
 #include "mvltl/planning/tlrrt.hpp"
 #include "mvltl/spec/spec.hpp"
@@ -23,22 +19,6 @@ namespace pl = mvltl::planning;
 namespace sp = mvltl::spec;
 
 namespace {
-
-// The automaton of `nba_hoa`, else of `task`, else of the spec's task; checks its APs.
-mvltl::automata::Buchi task_automaton(sp::Spec& spec, const std::optional<std::string>& task,
-                                      const std::optional<std::string>& nba_hoa) {
-  if (nba_hoa) {
-    auto nba = mvltl::automata::from_hoa(*nba_hoa);
-    spec.task = nba.name();
-    spec.task_line = spec.task_column = 0;
-    sp::check_task_aps(spec, nba.aps());
-    return nba;
-  }
-  if (task) spec.task = *task, spec.task_line = spec.task_column = 0;
-  const auto f = mvltl::ltl::parse(spec.task);
-  sp::check_task_aps(spec, mvltl::ltl::atomic_propositions(f));
-  return mvltl::automata::translate(f);
-}
 
 constexpr auto kProgressPeriod = std::chrono::milliseconds(100);
 
@@ -51,7 +31,6 @@ void bind_planning(py::module_& m) {
          std::optional<std::uint64_t> seed, std::optional<std::int64_t> iterations, std::optional<double> time_limit,
          std::optional<bool> relax, std::optional<double> beta, std::optional<double> step,
          std::optional<py::function> progress) {
-        if (task && nba_hoa) throw std::invalid_argument("task and nba_hoa exclude each other");
         sp::Spec spec = spec_in;
         auto& opt = spec.planner;
         if (seed) opt.seed = *seed;
@@ -65,7 +44,7 @@ void bind_planning(py::module_& m) {
         std::exception_ptr callback_error;
         {
           py::gil_scoped_release release;
-          const auto nba = task_automaton(spec, task, nba_hoa);
+          const auto nba = pl::task_automaton(spec, task, nba_hoa);
           // Progress and Ctrl-C: at most every kProgressPeriod, with the GIL. An exception in
           // the callback (KeyboardInterrupt included) stops the planner and is re-raised.
           std::atomic<bool> stop_flag{false};

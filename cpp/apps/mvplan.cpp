@@ -243,56 +243,36 @@ int parse_plan_args(const std::vector<std::string>& args, PlanArgs& p) {
   return -1;
 }
 
-// The automaton to plan with: --nba, --task or the spec's task. Prints the error and
-// returns nothing on bad input.
+// The automaton to plan with (planning::task_automaton: --nba, --task or the spec's task).
+// Prints the error, naming where it is, and returns nothing on bad input.
 std::optional<mvltl::automata::Buchi> task_automaton(mvltl::spec::Spec& spec, const PlanArgs& p) {
   namespace sp = mvltl::spec;
+  std::optional<std::string> hoa, task;
+  if (p.have_task) task = p.task;
   if (p.have_nba) {
-    mvltl::automata::Buchi nba;
     try {
-      nba = mvltl::automata::from_hoa(read_file(p.nba_path));
-    } catch (const mvltl::automata::HoaError& e) {
-      std::cerr << "mvplan: error: " << p.nba_path << ": " << e.what() << "\n";
-      return std::nullopt;
+      hoa = read_file(p.nba_path);
     } catch (const std::runtime_error& e) {
       std::cerr << "mvplan: error: " << e.what() << "\n";
       return std::nullopt;
     }
-    try {
-      sp::check_task_aps(spec, nba.aps());
-    } catch (const sp::SpecError& e) {
-      std::cerr << "mvplan: error: " << p.nba_path << ": the automaton's " << e.problem() << " (in " << spec.source
-                << ")\n";
-      return std::nullopt;
-    }
-    spec.task = nba.name();  // the formula the automaton came from, if its HOA names it
-    spec.task_line = spec.task_column = 0;
-    return nba;
-  }
-  if (p.have_task) {
-    spec.task = p.task;
-    spec.task_line = spec.task_column = 0;
   }
   const std::string where = p.have_task ? std::string("--task: ") : spec.source + ": task: ";
-  mvltl::ltl::Formula f = nullptr;
   try {
-    f = mvltl::ltl::parse(spec.task);
+    return mvltl::planning::task_automaton(spec, task, hoa);
+  } catch (const mvltl::automata::HoaError& e) {
+    std::cerr << "mvplan: error: " << p.nba_path << ": " << e.what() << "\n";
   } catch (const mvltl::ltl::ParseError& e) {
     std::cerr << "mvplan: error: " << formula_error(where, spec.task, e) << "\n";
-    return std::nullopt;
-  }
-  try {
-    sp::check_task_aps(spec, mvltl::ltl::atomic_propositions(f));
   } catch (const sp::SpecError& e) {
-    std::cerr << "mvplan: error: " << (p.have_task ? "--task: " + e.problem() : std::string(e.what())) << "\n";
-    return std::nullopt;
-  }
-  try {
-    return mvltl::automata::translate(f);
+    if (p.have_nba)
+      std::cerr << "mvplan: error: " << p.nba_path << ": the automaton's " << e.problem() << " (in " << spec.source << ")\n";
+    else
+      std::cerr << "mvplan: error: " << (p.have_task ? "--task: " + e.problem() : std::string(e.what())) << "\n";
   } catch (const std::invalid_argument& e) {  // e.g. more than 64 APs
     std::cerr << "mvplan: error: " << where << e.what() << "\n";
-    return std::nullopt;
   }
+  return std::nullopt;
 }
 
 int cmd_plan(const std::vector<std::string>& args) {

@@ -11,6 +11,8 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
+#include <string>
 
 #include "mvltl/automata/buchi.hpp"
 #include "mvltl/planning/plan.hpp"
@@ -41,6 +43,13 @@ using Progress = std::function<void(std::int64_t done, std::int64_t budget, bool
 /// is not collision-free.
 Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba, const spec::PlannerOptions& options,
                 const Termination& stop = Termination::never(), const Progress& progress = {});
+
+/// The automaton to plan with: the HOA automaton `nba_hoa` (text) when given, else the
+/// formula `task` when given, else spec.task. `task` (or the HOA's name) replaces spec.task.
+/// Checks that the spec defines every AP the automaton reads. Throws automata::HoaError,
+/// ltl::ParseError, spec::SpecError, std::invalid_argument (both given, > 64 APs).
+automata::Buchi task_automaton(spec::Spec& spec, const std::optional<std::string>& task = std::nullopt,
+                               const std::optional<std::string>& nba_hoa = std::nullopt);
 
 /// Translates spec.task and plans with spec.planner.
 Plan plan_spec(const spec::Spec& spec, const Termination& stop = Termination::never(), const Progress& progress = {});
