@@ -2,6 +2,7 @@
 // on random lassos), HOA errors that name the line, a fuzz of >= 10^4 mutated HOA texts
 // (parse or throw HoaError / std::invalid_argument, never anything else), and the pieces
 // DOT, never-claim and JSON output must contain (JSON checked with nlohmann).
+#include "../support/ltl_oracle.hpp"
 #include "mvltl/automata/io.hpp"
 
 #include <catch2/catch.hpp>
@@ -61,15 +62,8 @@ bool same_acceptance(const Buchi& x, const Buchi& y, std::mt19937& rng, int coun
 }
 
 Formula random_formula(std::mt19937& rng, int size) {
-  using mvltl::ltl::Op;
   static const std::vector<std::string> aps = {"a", "b", "c"};
-  auto pick = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
-  if (size <= 1) return mvltl::ltl::mk_ap(aps[static_cast<std::size_t>(pick(3))]);
-  static const Op unary[] = {Op::Not, Op::X, Op::F, Op::G};
-  static const Op binary[] = {Op::U, Op::R, Op::W, Op::M, Op::And, Op::Or, Op::Implies, Op::Equiv, Op::Xor};
-  if (size == 2 || pick(3) == 0) return mvltl::ltl::mk_unary(unary[pick(4)], random_formula(rng, size - 1));
-  const int left = 1 + pick(size - 2);
-  return mvltl::ltl::mk_binary(binary[pick(9)], random_formula(rng, left), random_formula(rng, size - 1 - left));
+  return mvltl::testing::random_formula(rng, size, aps, 3, /*constants=*/false);
 }
 
 // from_hoa(text) must throw HoaError whose message starts with "HOA line <line>: " and holds `piece`.

@@ -18,6 +18,7 @@
 #include "mvltl/ltl/formula.hpp"
 #include "mvltl/ltl/parser.hpp"
 #include "mvltl/ltl/printer.hpp"
+#include "../support/ltl_oracle.hpp"
 
 using namespace mvltl;
 using automata::Buchi;
@@ -28,90 +29,9 @@ using ltl::Op;
 
 namespace {
 
-// ---- the oracle: LTL evaluated directly on a lasso word ----------------------------------
-// A letter is a bitset over `aps` (bit i = aps[i] holds); the word is prefix · cycle^ω. Each
-// subformula gets a truth vector over the |prefix| + |cycle| distinct suffixes (the successor
-// of the last position is |prefix|). U/F/M are least fixpoints of their one-step unfolding,
-// R/G/W greatest fixpoints, computed by plain iteration (at most n+1 rounds).
-struct Lasso {
-  std::vector<Letter> prefix, cycle;
-};
+using testing::Lasso;
 
-class Evaluator {
- public:
-  Evaluator(const Lasso& w, const std::vector<std::string>& aps) : aps_(aps) {
-    letters_ = w.prefix;
-    letters_.insert(letters_.end(), w.cycle.begin(), w.cycle.end());
-    n_ = letters_.size();
-    for (std::size_t i = 0; i < n_; ++i) succ_.push_back(i + 1 < n_ ? i + 1 : w.prefix.size());
-  }
-  bool holds(Formula f) { return eval(f)[0] != 0; }
-
- private:
-  using Vec = std::vector<char>;
-  const std::vector<std::string>& aps_;
-  std::vector<Letter> letters_;
-  std::vector<std::size_t> succ_;
-  std::size_t n_ = 0;
-  std::unordered_map<Formula, Vec> memo_;
-
-  template <class Step>
-  Vec fixpoint(bool greatest, Step step) {
-    Vec cur(n_, greatest ? 1 : 0);
-    for (;;) {
-      Vec nxt(n_);
-      for (std::size_t i = 0; i < n_; ++i) nxt[i] = step(i, cur) ? 1 : 0;
-      if (nxt == cur) return cur;
-      cur.swap(nxt);
-    }
-  }
-
-  const Vec& eval(Formula f) {
-    if (auto it = memo_.find(f); it != memo_.end()) return it->second;
-    Vec r(n_);
-    const auto& k = f->kids;
-    switch (f->op) {
-      case Op::True: r.assign(n_, 1); break;
-      case Op::False: r.assign(n_, 0); break;
-      case Op::Ap: {
-        Letter bit = 0;
-        for (std::size_t i = 0; i < aps_.size(); ++i)
-          if (aps_[i] == f->name) bit = Letter{1} << i;
-        for (std::size_t i = 0; i < n_; ++i) r[i] = (letters_[i] & bit) != 0;
-        break;
-      }
-      case Op::Not: { Vec x = eval(k[0]); for (std::size_t i = 0; i < n_; ++i) r[i] = !x[i]; break; }
-      case Op::X: { Vec x = eval(k[0]); for (std::size_t i = 0; i < n_; ++i) r[i] = x[succ_[i]]; break; }
-      case Op::F: { Vec x = eval(k[0]); r = fixpoint(false, [&](std::size_t i, const Vec& z) { return x[i] || z[succ_[i]]; }); break; }
-      case Op::G: { Vec x = eval(k[0]); r = fixpoint(true, [&](std::size_t i, const Vec& z) { return x[i] && z[succ_[i]]; }); break; }
-      case Op::And: case Op::Or: {
-        const bool conj = f->op == Op::And;
-        r.assign(n_, conj ? 1 : 0);
-        for (Formula c : k) {
-          Vec x = eval(c);
-          for (std::size_t i = 0; i < n_; ++i) r[i] = conj ? (r[i] && x[i]) : (r[i] || x[i]);
-        }
-        break;
-      }
-      default: {
-        Vec x = eval(k[0]), y = eval(k[1]);
-        switch (f->op) {
-          case Op::U: r = fixpoint(false, [&](std::size_t i, const Vec& z) { return y[i] || (x[i] && z[succ_[i]]); }); break;
-          case Op::W: r = fixpoint(true, [&](std::size_t i, const Vec& z) { return y[i] || (x[i] && z[succ_[i]]); }); break;
-          case Op::R: r = fixpoint(true, [&](std::size_t i, const Vec& z) { return y[i] && (x[i] || z[succ_[i]]); }); break;
-          case Op::M: r = fixpoint(false, [&](std::size_t i, const Vec& z) { return y[i] && (x[i] || z[succ_[i]]); }); break;
-          case Op::Implies: for (std::size_t i = 0; i < n_; ++i) r[i] = !x[i] || y[i]; break;
-          case Op::Equiv: for (std::size_t i = 0; i < n_; ++i) r[i] = x[i] == y[i]; break;
-          case Op::Xor: for (std::size_t i = 0; i < n_; ++i) r[i] = x[i] != y[i]; break;
-          default: break;
-        }
-      }
-    }
-    return memo_.emplace(f, std::move(r)).first->second;
-  }
-};
-
-bool oracle(Formula f, const Lasso& w, const std::vector<std::string>& aps) { return Evaluator(w, aps).holds(f); }
+bool oracle(Formula f, const Lasso& w, const std::vector<std::string>& aps) { return testing::LassoEvaluator(w, aps).holds(f); }
 
 // The word in the automaton's own letters (its APs are a subset of `aps`, in its own order).
 Lasso relabel(const Lasso& w, const std::vector<std::string>& aps, const Buchi& a) {
@@ -163,21 +83,8 @@ std::string show(const Lasso& w, const std::vector<std::string>& aps) {
 
 const std::vector<std::string> kAps = {"a", "b", "c"};
 
-// Random formula of `size` nodes over kAps with every operator, built with the factories.
-Formula random_formula(std::mt19937& rng, int size) {
-  auto pick = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
-  if (size <= 1) {
-    const int k = pick(10);
-    if (k == 8) return ltl::mk_true();
-    if (k == 9) return ltl::mk_false();
-    return ltl::mk_ap(kAps[static_cast<std::size_t>(k % 3)]);
-  }
-  static const Op unary[] = {Op::Not, Op::X, Op::F, Op::G};
-  static const Op binary[] = {Op::U, Op::R, Op::W, Op::M, Op::And, Op::Or, Op::Implies, Op::Equiv, Op::Xor};
-  if (size == 2 || pick(3) == 0) return ltl::mk_unary(unary[pick(4)], random_formula(rng, size - 1));
-  const int left = 1 + pick(size - 2);
-  return ltl::mk_binary(binary[pick(9)], random_formula(rng, left), random_formula(rng, size - 1 - left));
-}
+// Random formula of `size` nodes over kAps with every operator (constants 2 leaves in 10).
+Formula random_formula(std::mt19937& rng, int size) { return testing::random_formula(rng, size, kAps, 10); }
 
 std::string conj(const std::string& head, const std::string& op, int n) {
   std::string s = head;

@@ -2,6 +2,7 @@
 // LTL2BA/SPIN syntax, precedence and associativity, quoted APs, glued operators, error
 // columns and messages, the nesting limit, a fuzz of random bytes and token soups, and the
 // print -> parse round trip on seeded random formulas.
+#include "../support/ltl_oracle.hpp"
 #include "mvltl/ltl/parser.hpp"
 
 #include <catch2/catch.hpp>
@@ -26,18 +27,7 @@ Formula a = ap("a"), b = ap("b"), c = ap("c");
 
 // A random formula of about `size` nodes built with the factory functions, over `aps`.
 Formula random_formula(std::mt19937& rng, int size, const std::vector<std::string>& aps) {
-  auto pick = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
-  if (size <= 1) {
-    const int k = pick(static_cast<int>(aps.size()) + 2);
-    if (k == static_cast<int>(aps.size())) return mk_true();
-    if (k == static_cast<int>(aps.size()) + 1) return mk_false();
-    return mk_ap(aps[static_cast<std::size_t>(k)]);
-  }
-  static const Op unary[] = {Op::Not, Op::X, Op::F, Op::G};
-  static const Op binary[] = {Op::U, Op::R, Op::W, Op::M, Op::And, Op::Or, Op::Implies, Op::Equiv, Op::Xor};
-  if (size == 2 || pick(3) == 0) return mk_unary(unary[pick(4)], random_formula(rng, size - 1, aps));
-  const int left = 1 + pick(size - 2);
-  return mk_binary(binary[pick(9)], random_formula(rng, left, aps), random_formula(rng, size - 1 - left, aps));
+  return mvltl::testing::random_formula(rng, size, aps, static_cast<int>(aps.size()) + 2);
 }
 
 // Expects parse(text) to throw a ParseError at `column` whose message contains `piece`.

@@ -14,93 +14,16 @@
 #include "mvltl/ltl/formula.hpp"
 #include "mvltl/ltl/parser.hpp"
 #include "mvltl/ltl/printer.hpp"
+#include "../support/ltl_oracle.hpp"
 
 using namespace mvltl::ltl;
+namespace testing = mvltl::testing;
 
 namespace {
 
-// ---- a direct LTL evaluator on lasso words (independent of the simplifier) ----------
-// A letter is a bitset over kAps; the word is prefix · cycle^ω. Each subformula gets a
-// truth vector over the |prefix| + |cycle| distinct suffixes; U/F/M are least fixpoints
-// of their one-step unfolding, R/G/W greatest fixpoints.
+// The oracle (tests/cpp/support/ltl_oracle.hpp) over three APs.
 const std::vector<std::string> kAps = {"a", "b", "c"};
-
-struct Lasso {
-  std::vector<unsigned> prefix, cycle;
-};
-
-class Evaluator {
- public:
-  explicit Evaluator(const Lasso& w) {
-    letters_ = w.prefix;
-    letters_.insert(letters_.end(), w.cycle.begin(), w.cycle.end());
-    n_ = letters_.size();
-    for (std::size_t i = 0; i < n_; ++i) succ_.push_back(i + 1 < n_ ? i + 1 : w.prefix.size());
-  }
-  bool holds(Formula f) { return eval(f)[0] != 0; }
-
- private:
-  using Vec = std::vector<char>;
-  std::vector<unsigned> letters_;
-  std::vector<std::size_t> succ_;
-  std::size_t n_ = 0;
-  std::unordered_map<Formula, Vec> memo_;
-
-  template <class Step>
-  Vec fixpoint(bool greatest, Step step) {
-    Vec cur(n_, greatest ? 1 : 0);
-    for (;;) {
-      Vec nxt(n_);
-      for (std::size_t i = 0; i < n_; ++i) nxt[i] = step(i, cur) ? 1 : 0;
-      if (nxt == cur) return cur;
-      cur.swap(nxt);
-    }
-  }
-
-  const Vec& eval(Formula f) {
-    if (auto it = memo_.find(f); it != memo_.end()) return it->second;
-    Vec r(n_);
-    const auto& k = f->kids;
-    switch (f->op) {
-      case Op::True: r.assign(n_, 1); break;
-      case Op::False: r.assign(n_, 0); break;
-      case Op::Ap: {
-        unsigned bit = 0;
-        for (std::size_t i = 0; i < kAps.size(); ++i)
-          if (kAps[i] == f->name) bit = 1u << i;
-        for (std::size_t i = 0; i < n_; ++i) r[i] = (letters_[i] & bit) != 0;
-        break;
-      }
-      case Op::Not: { Vec x = eval(k[0]); for (std::size_t i = 0; i < n_; ++i) r[i] = !x[i]; break; }
-      case Op::X: { Vec x = eval(k[0]); for (std::size_t i = 0; i < n_; ++i) r[i] = x[succ_[i]]; break; }
-      case Op::F: { Vec x = eval(k[0]); r = fixpoint(false, [&](std::size_t i, const Vec& z) { return x[i] || z[succ_[i]]; }); break; }
-      case Op::G: { Vec x = eval(k[0]); r = fixpoint(true, [&](std::size_t i, const Vec& z) { return x[i] && z[succ_[i]]; }); break; }
-      case Op::And: case Op::Or: {
-        const bool conj = f->op == Op::And;
-        r.assign(n_, conj ? 1 : 0);
-        for (Formula c : k) {
-          Vec x = eval(c);
-          for (std::size_t i = 0; i < n_; ++i) r[i] = conj ? (r[i] && x[i]) : (r[i] || x[i]);
-        }
-        break;
-      }
-      default: {
-        Vec x = eval(k[0]), y = eval(k[1]);
-        switch (f->op) {
-          case Op::U: r = fixpoint(false, [&](std::size_t i, const Vec& z) { return y[i] || (x[i] && z[succ_[i]]); }); break;
-          case Op::W: r = fixpoint(true, [&](std::size_t i, const Vec& z) { return y[i] || (x[i] && z[succ_[i]]); }); break;
-          case Op::R: r = fixpoint(true, [&](std::size_t i, const Vec& z) { return y[i] && (x[i] || z[succ_[i]]); }); break;
-          case Op::M: r = fixpoint(false, [&](std::size_t i, const Vec& z) { return y[i] && (x[i] || z[succ_[i]]); }); break;
-          case Op::Implies: for (std::size_t i = 0; i < n_; ++i) r[i] = !x[i] || y[i]; break;
-          case Op::Equiv: for (std::size_t i = 0; i < n_; ++i) r[i] = x[i] == y[i]; break;
-          case Op::Xor: for (std::size_t i = 0; i < n_; ++i) r[i] = x[i] != y[i]; break;
-          default: break;
-        }
-      }
-    }
-    return memo_.emplace(f, std::move(r)).first->second;
-  }
-};
+using testing::Lasso;
 
 Lasso random_lasso(std::mt19937& rng) {
   Lasso w;
@@ -124,32 +47,19 @@ const std::vector<Lasso>& words() {
 // The first word on which f and g differ, as text; empty when none does.
 std::string difference(Formula f, Formula g) {
   for (const Lasso& w : words()) {
-    Evaluator ev(w);
+    testing::LassoEvaluator ev(w, kAps);
     if (ev.holds(f) != ev.holds(g)) {
       std::string s = "word ";
-      for (unsigned l : w.prefix) s += "{" + std::to_string(l) + "}";
+      for (auto l : w.prefix) s += "{" + std::to_string(l) + "}";
       s += " (";
-      for (unsigned l : w.cycle) s += "{" + std::to_string(l) + "}";
+      for (auto l : w.cycle) s += "{" + std::to_string(l) + "}";
       return s + ")^w";
     }
   }
   return {};
 }
 
-Formula random_formula(std::mt19937& rng, int size) {
-  auto pick = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
-  if (size <= 1) {
-    const int k = pick(8);
-    if (k == 6) return mk_true();
-    if (k == 7) return mk_false();
-    return mk_ap(kAps[static_cast<std::size_t>(k % 3)]);
-  }
-  static const Op unary[] = {Op::Not, Op::X, Op::F, Op::G};
-  static const Op binary[] = {Op::U, Op::R, Op::W, Op::M, Op::And, Op::Or, Op::Implies, Op::Equiv, Op::Xor};
-  if (size == 2 || pick(3) == 0) return mk_unary(unary[pick(4)], random_formula(rng, size - 1));
-  const int left = 1 + pick(size - 2);
-  return mk_binary(binary[pick(9)], random_formula(rng, left), random_formula(rng, size - 1 - left));
-}
+Formula random_formula(std::mt19937& rng, int size) { return testing::random_formula(rng, size, kAps, 8); }
 
 bool in_nnf(Formula f) {
   if (f->op == Op::Implies || f->op == Op::Equiv || f->op == Op::Xor) return false;
@@ -381,7 +291,7 @@ TEST_CASE("implies: sound on random formulas and words", "[ltl][simplify]") {
     if (!implies(x, y)) continue;
     ++positives;
     for (const Lasso& w : words()) {
-      Evaluator ev(w);
+      testing::LassoEvaluator ev(w, kAps);
       if (ev.holds(x) && !ev.holds(y)) FAIL("seed " << seed << " case " << i << ": implies(" << to_string(x) << ", " << to_string(y) << ") is wrong");
     }
   }
