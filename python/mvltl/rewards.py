@@ -225,7 +225,12 @@ class TubeReward:
     def ball_distance(self, x: Any) -> tuple[float, int]:
         """(D(x), j): the best ball containing x and its Dist; (inf, -1) outside every ball."""
         x = _position(x, self.dim, "x")
-        inside = np.flatnonzero(np.linalg.norm(self.waypoints - x, axis=1) <= self.radius)
+        return self._best_ball(np.linalg.norm(self.waypoints - x, axis=1) <= self.radius)
+
+    def _best_ball(self, candidates: np.ndarray) -> tuple[float, int]:
+        """(Dist, index) of the ball of least Dist among the `candidates` mask (ties: the
+        later waypoint); (inf, -1) when the mask is empty."""
+        inside = np.flatnonzero(candidates)
         if inside.size == 0:
             return math.inf, -1
         d = self.dist[inside]
@@ -553,12 +558,7 @@ class GrrtReward(TubeReward):
         near = np.linalg.norm(self.waypoints - x, axis=1) <= self.radius
         if math.isfinite(self._d_min):
             near &= self.dist >= self._d_min - self.horizon
-        inside = np.flatnonzero(near)
-        if inside.size == 0:
-            return math.inf, -1
-        d = self.dist[inside]
-        j = int(inside[np.flatnonzero(d == d.min())[-1]])
-        return float(self.dist[j]), j
+        return self._best_ball(near)
 
     def reset(self, x: Any) -> None:
         self._d_min, self._best = math.inf, -1
