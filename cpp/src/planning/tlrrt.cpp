@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <random>
 #include <stdexcept>
 
@@ -189,7 +188,6 @@ Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spe
     }
   };
   const std::int64_t budget = options.iterations;
-  std::vector<bool> used_as_root;
   // Phase 1 (TL-RRT*): the prefix tree alone, `iterations` times. Accepting nodes get a
   // provisional root (its stay-put cycle, if any, is a first plan), not yet a suffix tree.
   const double phase1_time = options.time_limit ? *options.time_limit / 3.0 : std::numeric_limits<double>::infinity();

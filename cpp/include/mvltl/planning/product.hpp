@@ -35,7 +35,6 @@ class Objective {
   /// The scalar reported as "objective": the weighted sum; with lexicographic order, beta = 1000
   /// (display only: the order itself never trades violation for length).
   double scalar(const Cost& c) const { return c.length + (beta_ ? *beta_ : 1000.0) * c.violation; }
-  bool lexicographic() const { return !beta_; }
 
  private:
   std::optional<double> beta_;
