@@ -7,13 +7,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from gymnasium.utils.env_checker import check_env  # gymnasium and pybullet are required dependencies
 
-pytest.importorskip("gymnasium")
-pytest.importorskip("pybullet")
-
-import mvltl  # noqa: E402
-from gymnasium.utils.env_checker import check_env  # noqa: E402
-from mvltl import envs, rewards  # noqa: E402
+import mvltl
+from mvltl import envs, rewards
 
 ROOT = Path(__file__).resolve().parents[2]
 CAR_SPEC = ROOT / "examples" / "car_phi1_feasible.yaml"
