@@ -92,27 +92,11 @@ test-python: python
 	fi
 
 # ---------------------------------------------------------------- demo
-# The Python CLI's `mvltl demo` once it exists; until then: translate the paper's formulas
-# (examples/formulas.txt) with mvplan, print each automaton as HOA and write it as DOT
-# (and PNG when Graphviz's `dot` is installed) under out/demo/.
+# The whole pipeline on the built-in example (examples/demo_car.yaml: the paper's phi1 with g2
+# sealed): plan, train every segment in parallel, run and evaluate the chained policy, under
+# out/demo/. `mvltl formulas` translates and draws the paper's formulas only.
 demo: build
-	@if [ -f python/mvltl/__main__.py ] && $(PY) -m mvltl demo --help >/dev/null 2>&1; then \
-	  $(PY) -m mvltl demo; \
-	else \
-	  mkdir -p $(OUT)/demo; n=0; \
-	  while IFS= read -r f || [ -n "$$f" ]; do \
-	    case "$$f" in ''|'#'*) continue;; esac; \
-	    n=$$((n + 1)); name=$$(printf 'formula%02d' $$n); \
-	    echo "== $$name: $$f"; \
-	    $(VENV)/bin/mvplan ltl2nba "$$f" --format hoa | tee $(OUT)/demo/$$name.hoa; \
-	    $(VENV)/bin/mvplan ltl2nba "$$f" --format dot > $(OUT)/demo/$$name.dot; \
-	    if command -v dot >/dev/null 2>&1; then dot -Tpng $(OUT)/demo/$$name.dot -o $(OUT)/demo/$$name.png; fi; \
-	    echo; \
-	  done < examples/formulas.txt; \
-	  if command -v dot >/dev/null 2>&1; then what="HOA, DOT and PNG"; \
-	  else what="HOA and DOT (install graphviz for PNG)"; fi; \
-	  echo "demo: $$n automata written to $(OUT)/demo/ as $$what"; \
-	fi
+	OMP_NUM_THREADS=1 $(PY) -m mvltl demo --out $(OUT)/demo
 
 # ---------------------------------------------------------------- cleaning
 clean:

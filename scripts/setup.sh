@@ -9,14 +9,14 @@
 # stamp .venv/.deps-stamp was written.
 #
 # Environment knobs: MVLTL_PYTHON=/path/to/python3 picks the interpreter for a new .venv;
-# MVLTL_EXTRAS="test rl" chooses the optional-dependency groups (default: "test").
+# MVLTL_EXTRAS chooses the optional-dependency groups (default: "test rl").
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 VENV="$ROOT/.venv"
 STAMP="$VENV/.deps-stamp"
-EXTRAS="${MVLTL_EXTRAS:-test}"
+EXTRAS="${MVLTL_EXTRAS:-test rl}"
 
 log() { printf '[setup] %s\n' "$*"; }
 

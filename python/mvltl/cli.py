@@ -19,7 +19,7 @@ DEMO_FORMULAS = {
 }
 
 
-def _cmd_demo(args: argparse.Namespace) -> int:
+def _cmd_formulas(args: argparse.Namespace) -> int:
     from .plotting import draw_automaton
 
     out = Path(args.out)
@@ -138,9 +138,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="mvltl", description="Minimally-violating LTL planning and learning.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    demo = sub.add_parser("demo", help="translate the paper's formulas, draw their automata, plan an infeasible task")
-    demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
-    demo.set_defaults(func=_cmd_demo)
+    fm = sub.add_parser("formulas", help="translate the paper's formulas, draw their automata, plan an infeasible task")
+    fm.add_argument("--out", default="out/formulas", help="output folder (default: out/formulas)")
+    fm.set_defaults(func=_cmd_formulas)
 
     tr = sub.add_parser("translate", help="LTL formula -> Büchi automaton (as `mvplan ltl2nba`)")
     tr.add_argument("formula", help="LTL formula, Spot or SPIN syntax")
@@ -177,8 +177,10 @@ def build_parser() -> argparse.ArgumentParser:
     pp.set_defaults(func=_cmd_plot)
 
     from .cli_experiment import add_parser as add_experiment_parser
+    from .cli_learning import add_parsers as add_learning_parsers
 
     add_experiment_parser(sub)
+    add_learning_parsers(sub)
     return parser
 
 

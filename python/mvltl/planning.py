@@ -18,7 +18,7 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["Plan", "Segment", "Spec", "SpecError", "load_spec", "parse_spec", "plan"]
+__all__ = ["Plan", "Segment", "Spec", "SpecError", "inflate_robot", "load_spec", "parse_spec", "plan"]
 
 Spec = _core.Spec
 SpecError = _core.SpecError
@@ -190,6 +190,7 @@ def plan(
     relax: bool | None = None,
     beta: float | None = None,
     step: float | None = None,
+    clearance: float | None = None,
     progress: Callable[[int, int, bool], None] | None = None,
 ) -> Plan:
     """Plan a minimally-violating lasso path for ``spec`` (a ``Spec`` or a spec file path).
@@ -197,7 +198,9 @@ def plan(
     Keyword options override the spec's ``planner:`` keys (``beta=math.inf``: lexicographic,
     violation first). ``task`` replaces the spec's formula; ``nba`` (an ``mvltl.Buchi`` or HOA
     text) replaces its automaton. ``progress(done, budget, solved)`` is called about ten times a
-    second from the planning thread. Returns a ``Plan`` (``plan.found`` is False when there is
+    second from the planning thread. ``clearance`` (> 0) plans for a robot that much larger than
+    the spec's (a safety margin for controllers that track the path with some error, e.g. the
+    learned policies); the plan JSON records it as ``"clearance"``. Returns a ``Plan`` (``plan.found`` is False when there is
     none, e.g. ``relax=False`` on an infeasible task). Ctrl-C stops planning (KeyboardInterrupt).
     """
     if not isinstance(spec, _core.Spec):
@@ -205,6 +208,8 @@ def plan(
     if task is not None and nba is not None:
         raise ValueError("task and nba exclude each other")
     nba_hoa = nba.to_hoa() if isinstance(nba, _core.Buchi) else nba
+    if clearance is not None:
+        spec = inflate_robot(spec, clearance)
     if beta is not None and math.isnan(beta):
         raise ValueError("beta must be a number (math.inf: lexicographic), got nan")
     text = _core.plan(
@@ -219,5 +224,22 @@ def plan(
         step=step,
         progress=progress,
     )
+    if clearance is not None:
+        data = json.loads(text)
+        data["clearance"] = float(clearance)
+        text = json.dumps(data)
     return Plan.from_json(text)
+
+
+def inflate_robot(spec: Spec, clearance: float) -> Spec:
+    """``spec`` with the robot's radius larger by ``clearance`` (validated again: a start that is
+    free for the robot but not with the margin is reported as such)."""
+    if not (isinstance(clearance, (int, float)) and math.isfinite(clearance) and clearance >= 0):
+        raise ValueError(f"clearance must be a finite number >= 0, got {clearance!r}")
+    data = json.loads(spec.to_json())
+    data["robot"]["radius"] = float(data["robot"]["radius"]) + float(clearance)
+    try:
+        return _core.parse_spec(json.dumps(data), f"{spec.source} (robot radius + clearance {clearance:g})")
+    except SpecError as e:
+        raise SpecError(f"with clearance {clearance:g}: {e}") from None
 

@@ -2,7 +2,8 @@
 
 matplotlib only (no Graphviz needed). Automata: states on a circle, edges as arcs with their
 guards. Plans: obstacles grey, regions coloured and named, the prefix solid, the suffix
-dashed, segment ends numbered; 3D specs as a 3D view with wireframe shapes.
+dashed, segment ends numbered, executed trajectories over them; 3D specs as a 3D view with
+wireframe shapes. Learning curves from training logs (``plot_learning_curve``).
 """
 from __future__ import annotations
 
@@ -11,7 +12,9 @@ import math
 from pathlib import Path
 from typing import Any
 
-__all__ = ["draw_automaton", "plot_plan"]
+import numpy as np
+
+__all__ = ["draw_automaton", "plot_learning_curve", "plot_plan"]
 
 
 def draw_automaton(nba, path: str | Path, title: str | None = None) -> Path:
@@ -76,6 +79,7 @@ _REGION_COLOURS = ["#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377
 _OBSTACLE = "#8a8a8a"
 _PREFIX = "#d62728"
 _SUFFIX = "#1f3fbf"
+_EXECUTED = "#2ca02c"
 
 
 def _shape_centre(shape: dict[str, Any]) -> list[float]:
@@ -142,7 +146,8 @@ def _wireframe_3d(ax, shape: dict[str, Any], colour: str, lw: float = 0.8, alpha
         ax.plot([x, x], [y, y], [z0, z1], **style)
 
 
-def plot_plan(plan, spec, path: str | Path, trees: bool = False, title: str | None = None) -> Path:
+def plot_plan(plan, spec, path: str | Path, trees: bool = False, title: str | None = None,
+              trajectories: list | None = None) -> Path:
     """Draw ``plan`` (a ``Plan`` or a plan JSON file) over the workspace of ``spec`` (a ``Spec`` or
     a spec file) to a PNG file; returns the path.
 
@@ -150,7 +155,9 @@ def plot_plan(plan, spec, path: str | Path, trees: bool = False, title: str | No
     line, the suffix (repeated forever) dashed; each segment's destination is numbered. 3D specs
     get a 3D view with wireframe shapes. ``trees=True`` also draws the planner's trees, which a
     plan carries only when its JSON has a ``"trees"`` entry ({"prefix": [[a, b], ...], "suffix":
-    [...]}); otherwise it raises ValueError.
+    [...]}); otherwise it raises ValueError. ``trajectories``: executed paths ((n, dim) arrays,
+    e.g. from ``mvltl run``) drawn over the plan in thin green, a red cross where one collided
+    (pass ``(points, collided)`` pairs to mark that).
     """
     import matplotlib
 
@@ -208,6 +215,11 @@ def plot_plan(plan, spec, path: str | Path, trees: bool = False, title: str | No
                 ax.plot(end[0], end[1], "o", ms=6, mfc="white", mec=colour, mew=1.5, zorder=5)
                 ax.annotate(str(seg.index), (end[0], end[1]), xytext=(4, 4), textcoords="offset points", fontsize=8,
                             color=colour, zorder=6)
+        for k, (pts, hit) in enumerate(_trajectories(trajectories)):
+            ax.plot(pts[:, 0], pts[:, 1], "-", color=_EXECUTED, lw=0.9, alpha=0.8, zorder=4.5,
+                    label="executed" if k == 0 else None)
+            if hit:
+                ax.plot(pts[-1, 0], pts[-1, 1], "x", color="red", ms=8, mew=2, zorder=6)
         ax.plot(start[0], start[1], marker="*", ms=14, color="gold", mec="black", zorder=7, ls="none", label="start")
         ax.set_xlim(bounds[0][0], bounds[0][1])
         ax.set_ylim(bounds[1][0], bounds[1][1])
@@ -234,6 +246,11 @@ def plot_plan(plan, spec, path: str | Path, trees: bool = False, title: str | No
                 colour = _PREFIX if seg.part == "prefix" else _SUFFIX
                 ax.scatter([end[0]], [end[1]], [end[2]], s=25, facecolors="white", edgecolors=colour)
                 ax.text(end[0], end[1], end[2], f" {seg.index}", color=colour, fontsize=8)
+        for k, (pts, hit) in enumerate(_trajectories(trajectories)):
+            ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], "-", color=_EXECUTED, lw=0.9, alpha=0.8,
+                    label="executed" if k == 0 else None)
+            if hit:
+                ax.scatter([pts[-1, 0]], [pts[-1, 1]], [pts[-1, 2]], marker="x", s=60, color="red")
         ax.scatter([start[0]], [start[1]], [start[2]], marker="*", s=150, color="gold", edgecolors="black", label="start")
         ax.set_xlim(*bounds[0])
         ax.set_ylim(*bounds[1])
@@ -255,5 +272,58 @@ def plot_plan(plan, spec, path: str | Path, trees: bool = False, title: str | No
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def _trajectories(items) -> list[tuple[np.ndarray, bool]]:
+    out = []
+    for item in items or []:
+        if isinstance(item, tuple) and len(item) == 2 and isinstance(item[1], (bool, np.bool_)):
+            pts, hit = item
+        else:
+            pts, hit = item, False
+        pts = np.asarray(pts, float)
+        if pts.ndim == 2 and len(pts):
+            out.append((pts, bool(hit)))
+    return out
+
+
+def plot_learning_curve(logs, path: str | Path, title: str | None = None, labels: list[str] | None = None) -> Path:
+    """Learning curves from training logs (``log.csv`` of ``mvltl train``, columns ``steps``,
+    ``eval_success``, ``eval_return``): success rate and evaluation return vs environment steps,
+    one line per log (``logs``: a path or a list of paths). Returns the PNG path."""
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if isinstance(logs, (str, Path)):
+        logs = [logs]
+    labels = labels or [Path(f).parent.name for f in logs]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
+    for f, label in zip(logs, labels):
+        with open(f) as fh:
+            rows = list(csv.DictReader(fh))
+        if not rows:
+            continue
+        steps = [int(r["steps"]) for r in rows]
+        a1.plot(steps, [float(r["eval_success"]) for r in rows], "-o", ms=3, label=label)
+        a2.plot(steps, [float(r["eval_return"]) for r in rows], "-o", ms=3, label=label)
+    a1.set_ylim(-0.03, 1.03)
+    a1.set_ylabel("success rate (deterministic evaluation)")
+    a2.set_ylabel("evaluation return")
+    for a in (a1, a2):
+        a.set_xlabel("environment steps")
+        a.grid(alpha=0.3)
+    if len(logs) > 1:
+        a1.legend(fontsize=7)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100, bbox_inches="tight")
     plt.close(fig)
     return path

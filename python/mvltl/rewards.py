@@ -160,7 +160,9 @@ class TubeReward:
         *,
         max_steps: int | None = None,
         step_length: float | None = None,
+        goal_test: Callable[[np.ndarray], bool] | None = None,
     ) -> None:
+        self.goal_test = goal_test
         self._init_path(
             getattr(segment, "waypoints", None),
             getattr(segment, "cost_to_go", None),
@@ -245,8 +247,17 @@ class TubeReward:
     def extra(self) -> np.ndarray:
         return np.array([(self._best + 1) / len(self.waypoints)], dtype=np.float32)
 
+    def targets(self, k: int) -> np.ndarray:
+        """The ``k`` waypoints after the best ball (the last one repeated at the end), for the
+        envs' ``lookahead`` observation."""
+        n = len(self.waypoints)
+        idx = np.minimum(np.arange(self._best + 1, self._best + 1 + int(k)), n - 1)
+        return self.waypoints[idx]
+
     def _reached(self, x: np.ndarray) -> bool:
-        return bool(np.linalg.norm(x - self.goal) <= self.goal_radius)
+        if np.linalg.norm(x - self.goal) > self.goal_radius:
+            return False
+        return self.goal_test is None or bool(self.goal_test(x))
 
     def __call__(self, x_prev: Any, x: Any, collided: bool) -> tuple[float, bool]:
         if not self._started:
@@ -283,7 +294,9 @@ class NedReward:
     """
 
     def __init__(self, segment: Any, gamma: float = 0.99, goal_radius: float | None = None,
-                 r_plus_plus: float | None = None, r_minus: float | None = None) -> None:
+                 r_plus_plus: float | None = None, r_minus: float | None = None,
+                 goal_test: Callable[[np.ndarray], bool] | None = None) -> None:
+        self.goal_test = goal_test
         w, _ = _path_arrays(getattr(segment, "waypoints", None), None, "NED segment") \
             if getattr(segment, "waypoints", None) is not None else (None, None)
         if w is None:
@@ -309,6 +322,10 @@ class NedReward:
     def extra(self) -> np.ndarray:
         return np.zeros(0, dtype=np.float32)
 
+    def targets(self, k: int) -> np.ndarray:
+        """The goal, ``k`` times (NED knows only the goal), for the envs' ``lookahead``."""
+        return np.repeat(self.goal[None, :], int(k), axis=0)
+
     def __call__(self, x_prev: Any, x: Any, collided: bool) -> tuple[float, bool]:
         if not self._started:
             raise RuntimeError("call reset(x) before stepping the reward")
@@ -317,7 +334,7 @@ class NedReward:
         if collided:
             return self.r_minus, False
         dist = float(np.linalg.norm(x - self.goal))
-        if dist <= self.goal_radius:
+        if dist <= self.goal_radius and (self.goal_test is None or self.goal_test(x)):
             return self.r_plus_plus, True
         return -dist, False
 

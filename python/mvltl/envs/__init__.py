@@ -40,16 +40,21 @@ def lasso_segment(plan, laps: int = 1) -> SimpleNamespace:
                            length=float(step.sum()), violation=plan.violation["total"])
 
 
-def make(robot: str, spec, segment, reward=None, **kw):
+def env_class(robot: str) -> type:
+    """The env class of ``robot`` ("car" or "drone")."""
     if robot == "car":
         from .car import CarEnv
 
-        return CarEnv(spec, segment, reward, **kw)
+        return CarEnv
     if robot == "drone":
         from .drone import DroneEnv
 
-        return DroneEnv(spec, segment, reward, **kw)
+        return DroneEnv
     raise ValueError(f"unknown robot {robot!r} (expected 'car' or 'drone')")
 
 
-__all__ = ["make", "lasso_segment", "SegmentEnv", "World", "render_world", "save_rollout"]
+def make(robot: str, spec, segment, reward=None, **kw):
+    return env_class(robot)(spec, segment, reward, **kw)
+
+
+__all__ = ["make", "env_class", "lasso_segment", "SegmentEnv", "World", "render_world", "save_rollout"]

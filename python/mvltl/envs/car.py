@@ -133,6 +133,9 @@ class CarEnv(SegmentEnv):
     def _position(self) -> np.ndarray:
         return self.pos.copy()
 
+    def _heading(self) -> float:
+        return self.theta
+
     def _state_obs(self) -> np.ndarray:
         n = self._norm_pos(self.pos)
         return np.array([n[0], n[1], math.cos(self.theta), math.sin(self.theta), self.v / V_MAX, self.omega / W_MAX],

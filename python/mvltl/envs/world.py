@@ -16,6 +16,7 @@ The workspace bounds are not bodies: :meth:`World.out_of_bounds` checks them ana
 from __future__ import annotations
 
 import json
+import math
 from typing import Any, Mapping
 
 import gymnasium as gym
@@ -24,6 +25,7 @@ import pybullet as p
 
 WALL_HEIGHT_2D = 1.0   # m, height of the 2D obstacle prisms
 PLANE_Z_2D = 0.5       # m, height of the car's centre in 2D worlds
+LOOKAHEAD_SCALE = 1.0  # m, the distance at which a lookahead feature is half its full length
 
 OBSTACLE_RGBA = (0.45, 0.45, 0.5, 1.0)
 REGION_RGBAS = [
@@ -294,7 +296,8 @@ class SegmentEnv(gym.Env):
 
     def __init__(self, spec, segment, reward=None, *, pos_noise: float = 0.05, vel_scale: float = 0.5,
                  heading_noise: float = float(np.pi), max_steps: int | None = None, time_slack: float = 3.0,
-                 extra_steps: int = 100, render_mode: str | None = None, render_size: tuple[int, int] = (320, 320)):
+                 extra_steps: int = 100, lookahead: int = 0, render_mode: str | None = None,
+                 render_size: tuple[int, int] = (320, 320)):
         super().__init__()
         self.world = World(spec, gravity=self.gravity, time_step=self.time_step)
         self.dim = self.world.dim
@@ -304,9 +307,15 @@ class SegmentEnv(gym.Env):
         self.vel_scale = float(vel_scale)
         self.heading_noise = float(heading_noise)
         length = float(getattr(segment, "length", np.sum(np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1))))
-        self.max_steps = int(max_steps) if max_steps is not None else int(
-            np.ceil(time_slack * length / (self.v_max * self.dt))) + int(extra_steps)
+        self.time_slack, self.extra_steps = float(time_slack), int(extra_steps)
+        self.max_steps = int(max_steps) if max_steps is not None else self.step_limit(length)
         self.reward = reward if reward is not None else _default_reward(segment, self.max_steps)
+        self.lookahead = int(lookahead)
+        if self.lookahead < 0:
+            raise ValueError(f"lookahead must be >= 0, got {lookahead}")
+        if self.lookahead and not hasattr(self.reward, "targets"):
+            raise ValueError(f"lookahead={lookahead} needs a reward with targets(k) "
+                             f"({type(self.reward).__name__} has none)")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
         self.render_mode = render_mode
@@ -314,8 +323,9 @@ class SegmentEnv(gym.Env):
         ed = int(self.reward.extra_dim)
         elo = np.broadcast_to(np.asarray(getattr(self.reward, "extra_low", 0.0), np.float32), (ed,))
         ehi = np.broadcast_to(np.asarray(getattr(self.reward, "extra_high", 1.0), np.float32), (ed,))
-        self._obs_low = np.r_[-np.ones(self.state_dim, np.float32), elo].astype(np.float32)
-        self._obs_high = np.r_[np.ones(self.state_dim, np.float32), ehi].astype(np.float32)
+        n_look = self.lookahead * self.dim
+        self._obs_low = np.r_[-np.ones(self.state_dim + n_look, np.float32), elo].astype(np.float32)
+        self._obs_high = np.r_[np.ones(self.state_dim + n_look, np.float32), ehi].astype(np.float32)
         self.observation_space = gym.spaces.Box(self._obs_low, self._obs_high, dtype=np.float32)
         self.robot = self._make_robot()
         self._steps = 0
@@ -367,8 +377,55 @@ class SegmentEnv(gym.Env):
         info = {"x": self._x.copy(), "collided": collided, "reached": bool(reached), "steps": self._steps}
         return self._obs(), float(r), terminated, truncated, info
 
+    def step_limit(self, length: float) -> int:
+        """Truncation for a segment of path length ``length`` (see ``step_limit_for``)."""
+        return self.step_limit_for(length, self.time_slack, self.extra_steps)
+
+    @classmethod
+    def step_limit_for(cls, length: float, time_slack: float = 3.0, extra_steps: int = 100) -> int:
+        """``ceil(time_slack L / (v_max dt)) + extra_steps`` for this robot."""
+        return int(np.ceil(time_slack * length / (cls.v_max * cls.dt))) + int(extra_steps)
+
+    def set_segment(self, segment, reward, max_steps: int | None = None) -> np.ndarray:
+        """Switch to another segment without touching the robot (chained policies, eq. 9): new
+        waypoints and reward (reset at the current position), the step counter restarts and the
+        step limit is the new segment's (or ``max_steps``). The reward's observation size must not
+        change. Returns the observation under the new segment."""
+        if int(reward.extra_dim) != int(self.reward.extra_dim):
+            raise ValueError(f"set_segment: the new reward's extra_dim {reward.extra_dim} differs from "
+                             f"{self.reward.extra_dim} (the observation size would change)")
+        if self.lookahead and not hasattr(reward, "targets"):
+            raise ValueError(f"set_segment: lookahead needs a reward with targets(k)")
+        self.segment = segment
+        self.waypoints = np.asarray(segment.waypoints, float)
+        length = float(getattr(segment, "length", np.sum(np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1))))
+        self.max_steps = int(max_steps) if max_steps is not None else self.step_limit(length)
+        self.reward = reward
+        self._steps = 0
+        self._markers_set = False
+        self.reward.reset(self._x.copy())
+        return self._obs()
+
+    def _heading(self) -> float | None:
+        """Angle of the frame the actions act in (the car's heading); None: the world frame."""
+        return None
+
+    def _lookahead_obs(self) -> np.ndarray:
+        """The next ``lookahead`` targets of the reward (``reward.targets(k)``: the waypoints ahead
+        of the best ball) relative to the robot, in the frame its actions act in, squashed as
+        ``d / (|d| + LOOKAHEAD_SCALE)`` (direction kept, length in [0, 1))."""
+        if not self.lookahead:
+            return np.zeros(0, np.float32)
+        rel = np.asarray(self.reward.targets(self.lookahead), float).reshape(self.lookahead, self.dim) - self._x
+        h = self._heading()
+        if h is not None:
+            c, s = math.cos(h), math.sin(h)
+            rel[:, :2] = rel[:, :2] @ np.array([[c, -s], [s, c]])
+        norm = np.linalg.norm(rel, axis=1, keepdims=True)
+        return (rel / (norm + LOOKAHEAD_SCALE)).astype(np.float32).reshape(-1)
+
     def _obs(self) -> np.ndarray:
-        o = np.r_[self._state_obs(), np.asarray(self.reward.extra(), np.float32).reshape(-1)]
+        o = np.r_[self._state_obs(), self._lookahead_obs(), np.asarray(self.reward.extra(), np.float32).reshape(-1)]
         return np.clip(o.astype(np.float32), self._obs_low, self._obs_high)
 
     def _norm_pos(self, x) -> np.ndarray:

@@ -1,0 +1,247 @@
+"""``mvltl train``, ``run``, ``eval`` and ``demo``: the learning side on the command line.
+
+A training folder (``--out`` of ``mvltl train``) holds ``train.json`` (what was trained, for
+``run`` / ``eval``), ``plan.json``, ``plan.png`` and one sub-folder per segment (log, curve, model,
+checkpoint; see training/worker.py).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+__all__ = ["add_parsers", "train_plan"]
+
+DEMO_SPEC = Path(__file__).resolve().parents[2] / "examples" / "demo_car.yaml"
+#: Margin (m) the demo plans with around the robot: the policies track the plan with some error.
+DEMO_CLEARANCE = 0.1
+#: Steps per policy in the demo (each stops earlier once its evaluation succeeds every time).
+DEMO_BUDGET = 20_000
+
+
+def train_plan(plan, spec, robot: str, reward: str, config, out_dir, *, workers: int = 2,
+               backend: str = "process", address: str | None = None, resume: bool = False,
+               laps: int = 1, seed: int = 0, segments: list[int] | None = None, progress: bool = True) -> dict:
+    """Train the policies of ``plan`` (one per segment, or one for the lasso) into ``out_dir``;
+    writes ``train.json`` and returns it as a dict (``results``: one record per job)."""
+    from .planning import load_spec
+    from .training.checkpoint import atomic_write_text
+    from .training.pool import train_jobs
+    from .training.tasks import jobs_for_plan
+
+    if isinstance(spec, (str, Path)):
+        spec = load_spec(spec)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    plan.save(out / "plan.json")
+    jobs = jobs_for_plan(plan, spec, robot, reward, config, str(out.resolve()), seed=seed, laps=laps,
+                         segments=segments)
+    t0 = time.monotonic()
+    results = train_jobs(jobs, workers=workers, backend=backend, address=address, resume=resume, progress=progress)
+    manifest = dict(robot=robot, reward=reward, laps=laps, backend=backend, workers=workers,
+                    wall_s=round(time.monotonic() - t0, 3), config=config.to_dict(),
+                    jobs=[dict(job=asdict(j)) for j in jobs], results=results)
+    atomic_write_text(out / "train.json", json.dumps(manifest, indent=1) + "\n")
+    return manifest
+
+
+def _print_results(manifest: dict) -> int:
+    failed = 0
+    print(f"{'job':<12} {'status':<7} {'steps':>7} {'success':>8} {'to 90%':>8} {'wall s':>7}")
+    for r in manifest["results"]:
+        if r.get("status") != "ok":
+            failed += 1
+            print(f"{r['name']:<12} failed  {r.get('error', '')}")
+            continue
+        to90 = "-" if r.get("steps_to_90") is None else str(r["steps_to_90"])
+        print(f"{r['name']:<12} {'ok':<7} {r['steps']:>7} {r['best_success']:>8.0%} {to90:>8} {r['wall_s']:>7.1f}")
+    return failed
+
+
+def _config(args):
+    from .training.config import load_config
+
+    return load_config(args.config, steps=args.budget, torch_threads=None)
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    from .planning import Plan, load_spec
+
+    plan = Plan.load(args.plan)
+    spec = load_spec(args.spec)
+    cfg = _config(args)
+    segments = [int(s) for s in args.segments.split(",")] if args.segments else None
+    manifest = train_plan(plan, spec, args.robot, args.reward, cfg, args.out, workers=args.workers,
+                          backend=args.backend, address=args.address, resume=args.resume, laps=args.laps,
+                          seed=args.seed, segments=segments, progress=not args.quiet)
+    failed = _print_results(manifest)
+    print(f"wrote {args.out}/train.json ({manifest['wall_s']:.1f} s)")
+    if failed:
+        print(f"mvltl: {failed} training job(s) failed (see their result.json); rerun with --resume to continue",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+def _run_and_report(policy, args, out_dir: Path) -> dict:
+    from .envs import save_rollout
+    from .plotting import plot_plan
+
+    episode, frames = policy.run(seed=args.seed, render=bool(args.gif))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    traj = out_dir / "trajectory.json"
+    episode.save(traj)
+    png = out_dir / "trajectory.png"
+    job = policy.jobs[0]
+    from .planning import parse_spec
+
+    plot_plan(policy.plan, parse_spec(job.spec_json), png,
+              trajectories=[(episode.positions, episode.collided)],
+              title=f"executed: violation {episode.violation:g} (plan minimum {episode.plan_minimum}), "
+                    f"{'collision' if episode.collided else 'no collision'}, {episode.laps_completed} laps")
+    if args.gif and frames:
+        save_rollout(frames, args.gif)
+    verdict = "SUCCESS" if episode.success else "FAILURE"
+    print(f"{verdict}: monitored violation {episode.violation:g} (plan minimum {episode.plan_minimum}); "
+          f"collision {'yes' if episode.collided else 'no'}; goals visited {', '.join(episode.goals_visited) or '-'}; "
+          f"laps completed {episode.laps_completed}/{episode.laps}; timeouts {episode.timeouts}; "
+          f"{episode.steps} steps, {episode.wall_s:.1f} s")
+    print(f"wrote {traj} and {png}" + (f" and {args.gif}" if args.gif else ""))
+    return episode.to_dict()
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .chain import ChainedPolicy
+
+    policy = ChainedPolicy.load(args.train_dir, laps=args.laps)
+    out = Path(args.out) if args.out else Path(args.train_dir) / "run"
+    ep = _run_and_report(policy, args, out)
+    return 0 if ep["success"] else 1
+
+
+def _cmd_eval(args: argparse.Namespace) -> int:
+    from .chain import ChainedPolicy, evaluate_chain, summary_line
+    from .training.checkpoint import atomic_write_text
+
+    policy = ChainedPolicy.load(args.train_dir, laps=args.laps)
+    result = evaluate_chain(policy, args.episodes, seed=args.seed, progress=not args.quiet)
+    out = Path(args.out) if args.out else Path(args.train_dir) / "eval.json"
+    atomic_write_text(out, json.dumps(result, indent=1) + "\n")
+    print(f"wrote {out}")
+    print(summary_line(result))
+    return 0
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from .chain import ChainedPolicy, evaluate_chain, summary_line
+    from .planning import load_spec, plan
+    from .plotting import plot_learning_curve, plot_plan
+    from .training.checkpoint import atomic_write_text
+
+    t0 = time.monotonic()
+    spec_path = Path(args.spec) if args.spec else DEMO_SPEC
+    spec = load_spec(spec_path)
+    robot = args.robot or ("car" if json.loads(spec.to_json())["dimension"] == 2 else "drone")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"[1/4] planning {spec_path.name}: {spec.task}")
+    result = plan(spec, seed=args.seed, clearance=args.clearance)
+    if not result.found:
+        print("mvltl demo: no plan found", file=sys.stderr)
+        return 3
+    v = result.violation
+    print(f"      violation {v['total']} (prefix {v['prefix']}, suffix {v['suffix']}), "
+          f"{len(result.segments)} segments, {result.stats['time_s']:.2f} s")
+    plot_plan(result, spec, out / "plan.png")
+    cfg = _config(args)
+    print(f"[2/4] training {len(result.segments)} segment policies with SAC ({cfg.steps} steps each at most, "
+          f"{args.workers} workers)")
+    manifest = train_plan(result, spec, robot, "tube", cfg, out, workers=args.workers, laps=args.laps,
+                          seed=args.seed, progress=not args.quiet)
+    failed = _print_results(manifest)
+    logs = [r["log"] for r in manifest["results"] if r.get("status") == "ok"]
+    if logs:
+        plot_learning_curve(logs, out / "learning_curves.png", title=f"{spec_path.name}: segment learning curves")
+    if failed:
+        print(f"mvltl demo: {failed} segment(s) failed to train", file=sys.stderr)
+        return 1
+    policy = ChainedPolicy.load(out, laps=args.laps)
+    print("[3/4] running the chained policy once")
+    run_args = argparse.Namespace(seed=args.seed, gif=str(out / "run.gif") if args.gif else None)
+    _run_and_report(policy, run_args, out / "run")
+    print(f"[4/4] evaluating {args.episodes} episodes")
+    ev = evaluate_chain(policy, args.episodes, seed=1000, progress=not args.quiet)
+    atomic_write_text(out / "eval.json", json.dumps(ev, indent=1) + "\n")
+    wall = time.monotonic() - t0
+    print(f"\n{'stage':<10} {'result':<60}")
+    print(f"{'plan':<10} violation {v['total']} in {result.stats['time_s']:.2f} s")
+    print(f"{'train':<10} {len(manifest['results'])} policies in {manifest['wall_s']:.0f} s")
+    print(f"{'evaluate':<10} {ev['successes']}/{ev['episodes']} successes, {ev['collisions']} collisions, "
+          f"{ev['timeouts']} segment timeouts")
+    print(f"wrote {out}/ (plan.png, learning_curves.png, run/trajectory.png, eval.json)")
+    print(summary_line(ev, wall_s=wall))
+    return 0
+
+
+def _add_training_options(p: argparse.ArgumentParser, budget_default: int | None) -> None:
+    p.add_argument("--budget", type=int, metavar="STEPS", default=budget_default,
+                   help="environment steps per segment (default: the config's steps)")
+    p.add_argument("--config", metavar="FILE", help="training config (YAML/JSON; keys of TrainConfig, docs/training.md)")
+    p.add_argument("--workers", type=int, default=2, help="segments trained at once (default 2)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--laps", type=int, default=1, help="suffix laps of the chained policy (default 1)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
+def add_parsers(sub) -> None:
+    from .training.pool import BACKENDS
+    from .training.tasks import REWARDS
+
+    tr = sub.add_parser("train", help="train one SAC policy per reach-avoid segment of a plan",
+                        description="Train the segments of PLAN.json in parallel (exit status 1 when a job failed).")
+    tr.add_argument("plan", metavar="PLAN.json")
+    tr.add_argument("spec", metavar="SPEC", help="the spec the plan was made for")
+    tr.add_argument("--robot", choices=["car", "drone"], required=True)
+    tr.add_argument("--reward", choices=list(REWARDS), default="tube",
+                    help="tube (ours, eq. 8), ned (per segment), g-rrt or tl (one policy for the whole task)")
+    tr.add_argument("--out", default="out/train", help="training folder (default out/train)")
+    tr.add_argument("--backend", choices=list(BACKENDS), default="process",
+                    help="process: local worker processes; ray: Ray tasks (--address for a cluster)")
+    tr.add_argument("--address", help="Ray cluster address (ray backend), e.g. auto or ray://host:10001")
+    tr.add_argument("--resume", action="store_true", help="continue each job from its last checkpoint")
+    tr.add_argument("--segments", metavar="I,J", help="train only these segment indices")
+    _add_training_options(tr, None)
+    tr.set_defaults(func=_cmd_train)
+
+    rn = sub.add_parser("run", help="execute the chained policy once and monitor it")
+    rn.add_argument("train_dir", metavar="TRAIN_DIR", help="folder written by mvltl train")
+    rn.add_argument("--seed", type=int, default=0)
+    rn.add_argument("--laps", type=int, help="suffix laps (default: as trained)")
+    rn.add_argument("--out", metavar="DIR", help="output folder (default TRAIN_DIR/run)")
+    rn.add_argument("--gif", metavar="FILE.gif", help="also render an animation (slower)")
+    rn.set_defaults(func=_cmd_run)
+
+    ev = sub.add_parser("eval", help="run the chained policy N times: success rate, violation, collisions")
+    ev.add_argument("train_dir", metavar="TRAIN_DIR")
+    ev.add_argument("--episodes", type=int, default=50)
+    ev.add_argument("--seed", type=int, default=1000, help="first episode seed (default 1000)")
+    ev.add_argument("--laps", type=int, help="suffix laps (default: as trained)")
+    ev.add_argument("--out", metavar="FILE", help="results JSON (default TRAIN_DIR/eval.json)")
+    ev.add_argument("--quiet", action="store_true")
+    ev.set_defaults(func=_cmd_eval)
+
+    dm = sub.add_parser("demo", help="the whole pipeline on a built-in example: plan, train, run, evaluate",
+                        description="Plan the built-in car example (paper's phi1 with one goal sealed; or --spec), "
+                                    "train its segments in parallel, run and evaluate the chained policy.")
+    dm.add_argument("--spec", metavar="SPEC", help=f"workspace + task (default {DEMO_SPEC.name})")
+    dm.add_argument("--robot", choices=["car", "drone"], help="default: car for 2D specs, drone for 3D")
+    dm.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
+    dm.add_argument("--episodes", type=int, default=50, help="evaluation episodes (default 50)")
+    dm.add_argument("--clearance", type=float, default=DEMO_CLEARANCE,
+                    help=f"planning margin around the robot, m (default {DEMO_CLEARANCE})")
+    dm.add_argument("--gif", action="store_true", help="also render the run as a GIF")
+    _add_training_options(dm, DEMO_BUDGET)
+    dm.set_defaults(func=_cmd_demo)

@@ -1,0 +1,80 @@
+"""Atomic files and checkpoints of one SAC run.
+
+Every file is written to a temporary name in the same folder and renamed over the target
+(``os.replace``: atomic on POSIX), so a run killed at any instant leaves either the old or the new
+file, never half of one. A checkpoint is three files: ``ckpt_<steps>_model.zip``,
+``ckpt_<steps>_replay.pkl`` and ``checkpoint.json`` naming them; ``checkpoint.json`` is written
+last, so it only ever points at complete files. Older checkpoint files are removed after it.
+"""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Callable
+
+__all__ = ["atomic_write", "atomic_write_text", "load_checkpoint", "save_checkpoint"]
+
+CHECKPOINT_FILE = "checkpoint.json"
+
+
+def atomic_write(path: str | os.PathLike[str], write: Callable[[str], Any]) -> Path:
+    """Call ``write(tmp_path)`` to produce the file, then rename it to ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
+    return atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+
+
+def save_checkpoint(folder: str | os.PathLike[str], model, state: dict) -> Path:
+    """Save ``model`` (an SB3 SAC) and its replay buffer at ``model.num_timesteps``; ``state``
+    (JSON-able: best success so far, ...) goes into ``checkpoint.json``."""
+    folder = Path(folder)
+    steps = int(model.num_timesteps)
+    model_file = folder / f"ckpt_{steps}_model.zip"
+    replay_file = folder / f"ckpt_{steps}_replay.pkl"
+    # SB3 appends ".zip" when the name lacks it; the temp name must end with it too.
+    atomic_write(model_file, lambda tmp: _save_zip(model, tmp))
+    atomic_write(replay_file, model.save_replay_buffer)
+    record = dict(state, steps=steps, model=model_file.name, replay=replay_file.name)
+    atomic_write_text(folder / CHECKPOINT_FILE, json.dumps(record, indent=2) + "\n")
+    for f in folder.glob("ckpt_*"):
+        if f.name not in (model_file.name, replay_file.name):
+            f.unlink(missing_ok=True)
+    return folder / CHECKPOINT_FILE
+
+
+def _save_zip(model, tmp: str) -> None:
+    with open(tmp, "wb") as f:     # a file object: SB3 writes it as is (no ".zip" appended)
+        model.save(f)
+
+
+def load_checkpoint(folder: str | os.PathLike[str]) -> dict | None:
+    """The last complete checkpoint's record (with absolute ``model`` / ``replay`` paths), or None."""
+    folder = Path(folder)
+    f = folder / CHECKPOINT_FILE
+    if not f.exists():
+        return None
+    try:
+        record = json.loads(f.read_text())
+    except json.JSONDecodeError as e:
+        raise ValueError(f"{f}: the checkpoint record is not valid JSON ({e}); delete it to start over") from None
+    for key in ("model", "replay"):
+        p = folder / record[key]
+        if not p.exists():
+            raise ValueError(f"{f}: names {record[key]}, which is missing; delete {f} to start over")
+        record[key] = str(p)
+    return record

@@ -1,0 +1,171 @@
+"""Training hyper-parameters (one SAC run per segment) and how to read them from a file.
+
+Defaults are the ones measured fastest to success on a 2-core CPU (docs/training.md,
+``benchmarks/training.py``); SB3's own SAC defaults are ``TrainConfig.sb3_defaults()``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+__all__ = ["TrainConfig", "load_config"]
+
+
+@dataclass
+class TrainConfig:
+    """SAC (stable-baselines3) settings for one segment, plus the run's bookkeeping.
+
+    ``steps``: environment steps per segment (the budget). ``utd``: gradient updates per
+    environment step (SB3's ``gradient_steps / train_freq``; below 1 trains every ``1/utd``
+    steps). ``reward_scale``: rewards are multiplied by ``reward_scale / r_plus_plus`` of the
+    segment (a positive factor: the optimal policies and Theorem 1's inequality are unchanged,
+    and the goal is worth ``reward_scale`` whatever the segment's horizon); 0 disables it.
+    ``eval_every`` / ``eval_episodes``: deterministic evaluations (success rate in the CSV log).
+    ``checkpoint_every``: steps between atomic checkpoints (a killed run loses at most that many).
+    ``target_success``: a segment stops early once an evaluation reaches it (1 disables the stop
+    below perfection; ``None`` never stops early). ``lookahead``: the policy also observes the
+    next that many targets of its reward (the waypoints ahead of its best ball; NED: the goal)
+    relative to the robot (docs/envs.md); 0 for the paper's bare observation.
+    ``split_length``: segments longer than this (m) are trained as pieces of about this length
+    (0: the paper's decomposition only, see tasks.split_segment).
+    ``pos_noise``: start spread (m, std) around the segment's first waypoint (None: half the goal
+    radius of the segment that hands over, see tasks.start_noise).
+    """
+
+    steps: int = 60_000
+    net: tuple[int, ...] = (64, 64)
+    batch_size: int = 256
+    buffer_size: int = 200_000
+    gamma: float = 0.99
+    tau: float = 0.005
+    learning_rate: float = 1e-3
+    ent_coef: str | float = "auto"
+    learning_starts: int = 1_000
+    utd: float = 0.5
+    reward_scale: float = 10.0
+    eval_every: int = 5_000
+    eval_episodes: int = 20
+    target_success: float | None = 1.0
+    checkpoint_every: int = 5_000
+    torch_threads: int = 1
+    lookahead: int = 2
+    split_length: float = 2.5
+    pos_noise: float | None = None
+    vel_scale: float = 0.5
+    time_slack: float = 3.0
+
+    def __post_init__(self) -> None:
+        self.net = tuple(int(n) for n in self.net)
+        self.validate()
+
+    def validate(self) -> None:
+        def positive_int(name: str, minimum: int = 1) -> None:
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
+                raise ValueError(f"training config: {name} must be an integer >= {minimum}, got {v!r}")
+
+        positive_int("lookahead", 0)
+        for name in ("steps", "batch_size", "buffer_size", "eval_every", "eval_episodes",
+                     "checkpoint_every", "torch_threads"):
+            positive_int(name)
+        positive_int("learning_starts", 0)
+        if not self.net or any(n < 1 for n in self.net):
+            raise ValueError(f"training config: net must list positive layer widths, got {self.net!r}")
+        for name, lo, hi in (("gamma", 0.0, 1.0), ("tau", 0.0, 1.0)):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and lo < v < hi or (name == "tau" and v == 1.0)):
+                raise ValueError(f"training config: {name} must be in ({lo}, {hi}), got {v!r}")
+        if not isinstance(self.split_length, (int, float)) or not math.isfinite(self.split_length) \
+                or self.split_length < 0:
+            raise ValueError(f"training config: split_length must be >= 0 (0: no split), got {self.split_length!r}")
+        for name in ("learning_rate", "utd", "time_slack", "vel_scale"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0 or (v == 0 and name != "vel_scale"):
+                raise ValueError(f"training config: {name} must be a finite number > 0, got {v!r}")
+        if not isinstance(self.reward_scale, (int, float)) or not math.isfinite(self.reward_scale) \
+                or self.reward_scale < 0:
+            raise ValueError(f"training config: reward_scale must be >= 0 (0: off), got {self.reward_scale!r}")
+        if isinstance(self.ent_coef, str):
+            if not (self.ent_coef == "auto" or self.ent_coef.startswith("auto_")):
+                raise ValueError(f"training config: ent_coef must be a number, 'auto' or 'auto_<init>', "
+                                 f"got {self.ent_coef!r}")
+        elif not isinstance(self.ent_coef, (int, float)) or self.ent_coef < 0:
+            raise ValueError(f"training config: ent_coef must be >= 0, got {self.ent_coef!r}")
+        if self.target_success is not None and not (0.0 < float(self.target_success) <= 1.0):
+            raise ValueError(f"training config: target_success must be in (0, 1] or null, "
+                             f"got {self.target_success!r}")
+        if self.pos_noise is not None and (not math.isfinite(self.pos_noise) or self.pos_noise < 0):
+            raise ValueError(f"training config: pos_noise must be >= 0 or null, got {self.pos_noise!r}")
+
+    # SB3 arguments -------------------------------------------------------------------------
+    def sac_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments for ``stable_baselines3.SAC``."""
+        if self.utd >= 1:
+            train_freq, gradient_steps = 1, int(round(self.utd))
+        else:
+            train_freq, gradient_steps = max(1, int(round(1 / self.utd))), 1
+        return dict(
+            learning_rate=self.learning_rate,
+            buffer_size=self.buffer_size,
+            learning_starts=self.learning_starts,
+            batch_size=self.batch_size,
+            tau=self.tau,
+            gamma=self.gamma,
+            train_freq=train_freq,
+            gradient_steps=gradient_steps,
+            ent_coef=self.ent_coef,
+            policy_kwargs=dict(net_arch=list(self.net)),
+        )
+
+    @classmethod
+    def sb3_defaults(cls, **overrides: Any) -> "TrainConfig":
+        """SB3 2.x's own SAC defaults (256x256, lr 3e-4, one update per step, no reward scale)."""
+        base = dict(net=(256, 256), batch_size=256, buffer_size=1_000_000, learning_rate=3e-4,
+                    learning_starts=100, utd=1.0, tau=0.005, gamma=0.99, reward_scale=0.0)
+        base.update(overrides)
+        return cls(**base)
+
+    def replace(self, **changes: Any) -> "TrainConfig":
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = dataclasses.asdict(self)
+        d["net"] = list(self.net)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any], what: str = "training config") -> "TrainConfig":
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(d) - known)
+        if unknown:
+            raise ValueError(f"{what}: unknown key(s) {', '.join(unknown)} (known: {', '.join(sorted(known))})")
+        try:
+            return cls(**dict(d))
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"{what}: {e}") from None
+
+
+def load_config(path: str | os.PathLike[str] | None = None, **overrides: Any) -> TrainConfig:
+    """A ``TrainConfig`` from a YAML or JSON file (any subset of the fields), with ``overrides``
+    (``None`` values ignored) on top. No path: the defaults."""
+    data: dict[str, Any] = {}
+    if path is not None:
+        text = Path(path).read_text()
+        try:
+            if str(path).endswith(".json"):
+                data = json.loads(text)
+            else:
+                import yaml
+
+                data = yaml.safe_load(text) or {}
+        except Exception as e:  # noqa: BLE001 - any parse error becomes one clear message
+            raise ValueError(f"{path}: cannot parse the training config: {e}") from None
+        if not isinstance(data, dict):
+            raise ValueError(f"{path}: the training config must be a mapping of keys to values")
+    data.update({k: v for k, v in overrides.items() if v is not None})
+    return TrainConfig.from_dict(data, what=str(path) if path else "training config")

@@ -1,0 +1,274 @@
+"""What one training run is (``SegmentJob``) and the environment it trains in.
+
+A job is plain data (JSON text of the spec and plan, names, numbers), so it crosses process and
+Ray boundaries unchanged. ``make_training_env`` / ``make_eval_env`` turn it into a gymnasium env:
+
+* per-segment rewards (``tube``, ``ned``): the env of ``mvltl.envs.make`` for that segment. The
+  goal counts as reached only where the label lets the automaton take the segment's transition
+  ``q -> q_next`` at no more than its planned cost (``segment_goal_test``), so a policy that
+  reaches its goal ball but not the region does not hand over a wrong label to the next one;
+* whole-task rewards (``g-rrt``, ``tl``): one env over the whole lasso (``envs.lasso_segment``,
+  ``laps`` suffix laps), the baselines that learn one policy for the task.
+
+Segments longer than ``split_length`` are cut at waypoints into pieces of about equal length
+(``split_segment``), each trained as its own reach-avoid task and chained in order: SAC's time to
+success grows fast with the length of the path to follow (docs/training.md). Only the last
+piece carries the automaton transition. Training starts are spread around the piece's first
+waypoint with a standard deviation of half the goal radius of the piece that hands over
+(``start_noises``): the chained policy hands over anywhere in that ball.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any, Callable
+
+import numpy as np
+
+from .config import TrainConfig
+
+__all__ = [
+    "REWARDS",
+    "PER_SEGMENT_REWARDS",
+    "SegmentJob",
+    "jobs_for_plan",
+    "make_eval_env",
+    "make_training_env",
+    "segment_goal_test",
+    "segment_reward",
+    "chain_units",
+    "split_segment",
+    "start_noises",
+]
+
+PER_SEGMENT_REWARDS = ("tube", "ned")
+WHOLE_TASK_REWARDS = ("g-rrt", "tl")
+REWARDS = PER_SEGMENT_REWARDS + WHOLE_TASK_REWARDS
+ROBOTS = ("car", "drone")
+#: Start spread (m) of a segment that nothing hands over to (the plan's first segment).
+FIRST_SEGMENT_NOISE = 0.05
+
+
+@dataclass
+class SegmentJob:
+    """One SAC run. ``index``: the segment (``plan.segments[index]``), or -1 for the whole lasso
+    (whole-task rewards). ``out_dir``: where its log, curve, checkpoints and model go."""
+
+    spec_json: str
+    plan_json: str
+    index: int
+    robot: str
+    reward: str
+    config: dict
+    out_dir: str
+    seed: int = 0
+    laps: int = 1
+    piece: int = 0
+    pieces: int = 1
+    start_noise: float = 0.05
+
+    def __post_init__(self) -> None:
+        if self.robot not in ROBOTS:
+            raise ValueError(f"unknown robot {self.robot!r} (expected one of {', '.join(ROBOTS)})")
+        if self.reward not in REWARDS:
+            raise ValueError(f"unknown reward {self.reward!r} (expected one of {', '.join(REWARDS)})")
+
+    @property
+    def name(self) -> str:
+        if self.index < 0:
+            return "lasso"
+        return f"segment_{self.index:02d}" + (f"_{self.piece}" if self.pieces > 1 else "")
+
+    @property
+    def key(self) -> tuple[int, int]:
+        """(segment index, piece): the job's place in the chain."""
+        return (self.index, self.piece)
+
+    @property
+    def final_piece(self) -> bool:
+        """The piece that ends where the automaton takes the segment's transition."""
+        return self.piece == self.pieces - 1
+
+    @cached_property
+    def train_config(self) -> TrainConfig:
+        return TrainConfig.from_dict(self.config)
+
+    @cached_property
+    def plan(self):
+        from mvltl.planning import Plan
+
+        return Plan.from_json(self.plan_json)
+
+    @cached_property
+    def spec(self):
+        from mvltl import _core
+
+        return _core.parse_spec(self.spec_json)
+
+    @property
+    def segment(self):
+        from mvltl.envs import lasso_segment
+
+        if self.index < 0:
+            return lasso_segment(self.plan, laps=self.laps)
+        return split_segment(self.plan.segments[self.index], self.pieces)[self.piece]
+
+
+def jobs_for_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_dir: str,
+                  seed: int = 0, laps: int = 1, segments: list[int] | None = None) -> list[SegmentJob]:
+    """The jobs that train a policy for ``plan``, in chain order: one per segment piece
+    (per-segment rewards; all segments or the listed ``segments``; a segment longer than
+    ``config.split_length`` is cut into pieces), or one for the whole lasso (whole-task rewards)."""
+    import os
+
+    if not plan.found:
+        raise ValueError("the plan has no path (found is False): nothing to train")
+    if reward not in REWARDS:
+        raise ValueError(f"unknown reward {reward!r} (expected one of {', '.join(REWARDS)})")
+    spec_json = spec if isinstance(spec, str) else spec.to_json()
+    common = dict(spec_json=spec_json, plan_json=plan.to_json(None), robot=robot, reward=reward,
+                  config=config.to_dict(), laps=laps)
+    if reward in WHOLE_TASK_REWARDS:
+        return [SegmentJob(index=-1, out_dir=os.path.join(out_dir, "lasso"), seed=seed,
+                           start_noise=FIRST_SEGMENT_NOISE, **common)]
+    wanted = list(range(len(plan.segments))) if segments is None else list(segments)
+    for i in wanted:
+        if not 0 <= i < len(plan.segments):
+            raise ValueError(f"segment {i} does not exist (the plan has {len(plan.segments)})")
+    units = chain_units(plan, config.split_length)
+    noise = start_noises(plan, units)
+    jobs = []
+    for (i, k, n), sigma in zip(units, noise):
+        if i not in wanted:
+            continue
+        name = f"segment_{i:02d}" + (f"_{k}" if n > 1 else "")
+        jobs.append(SegmentJob(index=i, piece=k, pieces=n, out_dir=os.path.join(out_dir, name),
+                               seed=seed + 1000 * i + k, start_noise=sigma, **common))
+    return jobs
+
+
+def pieces_for(segment, split_length: float) -> int:
+    """How many pieces ``segment`` is cut into: ceil(length / split_length), at most one per
+    waypoint step; 1 when ``split_length`` is 0 (the paper's decomposition as is)."""
+    if split_length <= 0 or segment.length <= split_length:
+        return 1
+    return max(1, min(len(segment.waypoints) - 1, int(math.ceil(segment.length / split_length))))
+
+
+def split_segment(segment, pieces: int) -> list:
+    """``segment`` cut at waypoints into ``pieces`` parts of about equal path length. Every part
+    but the last is a plain reach-avoid task inside automaton state ``q`` (``q_next = q``, no goal
+    label, violation 0); the last keeps the segment's transition, goal and violation."""
+    from mvltl.planning import Segment
+
+    if pieces <= 1:
+        return [segment]
+    w, c = np.asarray(segment.waypoints), np.asarray(segment.cost_to_go)
+    travelled = c[0] - c
+    cuts = [0]
+    for k in range(1, pieces):
+        j = int(np.argmin(np.abs(travelled - segment.length * k / pieces)))
+        j = min(max(j, cuts[-1] + 1), len(w) - 1 - (pieces - k))
+        cuts.append(j)
+    cuts.append(len(w) - 1)
+    parts = []
+    for k in range(pieces):
+        lo, hi = cuts[k], cuts[k + 1]
+        last = k == pieces - 1
+        parts.append(Segment(index=segment.index, part=segment.part, q=segment.q,
+                             q_next=segment.q_next if last else segment.q,
+                             goal=segment.goal if last else "", goal_label=segment.goal_label if last else (),
+                             waypoints=w[lo:hi + 1], cost_to_go=c[lo:hi + 1] - c[hi],
+                             violation=segment.violation if last else 0))
+    return parts
+
+
+def chain_units(plan, split_length: float) -> list[tuple[int, int, int]]:
+    """(segment index, piece, pieces) of every policy of the chain, in execution order."""
+    return [(s.index, k, n) for s in plan.segments for n in [pieces_for(s, split_length)] for k in range(n)]
+
+
+def _default_goal_radius(segment) -> float:
+    from mvltl.rewards import TubeReward
+
+    return float(TubeReward(segment).goal_radius)
+
+
+def start_noises(plan, units: list[tuple[int, int, int]]) -> list[float]:
+    """Start spread (std, m) of each chain unit: half the goal radius of every unit that can hand
+    over to it (the previous one; for the first suffix unit also the last one, for laps)."""
+    radii = [_default_goal_radius(split_segment(plan.segments[i], n)[k]) for i, k, n in units]
+    first_suffix = next((u for u, (i, k, _n) in enumerate(units) if plan.segments[i].part == "suffix"), None)
+    out = []
+    for u in range(len(units)):
+        before = [u - 1] if u > 0 else []
+        if u == first_suffix:
+            before.append(len(units) - 1)
+        out.append(max([FIRST_SEGMENT_NOISE] + [0.5 * radii[b] for b in before]))
+    return out
+
+
+def segment_goal_test(plan, segment, labeler: Callable[[Any], Any]) -> Callable[[np.ndarray], bool]:
+    """x -> whether the label at x lets the automaton take ``segment.q -> segment.q_next`` at no
+    more than the cost of the planned label (``segment.goal_label``)."""
+    automaton = plan.automaton
+    q, q2 = int(segment.q), int(segment.q_next)
+    allowed = float(automaton.violation(sorted(segment.goal_label), q, q2))
+    cache: dict[frozenset, bool] = {}
+
+    def test(x: np.ndarray) -> bool:
+        label = frozenset(labeler(x))
+        ok = cache.get(label)
+        if ok is None:
+            ok = cache[label] = float(automaton.violation(sorted(label), q, q2)) <= allowed
+        return ok
+    return test
+
+
+def segment_reward(job: SegmentJob, env_max_steps: int):
+    """The job's reward, its Theorem-1 horizon set to the env's step limit ``env_max_steps``."""
+    from mvltl import rewards
+
+    segment = job.segment
+    gamma = job.train_config.gamma
+    if job.reward in PER_SEGMENT_REWARDS:
+        labeler = rewards.labeler_from_spec(job.spec_json)
+        test = segment_goal_test(job.plan, segment, labeler) if job.final_piece else None
+        if job.reward == "tube":
+            return rewards.TubeReward(segment, gamma=gamma, max_steps=env_max_steps, goal_test=test)
+        return rewards.NedReward(segment, gamma=gamma, goal_test=test)
+    if job.reward == "g-rrt":
+        return rewards.GrrtReward(job.plan, gamma=gamma, laps=job.laps, max_steps=env_max_steps)
+    return rewards.TlReward(job.plan, rewards.labeler_from_spec(job.spec_json))
+
+
+def _env(job: SegmentJob, render_mode: str | None = None):
+    from mvltl import envs
+
+    cfg = job.train_config
+    segment = job.segment
+    noise = cfg.pos_noise if cfg.pos_noise is not None else job.start_noise
+    lookahead = 0 if job.reward == "tl" else cfg.lookahead    # TL's reward knows no path
+    max_steps = envs.env_class(job.robot).step_limit_for(segment.length, cfg.time_slack)
+    return envs.make(job.robot, job.spec_json, segment, reward=segment_reward(job, max_steps),
+                     pos_noise=noise, vel_scale=cfg.vel_scale, max_steps=max_steps, lookahead=lookahead,
+                     render_mode=render_mode)
+
+
+def make_training_env(job: SegmentJob):
+    """The env SAC trains in: rewards scaled by ``reward_scale / r_plus_plus`` (when both exist)."""
+    import gymnasium as gym
+
+    env = _env(job)
+    scale = job.train_config.reward_scale
+    r_pp = getattr(env.reward, "r_plus_plus", None)
+    if scale > 0 and r_pp is not None and math.isfinite(r_pp) and r_pp > 0:
+        factor = scale / float(r_pp)
+        env = gym.wrappers.TransformReward(env, lambda r: r * factor)
+    return env
+
+
+def make_eval_env(job: SegmentJob, render_mode: str | None = None):
+    """The same env without reward scaling (evaluations read ``reached`` / ``collided``)."""
+    return _env(job, render_mode=render_mode)

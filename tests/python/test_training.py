@@ -1,0 +1,337 @@
+"""Training side (python/mvltl/training, chain.py): config checks, segment splitting, a tiny
+train -> chain -> monitor run through the process pool and through Ray, kill and resume.
+
+Budgets are tiny (a few thousand steps): these tests check that the pieces connect and that the
+bookkeeping is right, not that the policies are good (benchmarks/training.py does that)."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mvltl
+from mvltl.chain import ChainedPolicy, evaluate_chain, summary_line
+from mvltl.monitor import TraceMonitor
+from mvltl.rewards import labeler_from_spec
+from mvltl.training import checkpoint, tasks
+from mvltl.training.config import TrainConfig, load_config
+
+TINY_SPEC = """
+dimension: 2
+bounds: [[0, 4], [0, 4]]
+robot: {radius: 0.2}
+start: [1, 1]
+obstacle_label: o
+obstacles: []
+regions:
+  a: {type: sphere, center: [2.6, 1], radius: 0.4}
+  b: {type: sphere, center: [2.6, 2.6], radius: 0.4}
+task: "G !o & F (a & F b)"
+planner: {step: 0.5, iterations: 1500, seed: 0}
+"""
+
+TINY_CONFIG = dict(steps=1200, learning_starts=200, eval_every=600, eval_episodes=2, checkpoint_every=600,
+                   batch_size=64, net=[32, 32])
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("tiny")
+    spec_file = folder / "tiny.yaml"
+    spec_file.write_text(TINY_SPEC)
+    spec = mvltl.load_spec(spec_file)
+    plan = mvltl.plan(spec, seed=0)
+    assert plan.found and plan.feasible
+    return spec_file, spec, plan
+
+
+@pytest.fixture(scope="module")
+def trained(tiny, tmp_path_factory):
+    """The tiny plan's segments trained once through the local process pool."""
+    from mvltl.cli_learning import train_plan
+
+    _, spec, plan = tiny
+    out = tmp_path_factory.mktemp("trained")
+    manifest = train_plan(plan, spec, "car", "tube", TrainConfig(**TINY_CONFIG), out, workers=2, progress=False)
+    return out, manifest
+
+
+# ----------------------------------------------------------------------------- config
+
+def test_config_defaults_validate_and_map_to_sac():
+    cfg = TrainConfig()
+    kw = cfg.sac_kwargs()
+    assert kw["policy_kwargs"] == {"net_arch": list(cfg.net)}
+    assert kw["train_freq"] == 2 and kw["gradient_steps"] == 1       # utd 0.5
+    assert TrainConfig(utd=2).sac_kwargs()["gradient_steps"] == 2
+    assert TrainConfig.from_dict(cfg.to_dict()) == cfg
+    sb3 = TrainConfig.sb3_defaults()
+    assert sb3.net == (256, 256) and sb3.learning_rate == 3e-4 and sb3.utd == 1
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("steps", 0, "steps must be an integer >= 1"),
+    ("gamma", 1.0, "gamma must be in"),
+    ("net", [], "net must list"),
+    ("utd", float("nan"), "utd must be a finite number"),
+    ("ent_coef", "often", "ent_coef must be"),
+    ("reward_scale", -1, "reward_scale must be >= 0"),
+    ("target_success", 1.5, "target_success"),
+    ("split_length", -1, "split_length"),
+])
+def test_config_rejects_bad_values(key, value, message):
+    with pytest.raises(ValueError, match=message):
+        TrainConfig.from_dict({key: value})
+
+
+def test_config_file_errors(tmp_path):
+    f = tmp_path / "c.yaml"
+    f.write_text("stepz: 10\n")
+    with pytest.raises(ValueError, match="unknown key.*stepz"):
+        load_config(f)
+    f.write_text("steps: [1, 2\n")
+    with pytest.raises(ValueError, match="cannot parse"):
+        load_config(f)
+    f.write_text("steps: 500\nnet: [16]\n")
+    cfg = load_config(f, batch_size=32, steps=None)
+    assert cfg.steps == 500 and cfg.net == (16,) and cfg.batch_size == 32
+
+
+# ----------------------------------------------------------------------------- splitting
+
+def test_split_segment_keeps_the_path_and_the_transition(tiny):
+    _, _, plan = tiny
+    seg = max(plan.segments, key=lambda s: s.length)
+    for pieces in range(1, min(4, len(seg.waypoints) - 1) + 1):
+        parts = tasks.split_segment(seg, pieces)
+        assert len(parts) == pieces
+        joined = np.vstack([parts[0].waypoints] + [p.waypoints[1:] for p in parts[1:]])
+        assert np.array_equal(joined, seg.waypoints)
+        assert math.isclose(sum(p.length for p in parts), seg.length, rel_tol=1e-9)
+        for p in parts:
+            assert p.cost_to_go[-1] == 0 and len(p.waypoints) >= 2
+        assert all(p.q == p.q_next == seg.q and p.goal_label == () for p in parts[:-1])
+        assert (parts[-1].q_next, parts[-1].goal_label, parts[-1].violation) == (seg.q_next, seg.goal_label, seg.violation)
+
+
+def test_jobs_follow_the_chain_order(tiny, tmp_path):
+    _, spec, plan = tiny
+    jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(split_length=0.8), str(tmp_path))
+    keys = [j.key for j in jobs]
+    assert keys == sorted(keys) and {j.index for j in jobs} == {s.index for s in plan.segments}
+    assert any(j.pieces > 1 for j in jobs)
+    assert jobs[0].start_noise == tasks.FIRST_SEGMENT_NOISE
+    assert all(j.start_noise > 0 for j in jobs)
+    lasso = tasks.jobs_for_plan(plan, spec, "car", "g-rrt", TrainConfig(), str(tmp_path))
+    assert [j.index for j in lasso] == [-1]
+    with pytest.raises(ValueError, match="segment 99 does not exist"):
+        tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(), str(tmp_path), segments=[99])
+    with pytest.raises(ValueError, match="unknown reward"):
+        tasks.jobs_for_plan(plan, spec, "car", "dense", TrainConfig(), str(tmp_path))
+
+
+def test_goal_needs_the_label_of_the_transition(tiny, tmp_path):
+    _, spec, plan = tiny
+    seg = next(s for s in plan.segments if s.goal == "a")
+    test = tasks.segment_goal_test(plan, seg, labeler_from_spec(spec))
+    assert test(np.array([2.6, 1.0]))          # inside a
+    assert not test(np.array([1.0, 1.0]))      # outside: the transition would cost a violation
+
+
+# ----------------------------------------------------------------------------- envs for the chain
+
+def test_set_segment_keeps_the_robot(tiny, tmp_path):
+    _, spec, plan = tiny
+    jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(), str(tmp_path))
+    env = tasks.make_eval_env(jobs[0])
+    try:
+        env.reset(seed=3)
+        for _ in range(5):
+            _, _, _, _, info = env.step(np.array([0.5, 0.2]))
+        pose = (env.pos.copy(), env.theta, env.v, env.omega)
+        job = jobs[1]
+        obs = env.set_segment(job.segment, tasks.segment_reward(job, 50), max_steps=50)
+        assert env.observation_space.contains(obs)
+        assert np.array_equal(env.pos, pose[0]) and (env.theta, env.v, env.omega) == pose[1:]
+        assert env.max_steps == 50 and np.array_equal(env.waypoints, job.segment.waypoints)
+    finally:
+        env.close()
+
+
+# ----------------------------------------------------------------------------- train -> chain -> monitor
+
+def test_pool_trains_every_segment_and_writes_its_files(trained):
+    out, manifest = trained
+    assert [r["status"] for r in manifest["results"]] == ["ok"] * len(manifest["jobs"])
+    for r in manifest["results"]:
+        folder = Path(r["out_dir"])
+        for name in ("log.csv", "curve.png", "model.zip", "checkpoint.json", "result.json"):
+            assert (folder / name).exists(), name
+        with open(folder / "log.csv") as f:
+            rows = list(csv.DictReader(f))
+        assert [int(x["steps"]) for x in rows] == [600, 1200]
+        assert r["steps"] == 1200
+    assert json.loads((out / "train.json").read_text())["reward"] == "tube"
+
+
+def test_chain_runs_and_the_monitor_is_rechecked(trained, tiny):
+    out, _ = trained
+    _, spec, plan = tiny
+    policy = ChainedPolicy.load(out)
+    assert policy.order() == sorted(policy.by_key)
+    episode, _ = policy.run(seed=5)
+    # Recompute the verdict independently from the recorded positions.
+    monitor = TraceMonitor(plan.automaton, labeler_from_spec(spec), policy.visits_needed())
+    for x in episode.positions:
+        monitor.observe(x)
+    assert monitor.violation == episode.violation
+    assert [sorted(l) for l in monitor.labels] == episode.labels
+    assert episode.plan_minimum == 0 and episode.steps == len(episode.positions) - 1
+    assert episode.success == ((not episode.collided) and episode.violation <= 0)
+    outcomes = {s["outcome"] for s in episode.segments}
+    assert outcomes <= {"reached", "timeout", "collision"}
+    data = episode.to_dict()
+    assert set(data) >= {"violation", "plan_minimum", "collided", "goals_visited", "laps_completed", "success"}
+
+
+def test_scripted_trajectory_gets_the_hand_computed_violation(tiny):
+    """The monitor on a scripted path through the tiny world: a then b is 0; skipping a is 1;
+    touching nothing is 2 (both eventualities paid)."""
+    _, spec, plan = tiny
+    label = labeler_from_spec(spec)
+
+    def violation(points):
+        m = TraceMonitor(plan.automaton, label, 1)
+        for x in points:
+            m.observe(np.array(x, float))
+        return m.violation
+
+    line = lambda a, b, n=20: [np.array(a) + (np.array(b) - np.array(a)) * t for t in np.linspace(0, 1, n)]
+    assert violation(line([1, 1], [2.6, 1]) + line([2.6, 1], [2.6, 2.6])) == 0
+    assert violation(line([1, 1], [1, 2.6]) + line([1, 2.6], [2.6, 2.6])) == 1
+    assert violation(line([1, 1], [1, 3])) == 2
+
+
+def test_eval_summary_line(trained):
+    out, _ = trained
+    result = evaluate_chain(ChainedPolicy.load(out), episodes=2, progress=False)
+    line = summary_line(result)
+    assert re.fullmatch(r"summary: success \d+/2 episodes; mean violation [0-9.]+ \(plan minimum 0\); "
+                        r"collisions \d+; wall [0-9.]+ s", line), line
+    assert len(result["runs"]) == 2
+
+
+def test_cli_run_and_eval(trained, tmp_path):
+    from mvltl.cli import main
+
+    out, _ = trained
+    assert main(["run", str(out), "--out", str(tmp_path / "run")]) in (0, 1)
+    traj = json.loads((tmp_path / "run" / "trajectory.json").read_text())
+    assert len(traj["positions"]) == traj["steps"] + 1
+    assert (tmp_path / "run" / "trajectory.png").stat().st_size > 0
+    assert main(["eval", str(out), "--episodes", "1", "--quiet", "--out", str(tmp_path / "e.json")]) == 0
+    assert json.loads((tmp_path / "e.json").read_text())["episodes"] == 1
+
+
+def test_cli_reports_bad_input(tmp_path, capsys):
+    from mvltl.cli import main
+
+    assert main(["run", str(tmp_path)]) == 2
+    assert "train.json" in capsys.readouterr().err
+    (tmp_path / "plan.json").write_text("{not json")
+    (tmp_path / "s.yaml").write_text(TINY_SPEC)
+    assert main(["train", str(tmp_path / "plan.json"), str(tmp_path / "s.yaml"), "--robot", "car"]) == 2
+
+
+def test_ray_backend_trains_loadable_models(tiny, tmp_path):
+    pytest.importorskip("ray")   # part of the rl extra that make test installs
+    import ray
+    from stable_baselines3 import SAC
+
+    from mvltl.training.pool import train_jobs
+
+    _, spec, plan = tiny
+    jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(**TINY_CONFIG), str(tmp_path))[:2]
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        results = train_jobs(jobs, backend="ray", progress=False)
+    finally:
+        ray.shutdown()
+    assert [r["status"] for r in results] == ["ok", "ok"]
+    for r in results:
+        model = SAC.load(r["model"], device="cpu")
+        assert model.observation_space.shape[0] > 0
+
+
+def test_failing_segment_does_not_take_the_others_down(tiny, tmp_path):
+    from mvltl.training.pool import train_jobs
+
+    _, spec, plan = tiny
+    jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(**dict(TINY_CONFIG, steps=600)), str(tmp_path))[:2]
+    jobs[0].config = dict(jobs[0].config, buffer_size=-5)      # SB3 cannot build this one
+    results = train_jobs(jobs, workers=2, progress=False)
+    assert results[0]["status"] == "failed" and "buffer_size" in results[0]["error"]
+    assert results[1]["status"] == "ok"
+
+
+# ----------------------------------------------------------------------------- checkpoints
+
+def test_atomic_write_leaves_the_old_file_on_error(tmp_path):
+    f = tmp_path / "x.txt"
+    checkpoint.atomic_write_text(f, "old")
+
+    def broken(tmp):
+        Path(tmp).write_text("half")
+        raise RuntimeError("killed")
+
+    with pytest.raises(RuntimeError):
+        checkpoint.atomic_write(f, broken)
+    assert f.read_text() == "old" and list(tmp_path.iterdir()) == [f]
+
+
+def test_killed_run_resumes_from_its_checkpoint(tiny, tmp_path):
+    spec_file, _, plan = tiny
+    plan_file = tmp_path / "plan.json"
+    plan.save(plan_file)
+    cfg = tmp_path / "cfg.json"
+    cfg.write_text(json.dumps(dict(TINY_CONFIG, steps=4000, eval_every=500, checkpoint_every=500, target_success=None)))
+    out = tmp_path / "train"
+    cmd = [sys.executable, "-m", "mvltl", "train", str(plan_file), str(spec_file), "--robot", "car",
+           "--segments", "0", "--config", str(cfg), "--out", str(out), "--quiet", "--workers", "1"]
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    proc = subprocess.Popen(cmd, env=env, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    record_file = next(out.glob("segment_00*"), out / "segment_00") if out.exists() else None
+    deadline = time.time() + 240
+    killed_at = None
+    while time.time() < deadline:
+        folders = list(out.glob("segment_00*")) if out.exists() else []
+        rec = folders and checkpoint.load_checkpoint(folders[0]) if folders and (folders[0] / "checkpoint.json").exists() else None
+        if rec and rec["steps"] >= 1000:
+            os.killpg(proc.pid, signal.SIGKILL)       # the CLI and its worker, mid-run
+            killed_at = rec["steps"]
+            break
+        if proc.poll() is not None:
+            break
+        time.sleep(0.2)
+    proc.wait(timeout=60)
+    assert killed_at is not None, "the run finished or never checkpointed before the kill"
+    folder = next(out.glob("segment_00*"))
+    assert not (folder / "result.json").exists()
+    rc = subprocess.run(cmd + ["--resume"], env=env, capture_output=True, text=True, timeout=400)
+    assert rc.returncode == 0, rc.stderr[-2000:]
+    result = json.loads((folder / "result.json").read_text())
+    assert result["resumed_from"] >= killed_at >= 1000
+    assert result["steps"] == 4000
+    with open(folder / "log.csv") as f:
+        steps = [int(r["steps"]) for r in csv.DictReader(f)]
+    assert steps == list(range(500, 4001, 500))       # no lost or repeated evaluations
