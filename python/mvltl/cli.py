@@ -101,7 +101,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     try:
         result = plan(spec, task=args.task, nba=nba, seed=args.seed, iterations=args.iterations,
                       time_limit=args.time_limit, relax=False if args.no_relax else None, beta=args.beta,
-                      step=args.step, progress=progress)
+                      step=args.step, clearance=args.clearance, progress=progress)
     finally:
         bar.close()
     to_stdout = args.out == "-"
@@ -132,6 +132,18 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     plot_plan(plan, args.spec, out, trees=args.trees)
     print(f"wrote {out}")
     return 0
+
+
+BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    import subprocess
+
+    script = BENCHMARKS / f"{args.name}.py"
+    if not script.exists():
+        raise ValueError(f"no benchmark {args.name!r}: {script} not found (the benchmarks live in the source tree)")
+    return subprocess.call([sys.executable, str(script), *args.args])
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -165,6 +177,8 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--beta", type=float, metavar="B",
                     help="weighted objective length + B * violation (inf: lexicographic, the default)")
     pl.add_argument("--step", type=float, metavar="S", help="steering step eta")
+    pl.add_argument("--clearance", type=float, metavar="M",
+                    help="plan for a robot M larger than the spec's (a margin for learned controllers)")
     pl.add_argument("--png", metavar="FILE", help="also draw the plan to FILE")
     pl.add_argument("--quiet", action="store_true", help="no progress bar")
     pl.set_defaults(func=_cmd_plan)
@@ -175,6 +189,13 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--out", metavar="PNG", help="output file (default: PLAN.png)")
     pp.add_argument("--trees", action="store_true", help="also draw the planner's trees (when the plan has them)")
     pp.set_defaults(func=_cmd_plot)
+
+    names = sorted(p.stem for p in BENCHMARKS.glob("*.py")) if BENCHMARKS.exists() else []
+    bn = sub.add_parser("bench", help="run one of the benchmarks (benchmarks/*.py), which print tables",
+                        description="Run benchmarks/NAME.py with the given arguments (e.g. mvltl bench planner -- --help).")
+    bn.add_argument("name", choices=names or None, metavar="NAME", help=f"one of: {', '.join(names) or '(none found)'}")
+    bn.add_argument("args", nargs=argparse.REMAINDER, help="arguments for the benchmark script")
+    bn.set_defaults(func=_cmd_bench)
 
     from .cli_experiment import add_parser as add_experiment_parser
     from .cli_learning import add_parsers as add_learning_parsers

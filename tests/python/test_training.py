@@ -41,7 +41,7 @@ planner: {step: 0.5, iterations: 1500, seed: 0}
 """
 
 TINY_CONFIG = dict(steps=1200, learning_starts=200, eval_every=600, eval_episodes=2, checkpoint_every=600,
-                   batch_size=64, net=[32, 32])
+                   batch_size=64, net=[32, 32], target_success=None)
 
 
 @pytest.fixture(scope="module")
@@ -72,7 +72,8 @@ def test_config_defaults_validate_and_map_to_sac():
     cfg = TrainConfig()
     kw = cfg.sac_kwargs()
     assert kw["policy_kwargs"] == {"net_arch": list(cfg.net)}
-    assert kw["train_freq"] == 2 and kw["gradient_steps"] == 1       # utd 0.5
+    assert kw["train_freq"] == 1 and kw["gradient_steps"] == 1       # utd 1
+    assert TrainConfig(utd=0.5).sac_kwargs()["train_freq"] == 2
     assert TrainConfig(utd=2).sac_kwargs()["gradient_steps"] == 2
     assert TrainConfig.from_dict(cfg.to_dict()) == cfg
     sb3 = TrainConfig.sb3_defaults()
@@ -140,6 +141,23 @@ def test_jobs_follow_the_chain_order(tiny, tmp_path):
         tasks.jobs_for_plan(plan, spec, "car", "dense", TrainConfig(), str(tmp_path))
 
 
+def test_starts_face_the_direction_the_chain_arrives_from(tiny, tmp_path):
+    _, spec, plan = tiny
+    jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(split_length=0.8, heading_noise=1e-9), str(tmp_path))
+    assert jobs[0].start_heading is None
+    for before, job in zip(jobs, jobs[1:]):
+        w = before.segment.waypoints
+        d = w[-1] - w[-2]
+        if np.linalg.norm(d) > 1e-6:
+            assert math.isclose(job.start_heading, math.atan2(d[1], d[0]), abs_tol=1e-12)
+    env = tasks.make_eval_env(jobs[1])
+    try:
+        env.reset(seed=0)
+        assert abs(env.theta - jobs[1].start_heading) < 1e-6
+    finally:
+        env.close()
+
+
 def test_goal_needs_the_label_of_the_transition(tiny, tmp_path):
     _, spec, plan = tiny
     seg = next(s for s in plan.segments if s.goal == "a")
@@ -166,6 +184,34 @@ def test_set_segment_keeps_the_robot(tiny, tmp_path):
         assert env.max_steps == 50 and np.array_equal(env.waypoints, job.segment.waypoints)
     finally:
         env.close()
+
+
+def test_lookahead_points_at_the_next_waypoints_in_the_body_frame(tiny):
+    from mvltl import envs
+
+    _, spec, plan = tiny
+    seg = plan.segments[0]
+    env = envs.make("car", spec, seg, lookahead=2)
+    try:
+        assert env.observation_space.shape == (6 + 2 * 2 + 1,)
+        target = env.reward.targets(2)
+        assert target.shape == (2, 2)
+        d = seg.waypoints[1] - seg.waypoints[0]
+        heading = math.atan2(d[1], d[0])
+        obs, _ = env.reset(seed=0, options={"x0": seg.waypoints[0], "heading": heading, "v": 0.0, "omega": 0.0})
+        look = obs[6:10].reshape(2, 2)
+        rel = env.reward.targets(2)[0] - seg.waypoints[0]
+        dist = float(np.linalg.norm(rel))
+        # Facing the path: the first target lies ahead (x > 0), squashed to d / (d + 1).
+        assert look[0, 0] > 0 and abs(np.linalg.norm(look[0]) - dist / (dist + 1.0)) < 1e-5
+        env2 = envs.make("car", spec, seg, lookahead=2)
+        obs2, _ = env2.reset(seed=0, options={"x0": seg.waypoints[0], "heading": heading + math.pi, "v": 0.0, "omega": 0.0})
+        assert obs2[6] < 0       # facing away: the target is behind
+        env2.close()
+    finally:
+        env.close()
+    with pytest.raises(ValueError, match="targets"):
+        envs.make("car", spec, seg, reward=mvltl.rewards.TlReward(plan, labeler_from_spec(spec)), lookahead=1)
 
 
 # ----------------------------------------------------------------------------- train -> chain -> monitor
@@ -335,3 +381,19 @@ def test_killed_run_resumes_from_its_checkpoint(tiny, tmp_path):
     with open(folder / "log.csv") as f:
         steps = [int(r["steps"]) for r in csv.DictReader(f)]
     assert steps == list(range(500, 4001, 500))       # no lost or repeated evaluations
+
+
+def test_demo_runs_the_whole_pipeline(tiny, tmp_path, capsys):
+    from mvltl.cli import main
+
+    spec_file, _, _ = tiny
+    cfg = tmp_path / "cfg.json"
+    cfg.write_text(json.dumps(dict(TINY_CONFIG, steps=600, eval_every=300, checkpoint_every=300)))
+    rc = main(["demo", "--spec", str(spec_file), "--budget", "600", "--config", str(cfg), "--episodes", "2",
+               "--clearance", "0.05", "--out", str(tmp_path / "demo"), "--quiet"])
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    assert re.search(r"^summary: success \d+/2 episodes; mean violation [0-9.]+ \(plan minimum 0\); "
+                     r"collisions \d+; wall [0-9.]+ s$", out, re.M), out
+    for name in ("plan.png", "learning_curves.png", "eval.json", "train.json", "run/trajectory.png"):
+        assert (tmp_path / "demo" / name).exists(), name

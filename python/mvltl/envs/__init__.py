@@ -4,7 +4,8 @@
 is ``mvltl.rewards.TubeReward(segment)``. ``spec``: a ``mvltl.Spec``, a path, spec JSON text or dict.
 Keyword arguments (all optional): ``pos_noise`` (m, std of the start around ``waypoints[0]``),
 ``vel_scale`` (initial velocities drawn uniformly in ``[-vel_scale, vel_scale]`` times the maxima),
-``heading_noise`` (rad, initial heading/yaw spread around the direction to ``waypoints[1]``),
+``heading`` (rad, mean initial heading/yaw; default the direction to ``waypoints[1]``),
+``heading_noise`` (rad, the spread around it), ``lookahead`` (targets in the observation),
 ``max_steps`` / ``time_slack`` / ``extra_steps`` (truncation), ``render_mode="rgb_array"``,
 ``render_size``. ``lasso_segment(plan)`` turns a whole plan into one segment for the
 whole-task baselines (TL, G-RRT*).

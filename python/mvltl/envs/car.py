@@ -93,10 +93,7 @@ class CarEnv(SegmentEnv):
         if "heading" in options:
             self.theta = float(options["heading"])
         else:
-            nxt = self.waypoints[1] if len(self.waypoints) > 1 else self.waypoints[0]
-            d = nxt - self.pos
-            base = math.atan2(d[1], d[0]) if np.linalg.norm(d) > 1e-9 else 0.0
-            self.theta = base + float(self.np_random.uniform(-self.heading_noise, self.heading_noise))
+            self.theta = self._base_heading(self.pos) + float(self.np_random.uniform(-self.heading_noise, self.heading_noise))
         s = self.vel_scale
         self.v = float(options.get("v", self.np_random.uniform(-s, s) * V_MAX))
         self.omega = float(options.get("omega", self.np_random.uniform(-s, s) * W_MAX))

@@ -115,9 +115,7 @@ class DroneEnv(SegmentEnv):
 
     def _place(self, x0, options) -> None:
         c = self.world.client
-        nxt = self.waypoints[1] if len(self.waypoints) > 1 else self.waypoints[0]
-        d = (nxt - np.asarray(x0))[:2]
-        base = math.atan2(d[1], d[0]) if np.linalg.norm(d) > 1e-9 else 0.0
+        base = self._base_heading(x0)
         yaw = float(options.get("yaw", base + self.np_random.uniform(-self.heading_noise, self.heading_noise)))
         s = self.vel_scale
         v0 = np.asarray(options.get("v", self.np_random.uniform(-s, s, 3) * np.array([VXY_MAX, VXY_MAX, VZ_MAX])))

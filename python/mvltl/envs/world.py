@@ -296,7 +296,8 @@ class SegmentEnv(gym.Env):
 
     def __init__(self, spec, segment, reward=None, *, pos_noise: float = 0.05, vel_scale: float = 0.5,
                  heading_noise: float = float(np.pi), max_steps: int | None = None, time_slack: float = 3.0,
-                 extra_steps: int = 100, lookahead: int = 0, render_mode: str | None = None,
+                 extra_steps: int = 100, lookahead: int = 0, heading: float | None = None,
+                 render_mode: str | None = None,
                  render_size: tuple[int, int] = (320, 320)):
         super().__init__()
         self.world = World(spec, gravity=self.gravity, time_step=self.time_step)
@@ -306,6 +307,7 @@ class SegmentEnv(gym.Env):
         self.pos_noise = float(pos_noise)
         self.vel_scale = float(vel_scale)
         self.heading_noise = float(heading_noise)
+        self.heading = None if heading is None else float(heading)
         length = float(getattr(segment, "length", np.sum(np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1))))
         self.time_slack, self.extra_steps = float(time_slack), int(extra_steps)
         self.max_steps = int(max_steps) if max_steps is not None else self.step_limit(length)
@@ -405,6 +407,14 @@ class SegmentEnv(gym.Env):
         self._markers_set = False
         self.reward.reset(self._x.copy())
         return self._obs()
+
+    def _base_heading(self, x0) -> float:
+        """Mean initial heading (yaw): ``heading`` when given, else the direction to waypoint 1."""
+        if self.heading is not None:
+            return self.heading
+        nxt = self.waypoints[1] if len(self.waypoints) > 1 else self.waypoints[0]
+        d = (nxt - np.asarray(x0, float))[:2]
+        return math.atan2(d[1], d[0]) if np.linalg.norm(d) > 1e-9 else 0.0
 
     def _heading(self) -> float | None:
         """Angle of the frame the actions act in (the car's heading); None: the world frame."""

@@ -25,6 +25,7 @@ class TrainConfig:
     steps). ``reward_scale``: rewards are multiplied by ``reward_scale / r_plus_plus`` of the
     segment (a positive factor: the optimal policies and Theorem 1's inequality are unchanged,
     and the goal is worth ``reward_scale`` whatever the segment's horizon); 0 disables it.
+    ``collision_penalty``: r- = -collision_penalty * r++ (tube and NED; eq. 8 only needs r- < 0).
     ``eval_every`` / ``eval_episodes``: deterministic evaluations (success rate in the CSV log).
     ``checkpoint_every``: steps between atomic checkpoints (a killed run loses at most that many).
     ``target_success``: a segment stops early once an evaluation reaches it (1 disables the stop
@@ -34,7 +35,9 @@ class TrainConfig:
     ``split_length``: segments longer than this (m) are trained as pieces of about this length
     (0: the paper's decomposition only, see tasks.split_segment).
     ``pos_noise``: start spread (m, std) around the segment's first waypoint (None: half the goal
-    radius of the segment that hands over, see tasks.start_noise).
+    radius of the segment that hands over, see tasks.start_noises). ``heading_noise``: initial
+    heading spread (rad) around the direction the chain arrives from (tasks.arrival_headings);
+    the chain's first unit starts in every direction.
     """
 
     steps: int = 60_000
@@ -46,8 +49,9 @@ class TrainConfig:
     learning_rate: float = 1e-3
     ent_coef: str | float = "auto"
     learning_starts: int = 1_000
-    utd: float = 0.5
+    utd: float = 1.0
     reward_scale: float = 10.0
+    collision_penalty: float = 1.0
     eval_every: int = 5_000
     eval_episodes: int = 20
     target_success: float | None = 1.0
@@ -57,6 +61,7 @@ class TrainConfig:
     split_length: float = 2.5
     pos_noise: float | None = None
     vel_scale: float = 0.5
+    heading_noise: float = math.pi / 2
     time_slack: float = 3.0
 
     def __post_init__(self) -> None:
@@ -83,7 +88,7 @@ class TrainConfig:
         if not isinstance(self.split_length, (int, float)) or not math.isfinite(self.split_length) \
                 or self.split_length < 0:
             raise ValueError(f"training config: split_length must be >= 0 (0: no split), got {self.split_length!r}")
-        for name in ("learning_rate", "utd", "time_slack", "vel_scale"):
+        for name in ("learning_rate", "utd", "time_slack", "vel_scale", "heading_noise", "collision_penalty"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0 or (v == 0 and name != "vel_scale"):
                 raise ValueError(f"training config: {name} must be a finite number > 0, got {v!r}")

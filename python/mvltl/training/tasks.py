@@ -37,6 +37,7 @@ __all__ = [
     "make_training_env",
     "segment_goal_test",
     "segment_reward",
+    "arrival_headings",
     "chain_units",
     "split_segment",
     "start_noises",
@@ -67,6 +68,7 @@ class SegmentJob:
     piece: int = 0
     pieces: int = 1
     start_noise: float = 0.05
+    start_heading: float | None = None
 
     def __post_init__(self) -> None:
         if self.robot not in ROBOTS:
@@ -138,13 +140,14 @@ def jobs_for_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_
             raise ValueError(f"segment {i} does not exist (the plan has {len(plan.segments)})")
     units = chain_units(plan, config.split_length)
     noise = start_noises(plan, units)
+    headings = arrival_headings(plan, units)
     jobs = []
-    for (i, k, n), sigma in zip(units, noise):
+    for (i, k, n), sigma, heading in zip(units, noise, headings):
         if i not in wanted:
             continue
         name = f"segment_{i:02d}" + (f"_{k}" if n > 1 else "")
         jobs.append(SegmentJob(index=i, piece=k, pieces=n, out_dir=os.path.join(out_dir, name),
-                               seed=seed + 1000 * i + k, start_noise=sigma, **common))
+                               seed=seed + 1000 * i + k, start_noise=sigma, start_heading=heading, **common))
     return jobs
 
 
@@ -209,6 +212,25 @@ def start_noises(plan, units: list[tuple[int, int, int]]) -> list[float]:
     return out
 
 
+def arrival_headings(plan, units: list[tuple[int, int, int]]) -> list[float | None]:
+    """The heading the chained robot has when each unit takes over: the direction of the last
+    non-degenerate path step before the unit's start (None for the first unit). Training starts
+    around it (``TrainConfig.heading_noise``) instead of in every direction."""
+    steps = []
+    for i, k, n in units:
+        w = np.asarray(split_segment(plan.segments[i], n)[k].waypoints, float)
+        d = np.diff(w[:, :2], axis=0)
+        ok = np.linalg.norm(d, axis=1) > 1e-6
+        steps.append(d[ok][-1] if ok.any() else None)
+    out: list[float | None] = []
+    last = None
+    for u in range(len(units)):
+        out.append(None if last is None else float(math.atan2(last[1], last[0])))
+        if steps[u] is not None:
+            last = steps[u]
+    return out
+
+
 def segment_goal_test(plan, segment, labeler: Callable[[Any], Any]) -> Callable[[np.ndarray], bool]:
     """x -> whether the label at x lets the automaton take ``segment.q -> segment.q_next`` at no
     more than the cost of the planned label (``segment.goal_label``)."""
@@ -235,9 +257,13 @@ def segment_reward(job: SegmentJob, env_max_steps: int):
     if job.reward in PER_SEGMENT_REWARDS:
         labeler = rewards.labeler_from_spec(job.spec_json)
         test = segment_goal_test(job.plan, segment, labeler) if job.final_piece else None
+        k = job.train_config.collision_penalty
         if job.reward == "tube":
-            return rewards.TubeReward(segment, gamma=gamma, max_steps=env_max_steps, goal_test=test)
-        return rewards.NedReward(segment, gamma=gamma, goal_test=test)
+            r = rewards.TubeReward(segment, gamma=gamma, max_steps=env_max_steps, goal_test=test)
+        else:
+            r = rewards.NedReward(segment, gamma=gamma, goal_test=test)
+        r.r_minus = -k * r.r_plus_plus
+        return r
     if job.reward == "g-rrt":
         return rewards.GrrtReward(job.plan, gamma=gamma, laps=job.laps, max_steps=env_max_steps)
     return rewards.TlReward(job.plan, rewards.labeler_from_spec(job.spec_json))
@@ -251,9 +277,11 @@ def _env(job: SegmentJob, render_mode: str | None = None):
     noise = cfg.pos_noise if cfg.pos_noise is not None else job.start_noise
     lookahead = 0 if job.reward == "tl" else cfg.lookahead    # TL's reward knows no path
     max_steps = envs.env_class(job.robot).step_limit_for(segment.length, cfg.time_slack)
+    heading_kw = {} if job.start_heading is None else dict(heading=job.start_heading,
+                                                            heading_noise=cfg.heading_noise)
     return envs.make(job.robot, job.spec_json, segment, reward=segment_reward(job, max_steps),
                      pos_noise=noise, vel_scale=cfg.vel_scale, max_steps=max_steps, lookahead=lookahead,
-                     render_mode=render_mode)
+                     render_mode=render_mode, **heading_kw)
 
 
 def make_training_env(job: SegmentJob):

@@ -1,0 +1,341 @@
+#!/usr/bin/env python3
+"""SAC training cost on one core: throughput, its FLOP floor, and steps to 90 % success.
+
+Three measurements, all on the same real training env: the first piece (``segment_00_0``) of
+segment 0 of the plan of ``examples/demo_car.yaml`` (seed 0, clearance 0.1), car robot.
+
+1. **Throughput** of our defaults (``TrainConfig()``: 64x64 nets, batch 256, 0.5 updates per
+   env step, lr 1e-3) against SB3's SAC defaults (``TrainConfig.sb3_defaults()``: 256x256, one
+   update per step), the baseline of the ratios. Per config: pure env steps/s (uniform random
+   actions, resets included), SAC gradient updates/s (``model.train(gradient_steps=N)`` after
+   the replay buffer holds ``learning_starts`` steps), and end-to-end training steps/s
+   (``model.learn``: env steps + updates + SB3's bookkeeping, after ``learning_starts``).
+   The time of a training step is split into env (``1 / env_rate``), updates
+   (``utd / update_rate``) and the rest (SB3's per-step policy forward for the action, replay
+   buffer writes, callbacks), so the table says which part dominates.
+2. **FLOP floor** of one gradient update. One SB3 SAC update runs, at batch B: the actor forward
+   on s' and the two target critics on (s', a') (forward only), the two critics forward+backward
+   for the critic loss, and the actor forward+backward through the two critics for the actor loss.
+   With a forward pass costing 2 * (weights) * B FLOPs and a backward about twice that:
+   ``FLOPs/update ~ (4 * W_actor + 14 * W_q) * 2 * B`` (W_q: one Q network). The machine's
+   single-thread matmul rate is measured in the same run on the layers' own shapes (B x in @ in x
+   out), and on a large square matmul for reference; ``update floor = FLOPs / rate`` is the time an
+   update would take if only its matmuls cost anything. The ratio measured/ceiling says how much
+   of an update is overhead (Python, autograd, optimiser, small-kernel launch), not arithmetic.
+3. **Steps to 90 % success** with the tube reward against the NED reward (the baseline), same
+   piece, same config (our defaults), several seeds; training stops at the first evaluation with
+   success >= 0.9 or at the step cap. Runs that do not reach 90 % are reported as such (and the
+   median is then "not reached" when more than half did not reach it).
+
+Everything runs in this process, one thread (``OMP_NUM_THREADS=1``, ``torch.set_num_threads(1)``);
+medians of ``repeats`` runs. ``--budget small`` takes about 10 minutes on one core; ``paper`` is
+larger (more repeats, 5 seeds, the default 60,000-step cap).
+
+    OMP_NUM_THREADS=1 taskset -c 1 .venv/bin/python benchmarks/training.py --budget small
+"""
+from __future__ import annotations
+
+import argparse
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import platform  # noqa: E402
+import statistics  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from dataclasses import dataclass  # noqa: E402
+
+import torch  # noqa: E402
+
+import mvltl  # noqa: E402
+from mvltl.training import tasks  # noqa: E402
+from mvltl.training.config import TrainConfig  # noqa: E402
+from mvltl.training.worker import train_segment  # noqa: E402
+
+SPEC = "examples/demo_car.yaml"
+PIECE = "segment_00_0"
+
+
+@dataclass(frozen=True)
+class Budget:
+    repeats: int          # runs per throughput number (median reported)
+    env_steps: int        # random-action env steps per run
+    updates: int          # gradient updates per run (our defaults; SB3's: a quarter, they are ~4x slower)
+    learn_steps: int      # model.learn steps per run after learning_starts (SB3's: a third)
+    seeds: int            # seeds per reward for steps-to-90 %
+    cap: int              # step cap per training run
+    eval_every: int
+    eval_episodes: int
+
+
+BUDGETS = {
+    "small": Budget(repeats=3, env_steps=3000, updates=400, learn_steps=3000, seeds=3, cap=15_000,
+                    eval_every=2500, eval_episodes=10),
+    "paper": Budget(repeats=5, env_steps=10_000, updates=2000, learn_steps=10_000, seeds=5, cap=60_000,
+                    eval_every=2500, eval_episodes=20),
+}
+
+
+def log(msg: str) -> None:
+    print(f"[{time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
+
+
+def median(xs):
+    return statistics.median(xs)
+
+
+# The training piece ------------------------------------------------------------------------------
+def make_plan():
+    spec = mvltl.load_spec(SPEC)
+    return spec, mvltl.plan(spec, seed=0, clearance=0.1)
+
+
+def piece_job(spec, plan, reward: str, cfg: TrainConfig, out_dir: str, seed: int = 0):
+    """The job of ``PIECE`` (the first piece of segment 0) for ``reward``."""
+    jobs = tasks.jobs_for_plan(plan, spec, "car", reward, cfg, out_dir, seed=seed, segments=[0])
+    job = jobs[0]
+    if job.name != PIECE:
+        raise RuntimeError(f"expected the first job to be {PIECE}, got {job.name}")
+    return job
+
+
+# 1. Throughput ---------------------------------------------------------------------------------
+def env_steps_per_s(env, steps: int, seed: int) -> float:
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        _obs, _r, terminated, truncated, _info = env.step(env.action_space.sample())
+        if terminated or truncated:
+            env.reset()
+    return steps / (time.perf_counter() - t0)
+
+
+def new_sac(env, cfg: TrainConfig, seed: int):
+    from stable_baselines3 import SAC
+
+    return SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **cfg.sac_kwargs())
+
+
+def throughput_run(job, cfg: TrainConfig, b: Budget, scale: float, seed: int) -> dict:
+    """One run: env steps/s, then a fresh SAC: fill the buffer, time learn(), time train()."""
+    env = tasks.make_training_env(job)
+    out = dict(env=env_steps_per_s(env, b.env_steps, seed))
+    model = new_sac(env, cfg, seed)
+    model.learn(cfg.learning_starts, progress_bar=False)          # fills the buffer, no update yet
+    n_learn = max(200, int(b.learn_steps * scale))
+    t0 = time.perf_counter()
+    model.learn(n_learn, reset_num_timesteps=False, progress_bar=False)
+    out["learn"] = n_learn / (time.perf_counter() - t0)
+    n_upd = max(50, int(b.updates * scale))
+    t0 = time.perf_counter()
+    model.train(gradient_steps=n_upd, batch_size=cfg.batch_size)
+    out["updates"] = n_upd / (time.perf_counter() - t0)
+    out["model"] = model
+    env.close()
+    return out
+
+
+def measure_throughput(spec, plan, configs: dict, b: Budget, tmp: str) -> dict:
+    results = {}
+    for name, (cfg, scale) in configs.items():
+        job = piece_job(spec, plan, "tube", cfg, os.path.join(tmp, "throughput", name))
+        runs = []
+        for r in range(b.repeats):
+            runs.append(throughput_run(job, cfg, b, scale, seed=r))
+            log(f"throughput {name} run {r + 1}/{b.repeats}: env {runs[-1]['env']:.0f}/s, "
+                f"learn {runs[-1]['learn']:.0f}/s, updates {runs[-1]['updates']:.1f}/s")
+        results[name] = dict(cfg=cfg, model=runs[-1]["model"],
+                             **{k: [run[k] for run in runs] for k in ("env", "learn", "updates")})
+    return results
+
+
+# 2. FLOPs and the matmul rate ------------------------------------------------------------------
+def linear_shapes(module) -> list[tuple[int, int]]:
+    return [(m.in_features, m.out_features) for m in module.modules() if isinstance(m, torch.nn.Linear)]
+
+
+def update_flops(model, batch: int) -> dict:
+    """FLOPs of one SAC gradient update (matmuls only; see the module docstring)."""
+    actor = linear_shapes(model.actor)
+    q_nets = model.critic.q_networks
+    q_one = linear_shapes(q_nets[0])
+    w_actor = sum(i * o for i, o in actor)
+    w_q = sum(i * o for i, o in q_one)
+    fwd_passes_actor, fwd_passes_q = 4, 7 * len(q_nets)     # 4 W_a + 14 W_q for two critics
+    flops = 2 * batch * (fwd_passes_actor * w_actor + fwd_passes_q * w_q)
+    return dict(flops=flops, w_actor=w_actor, w_q=w_q, shapes=actor + q_one)
+
+
+def matmul_gflops(shapes: list[tuple[int, int]], batch: int, min_time: float = 0.3) -> float:
+    """Single-thread GFLOP/s of ``(batch x in) @ (in x out)`` over the layers' shapes together."""
+    mats = [(torch.randn(batch, i), torch.randn(i, o)) for i, o in shapes]
+    flops_once = sum(2 * batch * i * o for i, o in shapes)
+    for a, w in mats:                                        # warm-up
+        a @ w
+    reps, elapsed = 0, 0.0
+    t0 = time.perf_counter()
+    while elapsed < min_time:
+        for a, w in mats:
+            a @ w
+        reps += 1
+        elapsed = time.perf_counter() - t0
+    return flops_once * reps / elapsed / 1e9
+
+
+def measure_flop_floor(throughput: dict, repeats: int) -> dict:
+    out = {}
+    for name, r in throughput.items():
+        cfg = r["cfg"]
+        f = update_flops(r["model"], cfg.batch_size)
+        rates = [matmul_gflops(f["shapes"], cfg.batch_size) for _ in range(repeats)]
+        out[name] = dict(f, gflops=rates)
+    out["_square"] = [matmul_gflops([(1024, 1024)], 1024) for _ in range(repeats)]
+    log(f"matmul rates: " + ", ".join(f"{k} {median(v['gflops']):.1f}" for k, v in out.items() if k[0] != "_")
+        + f", 1024^3 {median(out['_square']):.1f} GFLOP/s")
+    return out
+
+
+# 3. Steps to 90 % success --------------------------------------------------------------------------
+def measure_steps_to_90(spec, plan, b: Budget, tmp: str) -> dict:
+    cfg = TrainConfig(steps=b.cap, eval_every=b.eval_every, eval_episodes=b.eval_episodes,
+                      target_success=0.9, checkpoint_every=b.cap)
+    results = {}
+    for reward in ("tube", "ned"):
+        runs = []
+        for seed in range(b.seeds):
+            job = piece_job(spec, plan, reward, cfg, os.path.join(tmp, f"{reward}_s{seed}"), seed=seed)
+            res = train_segment(job)
+            if res["status"] != "ok":
+                raise RuntimeError(f"{reward} seed {seed} failed: {res.get('error')}")
+            runs.append(res)
+            log(f"{reward} seed {seed}: steps_to_90 {res['steps_to_90']}, wall_to_90 {res['wall_to_90']}, "
+                f"best {res['best_success']:.2f}, {res['wall_s']:.0f} s")
+        results[reward] = runs
+    return results
+
+
+def median_or_none(values: list):
+    """Median over seeds counting "not reached" (None) as +inf; None when that median is inf."""
+    m = median([float("inf") if v is None else v for v in values])
+    return None if m == float("inf") else m
+
+
+# Tables ------------------------------------------------------------------------------------
+def fmt(x: float, digits: int = 0) -> str:
+    return f"{x:,.{digits}f}"
+
+
+def table(header: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def describe(cfg: TrainConfig) -> str:
+    return (f"{'x'.join(map(str, cfg.net))}, batch {cfg.batch_size}, utd {cfg.utd:g}, lr {cfg.learning_rate:g}")
+
+
+def throughput_table(res: dict, base: str) -> str:
+    rows = []
+    for name, r in res.items():
+        env, learn, upd = median(r["env"]), median(r["learn"]), median(r["updates"])
+        ms_env, ms_upd = 1e3 / env, 1e3 * r["cfg"].utd / upd
+        ms_other = 1e3 / learn - ms_env - ms_upd
+        b = res[base]
+        rows.append([f"{name} ({describe(r['cfg'])})", fmt(env), fmt(upd, 1),
+                     f"{upd / median(b['updates']):.2f}x", fmt(learn), f"{learn / median(b['learn']):.2f}x",
+                     f"{ms_env:.2f} + {ms_upd:.2f} + {ms_other:.2f}", " ".join(fmt(x) for x in r["learn"])])
+    return table(["config", "env steps/s", "updates/s", "vs base", "train steps/s", "vs base",
+                  "ms/train step: env + utd x update + rest", "train runs"], rows)
+
+
+def flop_table(floor: dict, thr: dict) -> str:
+    rows = []
+    for name, f in floor.items():
+        if name.startswith("_"):
+            continue
+        rate = median(f["gflops"]) * 1e9
+        ceiling = rate / f["flops"]
+        upd = median(thr[name]["updates"])
+        rows.append([name, fmt(f["w_actor"]), fmt(f["w_q"]), f"{f['flops'] / 1e6:,.1f}",
+                     fmt(rate / 1e9, 1), fmt(ceiling), fmt(upd, 1), f"{upd / ceiling:.1%}",
+                     f"{1e3 / upd:.2f} / {1e3 / ceiling:.2f}"])
+    return table(["config", "actor weights", "Q-net weights", "MFLOP/update", "matmul GFLOP/s (layer shapes)",
+                  "updates/s floor", "measured updates/s", "measured / floor", "ms/update: measured / floor"],
+                 rows)
+
+
+def success_table(res: dict, cap: int, base: str = "ned") -> str:
+    def cell(v, unit=""):
+        if v is None:
+            return f"not reached within {cap:,}" if not unit else "—"
+        return f"{v:,.0f}{unit}"
+
+    med = {k: (median_or_none([r["steps_to_90"] for r in runs]),
+               median_or_none([r["wall_to_90"] for r in runs])) for k, runs in res.items()}
+    rows = []
+    for reward, runs in res.items():
+        steps, wall = med[reward]
+        bs, bw = med[base]
+        ratio = f"{steps / bs:.2f}x" if steps is not None and bs is not None else "n/a"
+        reached = sum(r["steps_to_90"] is not None for r in runs)
+        per_seed = " ".join("—" if r["steps_to_90"] is None else f"{r['steps_to_90']:,}" for r in runs)
+        best = " ".join(f"{r['best_success']:.2f}" for r in runs)
+        rows.append([reward, f"{reached}/{len(runs)}", cell(steps), cell(wall, " s"), ratio, per_seed, best])
+    return table(["reward", "reached 90 %", "median steps to 90 %", "median wall to 90 %", "steps vs ned",
+                  "per seed", "best success per seed"], rows)
+
+
+def machine_line() -> str:
+    model = platform.processor() or "unknown"
+    try:
+        with open("/proc/cpuinfo") as f:
+            model = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    used = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else "?"
+    return (f"machine: {model}; {os.cpu_count()} cores ({used} usable by this process), torch "
+            f"{torch.__version__} ({torch.get_num_threads()} thread), python {platform.python_version()}")
+
+
+# Main ---------------------------------------------------------------------------------------
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog="See the module docstring / docs/benchmarks.md for what each number means.")
+    ap.add_argument("--budget", choices=sorted(BUDGETS), default="small",
+                    help="small: ~10 min on one core; paper: more repeats, 5 seeds, 60k-step cap")
+    ap.add_argument("--skip", choices=["throughput", "success"], action="append", default=[],
+                    help="skip a measurement (the FLOP floor needs the throughput one)")
+    args = ap.parse_args(argv)
+    b = BUDGETS[args.budget]
+    torch.set_num_threads(1)
+    t_start = time.monotonic()
+    spec, plan = make_plan()
+    configs = {"ours": (TrainConfig(), 1.0), "sb3": (TrainConfig.sb3_defaults(), 0.25)}
+    out = []
+    with tempfile.TemporaryDirectory(prefix="bench_train_") as tmp:
+        if "throughput" not in args.skip:
+            thr = measure_throughput(spec, plan, configs, b, tmp)
+            floor = measure_flop_floor(thr, b.repeats)
+            out.append(f"Throughput on {PIECE} (car, tube reward), median of {b.repeats}; base = sb3 defaults\n\n"
+                       + throughput_table(thr, "sb3"))
+            out.append(f"FLOP floor of one gradient update (FLOPs = (4 W_actor + 14 W_q) * 2 * batch); "
+                       f"1024^3 matmul: {median(floor['_square']):.1f} GFLOP/s\n\n" + flop_table(floor, thr))
+        if "success" not in args.skip:
+            succ = measure_steps_to_90(spec, plan, b, tmp)
+            out.append(f"Steps to 90 % success on {PIECE} (car, our defaults, {b.seeds} seeds, cap {b.cap:,}, "
+                       f"eval every {b.eval_every:,} x {b.eval_episodes} episodes); base = ned\n\n"
+                       + success_table(succ, b.cap))
+    print("\n\n".join(out))
+    print()
+    print(machine_line())
+    print(f"budget {args.budget}: {time.monotonic() - t_start:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
