@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from .monitor import TraceMonitor, plan_violation_for_laps
-from .training.tasks import SegmentJob, make_eval_env, segment_reward
+from .training.tasks import SegmentJob, job_step_limit, make_eval_env, segment_reward
 
 __all__ = ["ChainedPolicy", "Episode", "evaluate_chain", "summary_line"]
 
@@ -99,39 +99,52 @@ class ChainedPolicy:
         manifest_file = train_dir / MANIFEST
         if not manifest_file.exists():
             raise FileNotFoundError(f"{manifest_file}: not found (is {train_dir} a folder written by mvltl train?)")
-        manifest = json.loads(manifest_file.read_text())
-        jobs, models = [], []
-        for entry in manifest["jobs"]:
-            job = SegmentJob(**entry["job"])
+        try:
+            manifest = json.loads(manifest_file.read_text())
+            jobs = [SegmentJob(**entry["job"]) for entry in manifest["jobs"]]
+            trained_laps = int(manifest.get("laps", 1))
+        except (json.JSONDecodeError, KeyError, TypeError, ValueError) as e:
+            raise ValueError(f"{manifest_file}: malformed ({type(e).__name__}: {e}); rerun mvltl train") from None
+        models = []
+        for job in jobs:
+            # The folder may have been moved since training: look next to train.json as well.
             model_file = Path(job.out_dir) / "model.zip"
-            if not model_file.is_absolute() and not model_file.exists():
+            if not model_file.exists():
                 model_file = train_dir / Path(job.out_dir).name / "model.zip"
             if not model_file.exists():
                 raise FileNotFoundError(f"{model_file}: the model of {job.name} is missing "
-                                        f"(did its training fail? see {train_dir / Path(job.out_dir).name / 'result.json'})")
-            jobs.append(job)
-            models.append(SAC.load(str(model_file), device="cpu"))
-        return cls(jobs, models, laps=manifest.get("laps", 1) if laps is None else laps)
+                                        f"(did its training fail? see {model_file.parent / 'result.json'})")
+            try:
+                models.append(SAC.load(str(model_file), device="cpu"))
+            except Exception as e:  # noqa: BLE001 - a corrupt zip, a model of another SB3
+                raise ValueError(f"{model_file}: cannot load the model of {job.name} ({type(e).__name__}: {e})") from None
+        return cls(jobs, models, laps=trained_laps if laps is None else laps)
+
+    def _suffix_keys(self) -> list[tuple[int, int]]:
+        part = {s.index: s.part for s in self.plan.segments}
+        return [k for k in sorted(self.by_key) if k[0] >= 0 and part[k[0]] == "suffix"]
 
     def order(self) -> list[tuple[int, int]]:
         """Job keys (segment index, piece) in execution order: prefix, then ``laps`` rounds of the suffix."""
         if self.whole_task:
             return [self.jobs[0].key]
-        part = {s.index: s.part for s in self.plan.segments}
-        keys = sorted(self.by_key)
-        prefix = [k for k in keys if part[k[0]] == "prefix"]
-        suffix = [k for k in keys if part[k[0]] == "suffix"]
+        suffix = self._suffix_keys()
+        prefix = [k for k in sorted(self.by_key) if k not in suffix]
         return prefix + suffix * self.laps
 
+    @property
+    def executed_laps(self) -> int:
+        """Suffix laps an episode makes: ``laps``, or what a whole-task policy was trained for;
+        0 when the plan's suffix is trivial (no suffix segments)."""
+        if not any(s.part == "suffix" for s in self.plan.segments):
+            return 0
+        return self.jobs[0].laps if self.whole_task else self.laps
+
     def visits_needed(self) -> int:
-        has_suffix = any(s.part == "suffix" for s in self.plan.segments)
-        laps = self.jobs[0].laps if self.whole_task else self.laps
-        return 1 + (laps if has_suffix else 0)
+        return 1 + self.executed_laps
 
     def plan_minimum(self) -> int:
-        laps = self.jobs[0].laps if self.whole_task else self.laps
-        has_suffix = any(s.part == "suffix" for s in self.plan.segments)
-        return plan_violation_for_laps(self.plan, laps if has_suffix else 0)
+        return plan_violation_for_laps(self.plan, self.executed_laps)
 
     def run(self, seed: int = 0, render: bool = False, frame_every: int = 5) -> tuple[Episode, list]:
         """One episode from the spec's start (random initial heading and velocities from ``seed``).
@@ -140,6 +153,8 @@ class ChainedPolicy:
 
         t0 = time.monotonic()
         order = self.order()
+        if not order:
+            raise ValueError("nothing to run: the plan has no prefix segments and laps is 0")
         first_job = self.by_key[order[0]][0]
         env = make_eval_env(first_job, render_mode="rgb_array" if render else None)
         frames: list = []
@@ -150,13 +165,13 @@ class ChainedPolicy:
             positions = [info["x"].tolist()]
             monitor.observe(info["x"])
             segments, goals, timeouts, collided, steps = [], [], 0, False, 0
-            suffix = [key for key in order if self.plan.segments[key[0]].part == "suffix"] if not self.whole_task else []
-            last_suffix = suffix[-1] if suffix else None
-            laps_done = 0
+            suffix = [] if self.whole_task else self._suffix_keys()
+            laps_done, lap_clean = 0, True     # a lap counts when every suffix policy reached its goal
             for k, key in enumerate(order):
                 job, model = self.by_key[key]
                 if k > 0:
-                    obs = env.set_segment(job.segment, segment_reward(job, env.step_limit(job.segment.length)))
+                    limit = job_step_limit(job)
+                    obs = env.set_segment(job.segment, segment_reward(job, limit), max_steps=limit)
                 first = steps
                 outcome = "timeout"
                 while True:
@@ -180,10 +195,14 @@ class ChainedPolicy:
                     goals.append(self.plan.segments[job.index].goal)
                 segments.append(dict(index=job.index, piece=job.piece, first_step=first, last_step=steps,
                                      outcome=outcome))
-                laps_done += key == last_suffix and outcome == "reached"
+                if key in suffix:
+                    lap_clean &= outcome == "reached"
+                    if key == suffix[-1]:
+                        laps_done += lap_clean
+                        lap_clean = True
                 if collided:
                     break
-            episode = Episode(seed=seed, laps=self.laps, positions=positions,
+            episode = Episode(seed=seed, laps=self.executed_laps, positions=positions,
                               labels=[sorted(l) for l in monitor.labels], segments=segments,
                               violation=monitor.violation, plan_minimum=self.plan_minimum(), collided=collided,
                               goals_visited=goals, laps_completed=laps_done, timeouts=timeouts, steps=steps,
@@ -194,8 +213,9 @@ class ChainedPolicy:
 
 
 def evaluate_chain(policy: ChainedPolicy, episodes: int, seed: int = 0, progress: bool = True) -> dict:
-    """``episodes`` runs from seeds ``seed .. seed + episodes - 1``: success rate, mean violation,
-    collisions, timeouts, wall time; ``episodes`` lists each run's verdict (no positions)."""
+    """``episodes`` runs from seeds ``seed .. seed + episodes - 1``: success rate, mean violation
+    (over the runs long enough to have one; ``unfinished`` counts the others, e.g. an early
+    collision), collisions, timeouts, wall time; ``runs`` lists each run's verdict (no positions)."""
     from tqdm import tqdm
 
     t0 = time.monotonic()
@@ -209,6 +229,7 @@ def evaluate_chain(policy: ChainedPolicy, episodes: int, seed: int = 0, progress
         successes=sum(e.success for e in runs),
         success_rate=sum(e.success for e in runs) / max(1, episodes),
         mean_violation=float(np.mean(finite)) if finite else None,
+        unfinished=len(runs) - len(finite),
         plan_minimum=policy.plan_minimum(),
         collisions=sum(e.collided for e in runs),
         timeouts=sum(e.timeouts for e in runs),

@@ -218,6 +218,10 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, OSError) as err:
         print(f"mvltl: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("mvltl: interrupted (mvltl train: rerun with --resume to continue from the checkpoints)",
+              file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

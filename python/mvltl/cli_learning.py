@@ -1,8 +1,8 @@
 """``mvltl train``, ``run``, ``eval`` and ``demo``: the learning side on the command line.
 
 A training folder (``--out`` of ``mvltl train``) holds ``train.json`` (what was trained, for
-``run`` / ``eval``), ``plan.json``, ``plan.png`` and one sub-folder per segment (log, curve, model,
-checkpoint; see training/worker.py).
+``run`` / ``eval``), ``plan.json`` and one sub-folder per policy (log, curve, model, checkpoint;
+see training/worker.py); ``mvltl demo`` adds plots, the run and the evaluation.
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ DEMO_SPEC = Path(__file__).resolve().parents[2] / "examples" / "demo_car.yaml"
 #: Margin (m) the demo plans with around the robot: the policies track the plan with some error.
 DEMO_CLEARANCE = 0.1
 #: Steps per policy in the demo (each stops earlier once its evaluation succeeds every time).
-DEMO_BUDGET = 20_000
+DEMO_BUDGET = 30_000
 
 
 def train_plan(plan, spec, robot: str, reward: str, config, out_dir, *, workers: int = 2,
@@ -41,11 +41,34 @@ def train_plan(plan, spec, robot: str, reward: str, config, out_dir, *, workers:
                          segments=segments)
     t0 = time.monotonic()
     results = train_jobs(jobs, workers=workers, backend=backend, address=address, resume=resume, progress=progress)
+    entries = [dict(job=asdict(j)) for j in jobs]
+    if segments is not None:
+        entries, results = _merge_with_earlier(out / "train.json", plan, entries, results)
     manifest = dict(robot=robot, reward=reward, laps=laps, backend=backend, workers=workers,
                     wall_s=round(time.monotonic() - t0, 3), config=config.to_dict(),
-                    jobs=[dict(job=asdict(j)) for j in jobs], results=results)
+                    jobs=entries, results=results)
     atomic_write_text(out / "train.json", json.dumps(manifest, indent=1) + "\n")
     return manifest
+
+
+def _merge_with_earlier(manifest_file: Path, plan, entries: list[dict], results: list[dict]):
+    """``--segments`` retrains some jobs: keep the other jobs of an earlier run of the same plan."""
+    if not manifest_file.exists():
+        return entries, results
+    try:
+        old = json.loads(manifest_file.read_text())
+        old_jobs = old["jobs"]
+        same_plan = all(e["job"]["plan_json"] == plan.to_json(None) for e in old_jobs)
+    except (json.JSONDecodeError, KeyError, TypeError):
+        return entries, results
+    if not same_plan:
+        return entries, results
+    new = {(e["job"]["index"], e["job"]["piece"]) for e in entries}
+    kept = [(e, r) for e, r in zip(old_jobs, old.get("results", [{}] * len(old_jobs)))
+            if (e["job"]["index"], e["job"].get("piece", 0)) not in new]
+    merged = sorted([(e, r) for e, r in zip(entries, results)] + kept,
+                    key=lambda er: (er[0]["job"]["index"], er[0]["job"].get("piece", 0)))
+    return [e for e, _ in merged], [r for _, r in merged]
 
 
 def _print_results(manifest: dict) -> int:
@@ -64,7 +87,7 @@ def _print_results(manifest: dict) -> int:
 def _config(args):
     from .training.config import load_config
 
-    return load_config(args.config, steps=args.budget, torch_threads=None)
+    return load_config(args.config, steps=args.budget)
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
@@ -157,8 +180,11 @@ def _cmd_demo(args: argparse.Namespace) -> int:
           f"{len(result.segments)} segments, {result.stats['time_s']:.2f} s")
     plot_plan(result, spec, out / "plan.png")
     cfg = _config(args)
-    print(f"[2/4] training {len(result.segments)} segment policies with SAC ({cfg.steps} steps each at most, "
-          f"{args.workers} workers)")
+    from .training.tasks import chain_units
+
+    units = len(chain_units(result, cfg.split_length))
+    print(f"[2/4] training {units} policies with SAC for the {len(result.segments)} segments (pieces of at most "
+          f"{cfg.split_length:g} m; {cfg.steps} steps each at most, {args.workers} workers)")
     manifest = train_plan(result, spec, robot, "tube", cfg, out, workers=args.workers, laps=args.laps,
                           seed=args.seed, progress=not args.quiet)
     failed = _print_results(manifest)

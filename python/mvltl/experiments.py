@@ -464,7 +464,9 @@ def _chart(result: dict, path: Path) -> None:
     axes[0].legend(fontsize=7, loc="upper center")
     axes[2].legend(fontsize=7, loc="upper left")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    from .plotting import save_figure
+
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
 
 

@@ -11,7 +11,7 @@ states ``k`` times: a dynamic programme over ``(q, k)``, exact, linear in the tr
 A finite trace is judged as the lasso it approximates: the run must visit accepting states
 ``visits_needed`` times (for a chained policy: once when the prefix ends and once per completed
 suffix lap, ``laps + 1``). ``violation`` is the least total violation of such a run: for a trace
-that follows a plan with K laps it equals ``plan.violation.prefix + K * plan.violation.suffix``,
+that follows a plan with K laps it is at most ``plan.violation.prefix + K * plan.violation.suffix``,
 and a policy that skips a region pays for it, since the run must then "pretend" by paying the
 distance of the labels it did read. Collisions are reported separately (``G !o`` style safety is
 also in the automaton when the task says so).

@@ -68,7 +68,7 @@ def draw_automaton(nba, path: str | Path, title: str | None = None) -> Path:
     ax.set_title(title if title is not None else nba.name, fontsize=9)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -271,8 +271,24 @@ def plot_plan(plan, spec, path: str | Path, trees: bool = False, title: str | No
     ax.set_title(title, fontsize=9)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
+    return path
+
+
+def save_figure(fig, path: str | Path, dpi: int = 110) -> Path:
+    """``fig.savefig`` to a temporary name next to ``path``, then rename it (atomic: a killed
+    process never leaves half a PNG)."""
+    import os
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+    try:
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return path
 
 
@@ -324,6 +340,6 @@ def plot_learning_curve(logs, path: str | Path, title: str | None = None, labels
         fig.suptitle(title, fontsize=10)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100, bbox_inches="tight")
+    save_figure(fig, path, dpi=100)
     plt.close(fig)
     return path

@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import math
 import random
+import zlib
 
 import pytest
 
@@ -82,7 +83,7 @@ def _brute_force(nba, word, visits: int) -> float:
 def test_dynamic_programme_equals_brute_force(formula):
     nba = mvltl.translate(formula, state_based=True)
     aps = ["a", "b", "o"]
-    rng = random.Random(hash(formula) % 1000)
+    rng = random.Random(zlib.crc32(formula.encode()))
     for _ in range(40):
         length = rng.randint(1, 5 if nba.num_states <= 4 else 4)
         word = [{p for p in aps if rng.random() < 0.4} for _ in range(length)]

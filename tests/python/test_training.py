@@ -36,7 +36,7 @@ obstacles: []
 regions:
   a: {type: sphere, center: [2.6, 1], radius: 0.4}
   b: {type: sphere, center: [2.6, 2.6], radius: 0.4}
-task: "G !o & F (a & F b)"
+task: "G !o & G F (a & F b)"
 planner: {step: 0.5, iterations: 1500, seed: 0}
 """
 
@@ -52,6 +52,7 @@ def tiny(tmp_path_factory):
     spec = mvltl.load_spec(spec_file)
     plan = mvltl.plan(spec, seed=0)
     assert plan.found and plan.feasible
+    assert {s.part for s in plan.segments} == {"prefix", "suffix"}    # laps are exercised
     return spec_file, spec, plan
 
 
@@ -75,6 +76,7 @@ def test_config_defaults_validate_and_map_to_sac():
     assert kw["train_freq"] == 1 and kw["gradient_steps"] == 1       # utd 1
     assert TrainConfig(utd=0.5).sac_kwargs()["train_freq"] == 2
     assert TrainConfig(utd=2).sac_kwargs()["gradient_steps"] == 2
+    assert (TrainConfig(train_freq=8).sac_kwargs()["train_freq"], TrainConfig(train_freq=8).sac_kwargs()["gradient_steps"]) == (8, 8)
     assert TrainConfig.from_dict(cfg.to_dict()) == cfg
     sb3 = TrainConfig.sb3_defaults()
     assert sb3.net == (256, 256) and sb3.learning_rate == 3e-4 and sb3.utd == 1
@@ -89,10 +91,15 @@ def test_config_defaults_validate_and_map_to_sac():
     ("reward_scale", -1, "reward_scale must be >= 0"),
     ("target_success", 1.5, "target_success"),
     ("split_length", -1, "split_length"),
+    ("ent_coef", float("nan"), "ent_coef must be a finite number"),
+    ("ent_coef", "auto_x", "ent_coef must be"),
+    ("target_success", "0.5", "target_success must be a number"),
+    ("net", "64", "net must be a list"),
 ])
 def test_config_rejects_bad_values(key, value, message):
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(ValueError, match=message) as err:
         TrainConfig.from_dict({key: value})
+    assert str(err.value).count("training config") == 1
 
 
 def test_config_file_errors(tmp_path):
@@ -139,13 +146,29 @@ def test_jobs_follow_the_chain_order(tiny, tmp_path):
         tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(), str(tmp_path), segments=[99])
     with pytest.raises(ValueError, match="unknown reward"):
         tasks.jobs_for_plan(plan, spec, "car", "dense", TrainConfig(), str(tmp_path))
+    trivial = mvltl.plan(spec, task="G !o", seed=0)
+    with pytest.raises(ValueError, match="no segments"):
+        tasks.jobs_for_plan(trivial, spec, "car", "tube", TrainConfig(), str(tmp_path))
+
+
+def test_jobs_pickle_after_use(tiny, tmp_path):
+    import pickle
+
+    _, spec, plan = tiny
+    job = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(), str(tmp_path))[-1]
+    tasks.segment_reward(job, 100)           # caches the plan and its automaton (C++ objects)
+    copy = pickle.loads(pickle.dumps(job))
+    assert copy.key == job.key and np.array_equal(copy.segment.waypoints, job.segment.waypoints)
 
 
 def test_starts_face_the_direction_the_chain_arrives_from(tiny, tmp_path):
     _, spec, plan = tiny
     jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(split_length=0.8, heading_noise=1e-9), str(tmp_path))
     assert jobs[0].start_heading is None
+    first_suffix = next(j for j in jobs if j.segment.part == "suffix")
     for before, job in zip(jobs, jobs[1:]):
+        if job is first_suffix:      # also reached from the end of each lap: a mean, or None
+            continue
         w = before.segment.waypoints
         d = w[-1] - w[-2]
         if np.linalg.norm(d) > 1e-6:
@@ -156,6 +179,29 @@ def test_starts_face_the_direction_the_chain_arrives_from(tiny, tmp_path):
         assert abs(env.theta - jobs[1].start_heading) < 1e-6
     finally:
         env.close()
+
+
+def test_final_pieces_end_inside_their_goal_region(tiny):
+    _, spec, plan = tiny
+    label = labeler_from_spec(spec)
+    boundary = next(s for s in plan.segments if s.goal == "a" and len(s.waypoints) > 2)
+    # A copy of a segment to region a whose goal node sits exactly on a's boundary.
+    w = np.array(boundary.waypoints, float)
+    centre = np.array([2.6, 1.0])
+    towards = (centre - w[-2]) / np.linalg.norm(centre - w[-2])
+    w[-1] = centre - 0.4 * towards
+    from mvltl.planning import Segment
+
+    steps = np.linalg.norm(np.diff(w, axis=0), axis=1)
+    seg = Segment(boundary.index, boundary.part, boundary.q, boundary.q_next, boundary.goal, boundary.goal_label,
+                  w, np.concatenate([np.cumsum(steps[::-1])[::-1], [0.0]]), boundary.violation)
+    ext = tasks.extend_into_goal(plan, seg, label, "o")
+    test = tasks.segment_goal_test(plan, seg, label)
+    assert len(ext.waypoints) == len(w) + 1 and test(ext.waypoints[-1]) and "a" in label(ext.waypoints[-1])
+    assert np.array_equal(ext.waypoints[:-1], w) and ext.cost_to_go[-1] == 0
+    assert math.isclose(ext.length, seg.length + np.linalg.norm(ext.waypoints[-1] - w[-1]))
+    hop = Segment(0, "prefix", 0, 0, "", (), np.array([[1.0, 1.0], [1.0, 1.0]]), np.array([0.0, 0.0]), 0)
+    assert tasks.extend_into_goal(plan, hop, label) is hop
 
 
 def test_goal_needs_the_label_of_the_transition(tiny, tmp_path):
@@ -178,10 +224,12 @@ def test_set_segment_keeps_the_robot(tiny, tmp_path):
             _, _, _, _, info = env.step(np.array([0.5, 0.2]))
         pose = (env.pos.copy(), env.theta, env.v, env.omega)
         job = jobs[1]
-        obs = env.set_segment(job.segment, tasks.segment_reward(job, 50), max_steps=50)
+        limit = tasks.job_step_limit(job)
+        obs = env.set_segment(job.segment, tasks.segment_reward(job, limit), max_steps=limit)
         assert env.observation_space.contains(obs)
         assert np.array_equal(env.pos, pose[0]) and (env.theta, env.v, env.omega) == pose[1:]
-        assert env.max_steps == 50 and np.array_equal(env.waypoints, job.segment.waypoints)
+        assert env.max_steps == limit == tasks.make_eval_env(job).max_steps
+        assert np.array_equal(env.waypoints, job.segment.waypoints)
     finally:
         env.close()
 
@@ -233,9 +281,13 @@ def test_pool_trains_every_segment_and_writes_its_files(trained):
 def test_chain_runs_and_the_monitor_is_rechecked(trained, tiny):
     out, _ = trained
     _, spec, plan = tiny
-    policy = ChainedPolicy.load(out)
-    assert policy.order() == sorted(policy.by_key)
+    policy = ChainedPolicy.load(out, laps=2)
+    suffix = [k for k in sorted(policy.by_key) if plan.segments[k[0]].part == "suffix"]
+    prefix = [k for k in sorted(policy.by_key) if k not in suffix]
+    assert suffix and policy.order() == prefix + suffix + suffix
+    assert policy.visits_needed() == 3 and policy.plan_minimum() == 0
     episode, _ = policy.run(seed=5)
+    assert episode.laps == 2 and 0 <= episode.laps_completed <= 2
     # Recompute the verdict independently from the recorded positions.
     monitor = TraceMonitor(plan.automaton, labeler_from_spec(spec), policy.visits_needed())
     for x in episode.positions:
@@ -251,13 +303,14 @@ def test_chain_runs_and_the_monitor_is_rechecked(trained, tiny):
 
 
 def test_scripted_trajectory_gets_the_hand_computed_violation(tiny):
-    """The monitor on a scripted path through the tiny world: a then b is 0; skipping a is 1;
-    touching nothing is 2 (both eventualities paid)."""
-    _, spec, plan = tiny
+    """The monitor on scripted paths through the tiny world, for the task G !o & F(a & F b):
+    a then b is 0; skipping a is 1; touching nothing is 2 (both eventualities paid)."""
+    _, spec, _ = tiny
     label = labeler_from_spec(spec)
+    automaton = mvltl.translate("G !o & F (a & F b)", state_based=True)
 
     def violation(points):
-        m = TraceMonitor(plan.automaton, label, 1)
+        m = TraceMonitor(automaton, label, 1)
         for x in points:
             m.observe(np.array(x, float))
         return m.violation
@@ -287,6 +340,27 @@ def test_cli_run_and_eval(trained, tmp_path):
     assert (tmp_path / "run" / "trajectory.png").stat().st_size > 0
     assert main(["eval", str(out), "--episodes", "1", "--quiet", "--out", str(tmp_path / "e.json")]) == 0
     assert json.loads((tmp_path / "e.json").read_text())["episodes"] == 1
+
+
+def test_a_moved_training_folder_still_loads(trained, tmp_path):
+    import shutil
+
+    out, _ = trained
+    moved = tmp_path / "moved"
+    shutil.copytree(out, moved)
+    real = out.with_name(out.name + "_away")
+    out.rename(real)            # the recorded absolute paths no longer exist
+    try:
+        policy = ChainedPolicy.load(moved)
+        assert len(policy.models) == len(policy.jobs)
+    finally:
+        real.rename(out)
+
+
+def test_malformed_manifest_is_a_clear_error(tmp_path):
+    (tmp_path / "train.json").write_text('{"jobs": [{"nojob": 1}]}')
+    with pytest.raises(ValueError, match="train.json: malformed"):
+        ChainedPolicy.load(tmp_path)
 
 
 def test_cli_reports_bad_input(tmp_path, capsys):
@@ -324,7 +398,7 @@ def test_failing_segment_does_not_take_the_others_down(tiny, tmp_path):
 
     _, spec, plan = tiny
     jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(**dict(TINY_CONFIG, steps=600)), str(tmp_path))[:2]
-    jobs[0].config = dict(jobs[0].config, buffer_size=-5)      # SB3 cannot build this one
+    jobs[0].config = dict(jobs[0].config, buffer_size=-5)      # rejected by TrainConfig in the worker
     results = train_jobs(jobs, workers=2, progress=False)
     assert results[0]["status"] == "failed" and "buffer_size" in results[0]["error"]
     assert results[1]["status"] == "ok"
@@ -346,29 +420,34 @@ def test_atomic_write_leaves_the_old_file_on_error(tmp_path):
 
 
 def test_killed_run_resumes_from_its_checkpoint(tiny, tmp_path):
+    """Kill the CLI and its worker between two checkpoints: the resumed run continues from the
+    last one (losing at most checkpoint_every steps) and its log has no gaps or repeats."""
     spec_file, _, plan = tiny
     plan_file = tmp_path / "plan.json"
     plan.save(plan_file)
     cfg = tmp_path / "cfg.json"
-    cfg.write_text(json.dumps(dict(TINY_CONFIG, steps=4000, eval_every=500, checkpoint_every=500, target_success=None)))
+    cfg.write_text(json.dumps(dict(TINY_CONFIG, steps=4000, eval_every=250, checkpoint_every=500)))
     out = tmp_path / "train"
     cmd = [sys.executable, "-m", "mvltl", "train", str(plan_file), str(spec_file), "--robot", "car",
            "--segments", "0", "--config", str(cfg), "--out", str(out), "--quiet", "--workers", "1"]
     env = dict(os.environ, OMP_NUM_THREADS="1")
     proc = subprocess.Popen(cmd, env=env, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    record_file = next(out.glob("segment_00*"), out / "segment_00") if out.exists() else None
-    deadline = time.time() + 240
+    deadline = time.time() + 300
     killed_at = None
-    while time.time() < deadline:
-        folders = list(out.glob("segment_00*")) if out.exists() else []
-        rec = folders and checkpoint.load_checkpoint(folders[0]) if folders and (folders[0] / "checkpoint.json").exists() else None
-        if rec and rec["steps"] >= 1000:
+    while time.time() < deadline and proc.poll() is None:
+        folder = next(out.glob("segment_00*"), None) if out.exists() else None
+        try:
+            rec = checkpoint.load_checkpoint(folder) if folder else None
+        except ValueError:          # caught between the worker's writes: look again
+            rec = None
+        log = folder / "log.csv" if folder else None
+        logged = len(log.read_text().splitlines()) - 1 if log and log.exists() else 0
+        # After the checkpoint at >= 1000 steps, and after an evaluation the resume must drop.
+        if rec and rec["steps"] >= 1000 and logged * 250 > rec["steps"]:
             os.killpg(proc.pid, signal.SIGKILL)       # the CLI and its worker, mid-run
             killed_at = rec["steps"]
             break
-        if proc.poll() is not None:
-            break
-        time.sleep(0.2)
+        time.sleep(0.05)
     proc.wait(timeout=60)
     assert killed_at is not None, "the run finished or never checkpointed before the kill"
     folder = next(out.glob("segment_00*"))
@@ -376,11 +455,13 @@ def test_killed_run_resumes_from_its_checkpoint(tiny, tmp_path):
     rc = subprocess.run(cmd + ["--resume"], env=env, capture_output=True, text=True, timeout=400)
     assert rc.returncode == 0, rc.stderr[-2000:]
     result = json.loads((folder / "result.json").read_text())
-    assert result["resumed_from"] >= killed_at >= 1000
+    assert result["resumed_from"] == killed_at
     assert result["steps"] == 4000
     with open(folder / "log.csv") as f:
-        steps = [int(r["steps"]) for r in csv.DictReader(f)]
-    assert steps == list(range(500, 4001, 500))       # no lost or repeated evaluations
+        rows = list(csv.DictReader(f))
+    assert [int(r["steps"]) for r in rows] == list(range(250, 4001, 250))     # no lost or repeated rows
+    episodes = [int(r["episodes"]) for r in rows]
+    assert episodes == sorted(episodes) and episodes[-1] > 0
 
 
 def test_demo_runs_the_whole_pipeline(tiny, tmp_path, capsys):

@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 from typing import Any, Callable
 
-__all__ = ["atomic_write", "atomic_write_text", "load_checkpoint", "save_checkpoint"]
+__all__ = ["atomic_write", "atomic_write_text", "load_checkpoint", "save_checkpoint", "save_model"]
 
 CHECKPOINT_FILE = "checkpoint.json"
 
@@ -47,18 +47,20 @@ def save_checkpoint(folder: str | os.PathLike[str], model, state: dict) -> Path:
     model_file = folder / f"ckpt_{steps}_model.zip"
     replay_file = folder / f"ckpt_{steps}_replay.pkl"
     # SB3 appends ".zip" when the name lacks it; the temp name must end with it too.
-    atomic_write(model_file, lambda tmp: _save_zip(model, tmp))
+    atomic_write(model_file, lambda tmp: save_model(model, tmp))
     atomic_write(replay_file, model.save_replay_buffer)
     record = dict(state, steps=steps, model=model_file.name, replay=replay_file.name)
     atomic_write_text(folder / CHECKPOINT_FILE, json.dumps(record, indent=2) + "\n")
-    for f in folder.glob("ckpt_*"):
+    # Older checkpoints, and temp files of writes a kill interrupted.
+    for f in list(folder.glob("ckpt_*")) + list(folder.glob(".ckpt_*.tmp")):
         if f.name not in (model_file.name, replay_file.name):
             f.unlink(missing_ok=True)
     return folder / CHECKPOINT_FILE
 
 
-def _save_zip(model, tmp: str) -> None:
-    with open(tmp, "wb") as f:     # a file object: SB3 writes it as is (no ".zip" appended)
+def save_model(model, path: str) -> None:
+    """``model.save`` to exactly ``path`` (a file object: SB3 appends no ".zip")."""
+    with open(path, "wb") as f:
         model.save(f)
 
 

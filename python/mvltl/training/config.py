@@ -25,6 +25,10 @@ class TrainConfig:
     steps). ``reward_scale``: rewards are multiplied by ``reward_scale / r_plus_plus`` of the
     segment (a positive factor: the optimal policies and Theorem 1's inequality are unchanged,
     and the goal is worth ``reward_scale`` whatever the segment's horizon); 0 disables it.
+    ``train_freq``: env steps between training phases (each of ``utd * train_freq`` updates).
+    ``use_sde`` / ``sde_sample_freq``: SB3's generalised state-dependent exploration instead of
+    white noise; SB3 draws new exploration noise at every training phase (and every
+    ``sde_sample_freq`` steps when > 0), so with ``train_freq`` k the noise holds for k steps.
     ``collision_penalty``: r- = -collision_penalty * r++ (tube and NED; eq. 8 only needs r- < 0).
     ``eval_every`` / ``eval_episodes``: deterministic evaluations (success rate in the CSV log).
     ``checkpoint_every``: steps between atomic checkpoints (a killed run loses at most that many).
@@ -49,7 +53,10 @@ class TrainConfig:
     learning_rate: float = 1e-3
     ent_coef: str | float = "auto"
     learning_starts: int = 1_000
+    use_sde: bool = False
+    sde_sample_freq: int = -1
     utd: float = 1.0
+    train_freq: int = 1
     reward_scale: float = 10.0
     collision_penalty: float = 1.0
     eval_every: int = 5_000
@@ -60,12 +67,16 @@ class TrainConfig:
     lookahead: int = 2
     split_length: float = 2.5
     pos_noise: float | None = None
-    vel_scale: float = 0.5
+    vel_scale: float = 1.0
     heading_noise: float = math.pi / 2
     time_slack: float = 3.0
 
     def __post_init__(self) -> None:
+        if isinstance(self.net, (str, bytes)) or not hasattr(self.net, "__iter__"):
+            raise ValueError(f"net must be a list of layer widths, got {self.net!r}")
         self.net = tuple(int(n) for n in self.net)
+        if self.target_success is not None and not isinstance(self.target_success, (int, float)):
+            raise ValueError(f"target_success must be a number in (0, 1] or null, got {self.target_success!r}")
         self.validate()
 
     def validate(self) -> None:
@@ -75,7 +86,12 @@ class TrainConfig:
                 raise ValueError(f"training config: {name} must be an integer >= {minimum}, got {v!r}")
 
         positive_int("lookahead", 0)
-        for name in ("steps", "batch_size", "buffer_size", "eval_every", "eval_episodes",
+        if not isinstance(self.use_sde, bool):
+            raise ValueError(f"training config: use_sde must be true or false, got {self.use_sde!r}")
+        if isinstance(self.sde_sample_freq, bool) or not isinstance(self.sde_sample_freq, int) \
+                or self.sde_sample_freq < -1 or self.sde_sample_freq == 0:
+            raise ValueError(f"training config: sde_sample_freq must be -1 or an integer >= 1, got {self.sde_sample_freq!r}")
+        for name in ("steps", "train_freq", "batch_size", "buffer_size", "eval_every", "eval_episodes",
                      "checkpoint_every", "torch_threads"):
             positive_int(name)
         positive_int("learning_starts", 0)
@@ -96,11 +112,18 @@ class TrainConfig:
                 or self.reward_scale < 0:
             raise ValueError(f"training config: reward_scale must be >= 0 (0: off), got {self.reward_scale!r}")
         if isinstance(self.ent_coef, str):
-            if not (self.ent_coef == "auto" or self.ent_coef.startswith("auto_")):
-                raise ValueError(f"training config: ent_coef must be a number, 'auto' or 'auto_<init>', "
+            init = self.ent_coef[5:] if self.ent_coef.startswith("auto_") else None
+            ok = self.ent_coef == "auto"
+            if init is not None:
+                try:
+                    ok = math.isfinite(float(init)) and float(init) > 0
+                except ValueError:
+                    ok = False
+            if not ok:
+                raise ValueError(f"training config: ent_coef must be a number, 'auto' or 'auto_<initial value>', "
                                  f"got {self.ent_coef!r}")
-        elif not isinstance(self.ent_coef, (int, float)) or self.ent_coef < 0:
-            raise ValueError(f"training config: ent_coef must be >= 0, got {self.ent_coef!r}")
+        elif not isinstance(self.ent_coef, (int, float)) or not math.isfinite(self.ent_coef) or self.ent_coef < 0:
+            raise ValueError(f"training config: ent_coef must be a finite number >= 0, got {self.ent_coef!r}")
         if self.target_success is not None and not (0.0 < float(self.target_success) <= 1.0):
             raise ValueError(f"training config: target_success must be in (0, 1] or null, "
                              f"got {self.target_success!r}")
@@ -110,8 +133,8 @@ class TrainConfig:
     # SB3 arguments -------------------------------------------------------------------------
     def sac_kwargs(self) -> dict[str, Any]:
         """Keyword arguments for ``stable_baselines3.SAC``."""
-        if self.utd >= 1:
-            train_freq, gradient_steps = 1, int(round(self.utd))
+        if self.utd * self.train_freq >= 1:
+            train_freq, gradient_steps = self.train_freq, max(1, int(round(self.utd * self.train_freq)))
         else:
             train_freq, gradient_steps = max(1, int(round(1 / self.utd))), 1
         return dict(
@@ -124,6 +147,8 @@ class TrainConfig:
             train_freq=train_freq,
             gradient_steps=gradient_steps,
             ent_coef=self.ent_coef,
+            use_sde=bool(self.use_sde),
+            sde_sample_freq=int(self.sde_sample_freq),
             policy_kwargs=dict(net_arch=list(self.net)),
         )
 
@@ -152,7 +177,8 @@ class TrainConfig:
         try:
             return cls(**dict(d))
         except (TypeError, ValueError) as e:
-            raise ValueError(f"{what}: {e}") from None
+            message = str(e).removeprefix("training config: ")
+            raise ValueError(f"{what}: {message}") from None
 
 
 def load_config(path: str | os.PathLike[str] | None = None, **overrides: Any) -> TrainConfig:

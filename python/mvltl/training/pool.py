@@ -28,10 +28,14 @@ BACKENDS = ("process", "ray")
 POLL_S = 0.5
 
 
-def _run_in_child(job: SegmentJob, resume: bool) -> None:
-    # Pin BLAS/OpenMP threads before torch loads: two threads on a 2-core box are far slower.
+def _pin_threads() -> None:
+    # Before torch loads: two BLAS/OpenMP threads per worker on a 2-core box are far slower.
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     os.environ.setdefault("MKL_NUM_THREADS", "1")
+
+
+def _run_in_child(job: SegmentJob, resume: bool) -> None:
+    _pin_threads()
     train_segment(job, resume=resume)
 
 
@@ -136,6 +140,10 @@ def _ray(jobs: Sequence[SegmentJob], workers: int, resume: bool, address: str | 
                     except Exception as e:  # noqa: BLE001 - a dead worker is one failed job
                         results[i] = dict(name=jobs[i].name, index=jobs[i].index, status="failed",
                                           out_dir=jobs[i].out_dir, error=f"ray task failed: {e}")
+    except BaseException:
+        for r in refs:          # Ctrl-C or an error here: do not leave the tasks running
+            ray.cancel(r, force=True)
+        raise
     finally:
         if started_here:
             ray.shutdown()
@@ -143,7 +151,7 @@ def _ray(jobs: Sequence[SegmentJob], workers: int, resume: bool, address: str | 
 
 
 def _run_in_ray(job: SegmentJob, resume: bool) -> dict:
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    _pin_threads()
     return train_segment(job, resume=resume)
 
 

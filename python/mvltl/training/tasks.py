@@ -19,6 +19,7 @@ waypoint with a standard deviation of half the goal radius of the piece that han
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -39,6 +40,8 @@ __all__ = [
     "segment_reward",
     "arrival_headings",
     "chain_units",
+    "extend_into_goal",
+    "job_step_limit",
     "split_segment",
     "start_noises",
 ]
@@ -75,6 +78,14 @@ class SegmentJob:
             raise ValueError(f"unknown robot {self.robot!r} (expected one of {', '.join(ROBOTS)})")
         if self.reward not in REWARDS:
             raise ValueError(f"unknown reward {self.reward!r} (expected one of {', '.join(REWARDS)})")
+
+    def __getstate__(self) -> dict:
+        # Only the plain fields travel (to worker processes, Ray): the cached plan, spec and
+        # config hold C++ objects that do not pickle, and are rebuilt from the JSON on demand.
+        d = dict(self.__dict__)
+        for cached in ("plan", "spec", "train_config"):
+            d.pop(cached, None)
+        return d
 
     @property
     def name(self) -> str:
@@ -114,7 +125,13 @@ class SegmentJob:
 
         if self.index < 0:
             return lasso_segment(self.plan, laps=self.laps)
-        return split_segment(self.plan.segments[self.index], self.pieces)[self.piece]
+        piece = split_segment(self.plan.segments[self.index], self.pieces)[self.piece]
+        if self.final_piece and self.reward in PER_SEGMENT_REWARDS:
+            from mvltl.rewards import labeler_from_spec
+
+            piece = extend_into_goal(self.plan, piece, labeler_from_spec(self.spec_json),
+                                     json.loads(self.spec_json).get("obstacle_label"))
+        return piece
 
 
 def jobs_for_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_dir: str,
@@ -134,13 +151,15 @@ def jobs_for_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_
     if reward in WHOLE_TASK_REWARDS:
         return [SegmentJob(index=-1, out_dir=os.path.join(out_dir, "lasso"), seed=seed,
                            start_noise=FIRST_SEGMENT_NOISE, **common)]
+    if not plan.segments:
+        raise ValueError("the plan has no segments (the start already satisfies the task): nothing to train")
     wanted = list(range(len(plan.segments))) if segments is None else list(segments)
     for i in wanted:
         if not 0 <= i < len(plan.segments):
             raise ValueError(f"segment {i} does not exist (the plan has {len(plan.segments)})")
     units = chain_units(plan, config.split_length)
     noise = start_noises(plan, units)
-    headings = arrival_headings(plan, units)
+    headings = arrival_headings(plan, units, config.heading_noise)
     jobs = []
     for (i, k, n), sigma, heading in zip(units, noise, headings):
         if i not in wanted:
@@ -212,23 +231,69 @@ def start_noises(plan, units: list[tuple[int, int, int]]) -> list[float]:
     return out
 
 
-def arrival_headings(plan, units: list[tuple[int, int, int]]) -> list[float | None]:
+def _last_direction(plan, unit) -> np.ndarray | None:
+    i, k, n = unit
+    w = np.asarray(split_segment(plan.segments[i], n)[k].waypoints, float)
+    d = np.diff(w[:, :2], axis=0)
+    ok = np.linalg.norm(d, axis=1) > 1e-6
+    return d[ok][-1] if ok.any() else None
+
+
+def arrival_headings(plan, units: list[tuple[int, int, int]], spread: float = math.pi) -> list[float | None]:
     """The heading the chained robot has when each unit takes over: the direction of the last
-    non-degenerate path step before the unit's start (None for the first unit). Training starts
-    around it (``TrainConfig.heading_noise``) instead of in every direction."""
-    steps = []
-    for i, k, n in units:
-        w = np.asarray(split_segment(plan.segments[i], n)[k].waypoints, float)
-        d = np.diff(w[:, :2], axis=0)
-        ok = np.linalg.norm(d, axis=1) > 1e-6
-        steps.append(d[ok][-1] if ok.any() else None)
+    non-degenerate path step before the unit's start (None: unknown, start in every direction).
+    The first suffix unit is reached from the prefix and, on later laps, from the suffix's end:
+    when those two directions differ by more than ``spread`` it gets None."""
+    steps = [_last_direction(plan, u) for u in units]
+
+    def before(u: int) -> np.ndarray | None:
+        for d in reversed(steps[:u]):
+            if d is not None:
+                return d
+        return None
+
+    first_suffix = next((u for u, (i, _k, _n) in enumerate(units) if plan.segments[i].part == "suffix"), None)
     out: list[float | None] = []
-    last = None
     for u in range(len(units)):
-        out.append(None if last is None else float(math.atan2(last[1], last[0])))
-        if steps[u] is not None:
-            last = steps[u]
+        d = before(u)
+        heading = None if d is None else float(math.atan2(d[1], d[0]))
+        if u == first_suffix and heading is not None:
+            lap = before(len(units))
+            lap_heading = float(math.atan2(lap[1], lap[0]))
+            gap = abs(math.atan2(math.sin(lap_heading - heading), math.cos(lap_heading - heading)))
+            if gap > spread:
+                heading = None
+            else:   # between the two arrivals
+                heading = heading + math.atan2(math.sin(lap_heading - heading), math.cos(lap_heading - heading)) / 2
+        out.append(heading)
     return out
+
+
+def extend_into_goal(plan, segment, labeler, obstacle_label: str | None = None):
+    """``segment`` with one more waypoint, a little further along its last step, where the goal
+    label holds (``segment_goal_test``). The planner's goal node is the first point whose label
+    takes the transition, often on the region's boundary; a goal ball around it is half outside
+    the region, where the tube reward pays nothing more and the goal does not count, so nothing
+    leads the policy inside. Tried at 0.5, 0.75, 1 and 0.25 ball radii (no point inside an
+    obstacle); unchanged when none qualifies or the segment has no direction (a hop in place)."""
+    from mvltl.planning import Segment
+    from mvltl.rewards import TubeReward
+
+    w, c = np.asarray(segment.waypoints, float), np.asarray(segment.cost_to_go, float)
+    d = np.diff(w, axis=0)
+    ok = np.linalg.norm(d, axis=1) > 1e-6
+    if not ok.any():
+        return segment
+    u = d[ok][-1] / np.linalg.norm(d[ok][-1])
+    radius = TubeReward(segment).radius
+    test = segment_goal_test(plan, segment, labeler)
+    for t in (0.5, 0.75, 1.0, 0.25):
+        x = w[-1] + t * radius * u
+        if test(x) and (obstacle_label is None or obstacle_label not in labeler(x)):
+            return Segment(index=segment.index, part=segment.part, q=segment.q, q_next=segment.q_next,
+                           goal=segment.goal, goal_label=segment.goal_label, waypoints=np.vstack([w, x]),
+                           cost_to_go=np.append(c + t * radius, 0.0), violation=segment.violation)
+    return segment
 
 
 def segment_goal_test(plan, segment, labeler: Callable[[Any], Any]) -> Callable[[np.ndarray], bool]:
@@ -276,12 +341,19 @@ def _env(job: SegmentJob, render_mode: str | None = None):
     segment = job.segment
     noise = cfg.pos_noise if cfg.pos_noise is not None else job.start_noise
     lookahead = 0 if job.reward == "tl" else cfg.lookahead    # TL's reward knows no path
-    max_steps = envs.env_class(job.robot).step_limit_for(segment.length, cfg.time_slack)
+    max_steps = job_step_limit(job)
     heading_kw = {} if job.start_heading is None else dict(heading=job.start_heading,
                                                             heading_noise=cfg.heading_noise)
     return envs.make(job.robot, job.spec_json, segment, reward=segment_reward(job, max_steps),
-                     pos_noise=noise, vel_scale=cfg.vel_scale, max_steps=max_steps, lookahead=lookahead,
-                     render_mode=render_mode, **heading_kw)
+                     pos_noise=noise, vel_scale=cfg.vel_scale, time_slack=cfg.time_slack, max_steps=max_steps,
+                     lookahead=lookahead, render_mode=render_mode, **heading_kw)
+
+
+def job_step_limit(job: SegmentJob) -> int:
+    """The step limit of ``job``'s segment (training, evaluation and the chain use the same)."""
+    from mvltl import envs
+
+    return envs.env_class(job.robot).step_limit_for(job.segment.length, job.train_config.time_slack)
 
 
 def make_training_env(job: SegmentJob):

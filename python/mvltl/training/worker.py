@@ -5,8 +5,9 @@
 segment does not take the others down. Files in ``out_dir``:
 
 * ``log.csv``     one row per evaluation: ``steps, wall_s, episodes, train_return,
-  eval_success, eval_return, eval_collisions`` (``train_return``: mean of the last 20 training
-  episodes in the scaled reward SAC sees; ``eval_*``: deterministic episodes, unscaled reward);
+  eval_success, eval_return, eval_collisions`` (``episodes``: training episodes so far;
+  ``train_return``: mean of the last 20 training episodes in the scaled reward SAC sees;
+  ``eval_*``: deterministic episodes, unscaled reward);
 * ``curve.png``   the learning curve (success rate and return vs steps);
 * ``model.zip``   the policy of the best evaluation so far (ties: the later one);
 * ``checkpoint.json`` + ``ckpt_<steps>_*``  the last checkpoint (``checkpoint.py``);
@@ -28,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from .checkpoint import atomic_write, atomic_write_text, load_checkpoint, save_checkpoint
+from .checkpoint import atomic_write, atomic_write_text, load_checkpoint, save_checkpoint, save_model
 from .tasks import SegmentJob, make_eval_env, make_training_env
 
 __all__ = ["LOG_COLUMNS", "evaluate_policy", "train_segment"]
@@ -117,7 +118,8 @@ def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
         best = float(record.get("best_success", -1.0))
         wall_before = float(record.get("wall_s", 0.0))
     else:
-        for stale in list(out.glob("ckpt_*")) + [out / "checkpoint.json", log_path, out / "model.zip"]:
+        for stale in list(out.glob("ckpt_*")) + list(out.glob(".*.tmp")) + [
+                out / "checkpoint.json", log_path, out / "model.zip"]:
             stale.unlink(missing_ok=True)
         model = SAC("MlpPolicy", env, seed=job.seed, device="cpu", verbose=0, **cfg.sac_kwargs())
         rows, best, wall_before = [], -1.0, 0.0
@@ -131,7 +133,23 @@ def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
         atomic_write_text(out / "progress.json", json.dumps(
             dict(steps=steps, total=cfg.steps, success=success, wall_s=wall())) + "\n")
 
-    state = dict(best=best, stopped=False)
+    state = dict(best=best, stopped=bool(record and record.get("stopped")), saved_at=-1)
+
+    def evaluate_and_log(model_now, train_return) -> float:
+        """One evaluation: a log row, and the model kept when it is the best so far."""
+        ev = evaluate_policy(model_now, eval_env, cfg.eval_episodes)
+        rows.append(dict(steps=model_now.num_timesteps, wall_s=round(wall(), 3), episodes=model_now._episode_num,
+                         train_return=train_return, eval_success=ev["success"],
+                         eval_return=round(ev["mean_return"], 6), eval_collisions=ev["collisions"]))
+        _write_log(log_path, rows)
+        if ev["success"] >= state["best"]:
+            state["best"] = ev["success"]
+            atomic_write(out / "model.zip", lambda tmp: save_model(model_now, tmp))
+        return ev["success"]
+
+    def checkpoint_now(model_now) -> None:
+        save_checkpoint(out, model_now, dict(best_success=state["best"], wall_s=wall(), stopped=state["stopped"]))
+        state["saved_at"] = model_now.num_timesteps
 
     class Hooks(BaseCallback):
         """Evaluations, checkpoints, progress and the early stop, by step count."""
@@ -139,39 +157,24 @@ def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
         def _on_step(self) -> bool:
             n = self.model.num_timesteps
             if n % cfg.eval_every == 0 or n == cfg.steps:
-                ev = evaluate_policy(self.model, eval_env, cfg.eval_episodes)
                 recent = [e["r"] for e in list(self.model.ep_info_buffer)[-20:]]
-                rows.append(dict(steps=n, wall_s=round(wall(), 3), episodes=len(env.get_episode_rewards()),
-                                 train_return=round(float(np.mean(recent)), 6) if recent else "",
-                                 eval_success=ev["success"], eval_return=round(ev["mean_return"], 6),
-                                 eval_collisions=ev["collisions"]))
-                _write_log(log_path, rows)
-                if ev["success"] >= state["best"]:
-                    state["best"] = ev["success"]
-                    atomic_write(out / "model.zip", lambda tmp: _save_model(self.model, tmp))
-                if cfg.target_success is not None and ev["success"] >= cfg.target_success:
+                success = evaluate_and_log(self.model, round(float(np.mean(recent)), 6) if recent else "")
+                if cfg.target_success is not None and success >= cfg.target_success:
                     state["stopped"] = True
             if n % cfg.checkpoint_every == 0 or state["stopped"]:
-                save_checkpoint(out, self.model, dict(best_success=state["best"], wall_s=wall()))
+                checkpoint_now(self.model)
             if n % PROGRESS_EVERY == 0 or state["stopped"]:
                 progress(n, rows[-1]["eval_success"] if rows else None)
             return not state["stopped"]
 
     remaining = cfg.steps - start_steps
-    if remaining > 0 and not (record and record.get("stopped")):
+    if remaining > 0 and not state["stopped"]:
         progress(start_steps, rows[-1]["eval_success"] if rows else None)
         model.learn(remaining, callback=Hooks(), reset_num_timesteps=False, progress_bar=False)
     if not rows or int(rows[-1]["steps"]) != model.num_timesteps:   # always end with an evaluation
-        ev = evaluate_policy(model, eval_env, cfg.eval_episodes)
-        rows.append(dict(steps=model.num_timesteps, wall_s=round(wall(), 3),
-                         episodes=len(env.get_episode_rewards()), train_return="",
-                         eval_success=ev["success"], eval_return=round(ev["mean_return"], 6),
-                         eval_collisions=ev["collisions"]))
-        _write_log(log_path, rows)
-        if ev["success"] >= state["best"]:
-            state["best"] = ev["success"]
-            atomic_write(out / "model.zip", lambda tmp: _save_model(model, tmp))
-    save_checkpoint(out, model, dict(best_success=state["best"], wall_s=wall(), stopped=state["stopped"]))
+        evaluate_and_log(model, "")
+    if state["saved_at"] != model.num_timesteps:
+        checkpoint_now(model)
     progress(int(model.num_timesteps), rows[-1]["eval_success"])
     env.close()
     eval_env.close()
@@ -188,6 +191,3 @@ def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
                    curve=str(out / "curve.png"))
 
 
-def _save_model(model, tmp: str) -> None:
-    with open(tmp, "wb") as f:
-        model.save(f)
