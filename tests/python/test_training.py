@@ -169,7 +169,7 @@ def test_starts_face_the_direction_the_chain_arrives_from(tiny, tmp_path):
     for before, job in zip(jobs, jobs[1:]):
         if job is first_suffix:      # also reached from the end of each lap: a mean, or None
             continue
-        w = before.segment.waypoints
+        w = tasks.split_segment(plan.segments[before.index], before.pieces)[before.piece].waypoints
         d = w[-1] - w[-2]
         if np.linalg.norm(d) > 1e-6:
             assert math.isclose(job.start_heading, math.atan2(d[1], d[0]), abs_tol=1e-12)
@@ -202,6 +202,22 @@ def test_final_pieces_end_inside_their_goal_region(tiny):
     assert math.isclose(ext.length, seg.length + np.linalg.norm(ext.waypoints[-1] - w[-1]))
     hop = Segment(0, "prefix", 0, 0, "", (), np.array([[1.0, 1.0], [1.0, 1.0]]), np.array([0.0, 0.0]), 0)
     assert tasks.extend_into_goal(plan, hop, label) is hop
+
+
+def test_thinning_keeps_the_ends_and_the_plan_costs():
+    from mvltl.planning import Segment
+
+    w = np.array([[0, 0], [0.05, 0], [0.3, 0], [0.35, 0], [0.9, 0], [0.95, 0], [1.0, 0]], float)
+    c = 1.0 - w[:, 0]
+    seg = Segment(0, "prefix", 0, 1, "a", ("a",), w, c, 0)
+    thin = tasks.thin_waypoints(seg, 0.25)
+    assert thin.waypoints[:, 0].tolist() == [0, 0.3, 1.0]      # 0.9 is too close to the end
+    assert thin.waypoints[0].tolist() == [0, 0] and thin.waypoints[-1].tolist() == [1.0, 0]
+    kept = [list(w[:, 0]).index(x) for x in thin.waypoints[:, 0]]
+    assert np.array_equal(thin.cost_to_go, c[kept])
+    steps = np.linalg.norm(np.diff(thin.waypoints, axis=0), axis=1)
+    assert np.all(steps[:-1] >= 0.25)
+    assert tasks.thin_waypoints(seg, 0) is seg
 
 
 def test_goal_needs_the_label_of_the_transition(tiny, tmp_path):
@@ -402,6 +418,31 @@ def test_failing_segment_does_not_take_the_others_down(tiny, tmp_path):
     results = train_jobs(jobs, workers=2, progress=False)
     assert results[0]["status"] == "failed" and "buffer_size" in results[0]["error"]
     assert results[1]["status"] == "ok"
+
+
+def test_an_attempt_without_success_restarts_with_a_new_seed(tiny, tmp_path, monkeypatch):
+    from mvltl.training import worker
+
+    _, spec, plan = tiny
+    calls = []
+
+    def never(model, env, episodes, seed=worker.EVAL_SEED):      # every evaluation fails
+        calls.append(model.num_timesteps)
+        return dict(success=0.0, mean_return=0.0, collisions=0)
+
+    monkeypatch.setattr(worker, "evaluate_policy", never)
+    cfg = TrainConfig(**dict(TINY_CONFIG, steps=600, eval_every=300, checkpoint_every=300,
+                             restart_after=300, attempts=2))
+    job = tasks.jobs_for_plan(plan, spec, "car", "tube", cfg, str(tmp_path))[0]
+    result = worker.train_segment(job)
+    assert result["status"] == "ok", result.get("traceback")
+    assert result["attempt"] == 1 and len(result["earlier_attempts"]) == 1
+    first = result["earlier_attempts"][0]
+    assert first["steps"] == 300 and first["seed"] == job.seed and result["seed"] != job.seed
+    assert result["steps"] == 600 and result["total_steps"] == 900
+    assert calls == [300, 300, 600]      # the restarted attempt is not restarted again (attempts=2)
+    with open(Path(job.out_dir) / "log.csv") as f:
+        assert [int(r["steps"]) for r in csv.DictReader(f)] == [300, 600]
 
 
 # ----------------------------------------------------------------------------- checkpoints

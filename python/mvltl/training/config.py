@@ -32,12 +32,16 @@ class TrainConfig:
     ``collision_penalty``: r- = -collision_penalty * r++ (tube and NED; eq. 8 only needs r- < 0).
     ``eval_every`` / ``eval_episodes``: deterministic evaluations (success rate in the CSV log).
     ``checkpoint_every``: steps between atomic checkpoints (a killed run loses at most that many).
+    ``restart_after`` / ``attempts``: an attempt whose evaluations have all failed after
+    ``restart_after`` steps starts over with a new seed, up to ``attempts`` attempts (0: never).
     ``target_success``: a segment stops early once an evaluation reaches it (1 disables the stop
     below perfection; ``None`` never stops early). ``lookahead``: the policy also observes the
     next that many targets of its reward (the waypoints ahead of its best ball; NED: the goal)
     relative to the robot (docs/envs.md); 0 for the paper's bare observation.
     ``split_length``: segments longer than this (m) are trained as pieces of about this length
     (0: the paper's decomposition only, see tasks.split_segment).
+    ``min_waypoint_spacing``: waypoints closer than this (m) to the previous kept one are dropped
+    from a piece's tube (tasks.thin_waypoints; 0: keep all).
     ``pos_noise``: start spread (m, std) around the segment's first waypoint (None: half the goal
     radius of the segment that hands over, see tasks.start_noises). ``heading_noise``: initial
     heading spread (rad) around the direction the chain arrives from (tasks.arrival_headings);
@@ -63,9 +67,12 @@ class TrainConfig:
     eval_episodes: int = 20
     target_success: float | None = 1.0
     checkpoint_every: int = 5_000
+    restart_after: int = 15_000
+    attempts: int = 3
     torch_threads: int = 1
     lookahead: int = 2
     split_length: float = 2.5
+    min_waypoint_spacing: float = 0.25
     pos_noise: float | None = None
     vel_scale: float = 1.0
     heading_noise: float = math.pi / 2
@@ -95,6 +102,8 @@ class TrainConfig:
                      "checkpoint_every", "torch_threads"):
             positive_int(name)
         positive_int("learning_starts", 0)
+        positive_int("restart_after", 0)
+        positive_int("attempts")
         if not self.net or any(n < 1 for n in self.net):
             raise ValueError(f"training config: net must list positive layer widths, got {self.net!r}")
         for name, lo, hi in (("gamma", 0.0, 1.0), ("tau", 0.0, 1.0)):
@@ -104,6 +113,9 @@ class TrainConfig:
         if not isinstance(self.split_length, (int, float)) or not math.isfinite(self.split_length) \
                 or self.split_length < 0:
             raise ValueError(f"training config: split_length must be >= 0 (0: no split), got {self.split_length!r}")
+        if not isinstance(self.min_waypoint_spacing, (int, float)) or not math.isfinite(self.min_waypoint_spacing) \
+                or self.min_waypoint_spacing < 0:
+            raise ValueError(f"training config: min_waypoint_spacing must be >= 0, got {self.min_waypoint_spacing!r}")
         for name in ("learning_rate", "utd", "time_slack", "vel_scale", "heading_noise", "collision_penalty"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0 or (v == 0 and name != "vel_scale"):

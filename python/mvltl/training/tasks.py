@@ -41,6 +41,7 @@ __all__ = [
     "arrival_headings",
     "chain_units",
     "extend_into_goal",
+    "thin_waypoints",
     "job_step_limit",
     "split_segment",
     "start_noises",
@@ -126,7 +127,10 @@ class SegmentJob:
         if self.index < 0:
             return lasso_segment(self.plan, laps=self.laps)
         piece = split_segment(self.plan.segments[self.index], self.pieces)[self.piece]
-        if self.final_piece and self.reward in PER_SEGMENT_REWARDS:
+        if self.reward not in PER_SEGMENT_REWARDS:
+            return piece
+        piece = thin_waypoints(piece, self.train_config.min_waypoint_spacing)
+        if self.final_piece:
             from mvltl.rewards import labeler_from_spec
 
             piece = extend_into_goal(self.plan, piece, labeler_from_spec(self.spec_json),
@@ -267,6 +271,28 @@ def arrival_headings(plan, units: list[tuple[int, int, int]], spread: float = ma
                 heading = heading + math.atan2(math.sin(lap_heading - heading), math.cos(lap_heading - heading)) / 2
         out.append(heading)
     return out
+
+
+def thin_waypoints(segment, min_spacing: float):
+    """``segment`` without the waypoints closer than ``min_spacing`` to the previous kept one
+    (the first and last are kept; cost_to_go is the plan's at the kept ones). The planner's paths
+    bunch up where edges were rewired near a goal (20 waypoints in the last 0.3 m): every one is
+    a tube ball, the Theorem-1 r++ grows with their number N, and with the reward scaled to
+    r++ each r+ becomes too small to steer by (a piece with N = 21 was never learned)."""
+    from mvltl.planning import Segment
+
+    w, c = np.asarray(segment.waypoints, float), np.asarray(segment.cost_to_go, float)
+    if min_spacing <= 0 or len(w) <= 2:
+        return segment
+    keep = [0]
+    for j in range(1, len(w) - 1):
+        if np.linalg.norm(w[j] - w[keep[-1]]) >= min_spacing and np.linalg.norm(w[-1] - w[j]) >= min_spacing / 2:
+            keep.append(j)
+    keep.append(len(w) - 1)
+    if len(keep) == len(w):
+        return segment
+    return Segment(index=segment.index, part=segment.part, q=segment.q, q_next=segment.q_next, goal=segment.goal,
+                   goal_label=segment.goal_label, waypoints=w[keep], cost_to_go=c[keep], violation=segment.violation)
 
 
 def extend_into_goal(plan, segment, labeler, obstacle_label: str | None = None):

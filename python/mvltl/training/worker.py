@@ -98,7 +98,28 @@ def train_segment(job: SegmentJob, resume: bool = False) -> dict:
     return result
 
 
+#: Seed offset of each new attempt (a restart after ``restart_after`` steps without success).
+RESTART_SEED_STEP = 100_003
+
+
 def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
+    """Attempts until one is not restarted: SAC's outcome on a segment depends much on the seed
+    (a piece that one seed learns in 10 k steps another does not learn in 30 k), so an attempt
+    with no successful evaluation after ``restart_after`` steps starts over with a new seed."""
+    record = load_checkpoint(out) if resume else None
+    attempt = int(record.get("attempt", 0)) if record else 0
+    earlier = list(record.get("earlier_attempts", [])) if record else []
+    while True:
+        result, restarted = _attempt(job, out, record, attempt, earlier)
+        if not restarted:
+            return result
+        earlier.append(restarted)
+        attempt += 1
+        record = None
+
+
+def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earlier: list):
+    """One SAC run; returns (result, None), or (None, summary) when it gives up for a restart."""
     import torch
     from stable_baselines3 import SAC
     from stable_baselines3.common.callbacks import BaseCallback
@@ -109,8 +130,8 @@ def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
     env = Monitor(make_training_env(job))
     eval_env = make_eval_env(job)
     log_path = out / "log.csv"
+    seed = job.seed + RESTART_SEED_STEP * attempt
 
-    record = load_checkpoint(out) if resume else None
     if record is not None:
         model = SAC.load(record["model"], env=env, device="cpu")
         model.load_replay_buffer(record["replay"])
@@ -121,7 +142,7 @@ def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
         for stale in list(out.glob("ckpt_*")) + list(out.glob(".*.tmp")) + [
                 out / "checkpoint.json", log_path, out / "model.zip"]:
             stale.unlink(missing_ok=True)
-        model = SAC("MlpPolicy", env, seed=job.seed, device="cpu", verbose=0, **cfg.sac_kwargs())
+        model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **cfg.sac_kwargs())
         rows, best, wall_before = [], -1.0, 0.0
     start_steps = int(model.num_timesteps)
     clock0 = time.monotonic()
@@ -133,7 +154,7 @@ def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
         atomic_write_text(out / "progress.json", json.dumps(
             dict(steps=steps, total=cfg.steps, success=success, wall_s=wall())) + "\n")
 
-    state = dict(best=best, stopped=bool(record and record.get("stopped")), saved_at=-1)
+    state = dict(best=best, stopped=bool(record and record.get("stopped")), saved_at=-1, restart=False)
 
     def evaluate_and_log(model_now, train_return) -> float:
         """One evaluation: a log row, and the model kept when it is the best so far."""
@@ -148,7 +169,8 @@ def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
         return ev["success"]
 
     def checkpoint_now(model_now) -> None:
-        save_checkpoint(out, model_now, dict(best_success=state["best"], wall_s=wall(), stopped=state["stopped"]))
+        save_checkpoint(out, model_now, dict(best_success=state["best"], wall_s=wall(), stopped=state["stopped"],
+                                             attempt=attempt, earlier_attempts=earlier))
         state["saved_at"] = model_now.num_timesteps
 
     class Hooks(BaseCallback):
@@ -161,6 +183,10 @@ def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
                 success = evaluate_and_log(self.model, round(float(np.mean(recent)), 6) if recent else "")
                 if cfg.target_success is not None and success >= cfg.target_success:
                     state["stopped"] = True
+            if (cfg.restart_after and n == cfg.restart_after and state["best"] <= 0
+                    and attempt + 1 < cfg.attempts):
+                state["restart"] = True
+                return False
             if n % cfg.checkpoint_every == 0 or state["stopped"]:
                 checkpoint_now(self.model)
             if n % PROGRESS_EVERY == 0 or state["stopped"]:
@@ -171,6 +197,11 @@ def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
     if remaining > 0 and not state["stopped"]:
         progress(start_steps, rows[-1]["eval_success"] if rows else None)
         model.learn(remaining, callback=Hooks(), reset_num_timesteps=False, progress_bar=False)
+    if state["restart"]:
+        env.close()
+        eval_env.close()
+        return None, dict(attempt=attempt, seed=seed, steps=int(model.num_timesteps), wall_s=round(wall(), 3),
+                          best_success=state["best"])
     if not rows or int(rows[-1]["steps"]) != model.num_timesteps:   # always end with an evaluation
         evaluate_and_log(model, "")
     if state["saved_at"] != model.num_timesteps:
@@ -184,10 +215,13 @@ def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
     plot_learning_curve(log_path, out / "curve.png", title=f"{job.name} ({job.robot}, {job.reward})")
     steps_to_90 = next((int(r["steps"]) for r in rows if float(r["eval_success"]) >= 0.9), None)
     wall_to_90 = next((float(r["wall_s"]) for r in rows if float(r["eval_success"]) >= 0.9), None)
-    return _result(job, status="ok", steps=int(model.num_timesteps), resumed_from=start_steps if record else None,
-                   wall_s=round(wall(), 3), best_success=state["best"],
-                   final_success=float(rows[-1]["eval_success"]), steps_to_90=steps_to_90,
-                   wall_to_90=wall_to_90, model=str(out / "model.zip"), log=str(log_path),
-                   curve=str(out / "curve.png"))
+    result = _result(job, status="ok", steps=int(model.num_timesteps), resumed_from=start_steps if record else None,
+                    attempt=attempt, seed=seed, earlier_attempts=earlier,
+                    total_steps=int(model.num_timesteps) + sum(int(e["steps"]) for e in earlier),
+                    wall_s=round(wall(), 3), best_success=state["best"],
+                    final_success=float(rows[-1]["eval_success"]), steps_to_90=steps_to_90,
+                    wall_to_90=wall_to_90, model=str(out / "model.zip"), log=str(log_path),
+                    curve=str(out / "curve.png"))
+    return result, None
 
 
