@@ -278,6 +278,38 @@ def test_lookahead_points_at_the_next_waypoints_in_the_body_frame(tiny):
         envs.make("car", spec, seg, reward=mvltl.rewards.TlReward(plan, labeler_from_spec(spec)), lookahead=1)
 
 
+def test_heuristic_action_heads_for_the_next_waypoint(tiny):
+    from mvltl import envs
+
+    _, spec, plan = tiny
+    seg = plan.segments[0]
+    env = envs.make("car", spec, seg, lookahead=1)
+    try:
+        d = seg.waypoints[1] - seg.waypoints[0]
+        heading = math.atan2(d[1], d[0])
+        env.reset(seed=0, options={"x0": seg.waypoints[0], "heading": heading, "v": 0.0, "omega": 0.0})
+        facing = env.heuristic_action()
+        assert facing[0] > 0.9 and abs(facing[1]) < 0.2           # straight ahead
+        env.reset(seed=0, options={"x0": seg.waypoints[0], "heading": heading + math.pi / 2, "v": 0.0, "omega": 0.0})
+        assert env.heuristic_action()[1] < -0.5                      # target on the right: turn right
+        for _ in range(60):                                          # and it does reach the goal
+            _, _, term, trunc, info = env.step(env.heuristic_action())
+            if term or trunc:
+                break
+        assert info["reached"] and not info["collided"]
+    finally:
+        env.close()
+
+
+def test_warmup_prior_is_an_sac_subclass():
+    from stable_baselines3 import SAC
+
+    from mvltl.training.worker import _sac_class
+
+    assert _sac_class(0.0) is SAC
+    assert issubclass(_sac_class(0.3), SAC) and _sac_class(0.3) is not SAC
+
+
 # ----------------------------------------------------------------------------- train -> chain -> monitor
 
 def test_pool_trains_every_segment_and_writes_its_files(trained):

@@ -133,6 +133,12 @@ class CarEnv(SegmentEnv):
     def _heading(self) -> float:
         return self.theta
 
+    def _toward(self, rel: np.ndarray) -> np.ndarray:
+        # Pure pursuit: turn toward the target, drive forward when roughly facing it.
+        ang = math.atan2(rel[1], rel[0]) - self.theta
+        ang = math.atan2(math.sin(ang), math.cos(ang))
+        return np.array([max(-0.3, math.cos(ang)), 1.5 * ang])
+
     def _state_obs(self) -> np.ndarray:
         n = self._norm_pos(self.pos)
         return np.array([n[0], n[1], math.cos(self.theta), math.sin(self.theta), self.v / V_MAX, self.omega / W_MAX],

@@ -186,6 +186,11 @@ class DroneEnv(SegmentEnv):
                 break
         return collided
 
+    def _toward(self, rel: np.ndarray) -> np.ndarray:
+        # Fly straight at the target at full speed, no yaw.
+        u = rel / max(float(np.linalg.norm(rel)), 1e-9)
+        return np.array([u[0], u[1], u[2] * VXY_MAX / VZ_MAX, 0.0])
+
     def _position(self) -> np.ndarray:
         return self.p.copy()
 

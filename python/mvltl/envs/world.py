@@ -420,6 +420,18 @@ class SegmentEnv(gym.Env):
         """Angle of the frame the actions act in (the car's heading); None: the world frame."""
         return None
 
+    def heuristic_action(self) -> np.ndarray:
+        """A naive action toward the reward's next target (``reward.targets(1)``), for exploration
+        priors: no model of the dynamics, only what each action component commands. Uniform
+        random when the reward has no targets."""
+        if not hasattr(self.reward, "targets"):
+            return self.np_random.uniform(-1.0, 1.0, size=self.action_space.shape).astype(np.float32)
+        rel = np.asarray(self.reward.targets(1), float).reshape(-1)[: self.dim] - self._x
+        return np.clip(self._toward(rel), -1.0, 1.0).astype(np.float32)
+
+    def _toward(self, rel: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
     def _lookahead_obs(self) -> np.ndarray:
         """The next ``lookahead`` targets of the reward (``reward.targets(k)``: the waypoints ahead
         of the best ball) relative to the robot, in the frame its actions act in, squashed as

@@ -25,6 +25,9 @@ class TrainConfig:
     steps). ``reward_scale``: rewards are multiplied by ``reward_scale / r_plus_plus`` of the
     segment (a positive factor: the optimal policies and Theorem 1's inequality are unchanged,
     and the goal is worth ``reward_scale`` whatever the segment's horizon); 0 disables it.
+    ``warmup_prior``: during the ``learning_starts`` warm-up, act with the env's naive
+    ``heuristic_action`` (steer toward the next waypoint) plus Gaussian noise of this standard
+    deviation instead of uniform random actions (0: SB3's uniform warm-up).
     ``train_freq``: env steps between training phases (each of ``utd * train_freq`` updates).
     ``use_sde`` / ``sde_sample_freq``: SB3's generalised state-dependent exploration instead of
     white noise; SB3 draws new exploration noise at every training phase (and every
@@ -56,8 +59,9 @@ class TrainConfig:
     tau: float = 0.005
     learning_rate: float = 1e-3
     ent_coef: str | float = "auto"
-    learning_starts: int = 1_000
+    learning_starts: int = 2_000
     use_sde: bool = False
+    warmup_prior: float = 0.3
     sde_sample_freq: int = -1
     utd: float = 1.0
     train_freq: int = 1
@@ -72,7 +76,7 @@ class TrainConfig:
     torch_threads: int = 1
     lookahead: int = 2
     split_length: float = 2.5
-    min_waypoint_spacing: float = 0.25
+    min_waypoint_spacing: float = 0.0
     pos_noise: float | None = None
     vel_scale: float = 1.0
     heading_noise: float = math.pi / 2
@@ -93,6 +97,9 @@ class TrainConfig:
                 raise ValueError(f"training config: {name} must be an integer >= {minimum}, got {v!r}")
 
         positive_int("lookahead", 0)
+        if not isinstance(self.warmup_prior, (int, float)) or not math.isfinite(self.warmup_prior) \
+                or self.warmup_prior < 0:
+            raise ValueError(f"training config: warmup_prior must be >= 0 (0: uniform warm-up), got {self.warmup_prior!r}")
         if not isinstance(self.use_sde, bool):
             raise ValueError(f"training config: use_sde must be true or false, got {self.use_sde!r}")
         if isinstance(self.sde_sample_freq, bool) or not isinstance(self.sde_sample_freq, int) \
@@ -166,9 +173,10 @@ class TrainConfig:
 
     @classmethod
     def sb3_defaults(cls, **overrides: Any) -> "TrainConfig":
-        """SB3 2.x's own SAC defaults (256x256, lr 3e-4, one update per step, no reward scale)."""
+        """SB3 2.x's own SAC defaults (256x256, lr 3e-4, one update per step, uniform warm-up, no
+        reward scale)."""
         base = dict(net=(256, 256), batch_size=256, buffer_size=1_000_000, learning_rate=3e-4,
-                    learning_starts=100, utd=1.0, tau=0.005, gamma=0.99, reward_scale=0.0)
+                    learning_starts=100, utd=1.0, tau=0.005, gamma=0.99, reward_scale=0.0, warmup_prior=0.0)
         base.update(overrides)
         return cls(**base)
 

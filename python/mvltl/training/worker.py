@@ -118,14 +118,35 @@ def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
         record = None
 
 
+def _sac_class(noise: float):
+    """SB3's SAC, or (``noise`` > 0) SAC whose warm-up acts with the env's ``heuristic_action``
+    plus Gaussian noise instead of uniform random actions: white noise makes a car dither in
+    place, so warm-up transitions never reach a goal and the critic learns nothing to aim for."""
+    from stable_baselines3 import SAC
+
+    if noise <= 0:
+        return SAC
+
+    class WarmupPriorSAC(SAC):
+        def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
+            if self.num_timesteps >= learning_starts:
+                return super()._sample_action(learning_starts, action_noise, n_envs)
+            prior = np.asarray(self.env.env_method("heuristic_action"), dtype=np.float32)
+            unscaled = np.clip(prior + np.random.normal(0.0, noise, size=prior.shape), -1.0, 1.0)
+            scaled = self.policy.scale_action(unscaled)
+            return self.policy.unscale_action(scaled), scaled
+
+    return WarmupPriorSAC
+
+
 def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earlier: list):
     """One SAC run; returns (result, None), or (None, summary) when it gives up for a restart."""
     import torch
-    from stable_baselines3 import SAC
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.monitor import Monitor
 
     cfg = job.train_config
+    SAC = _sac_class(cfg.warmup_prior)
     torch.set_num_threads(cfg.torch_threads)
     env = Monitor(make_training_env(job))
     eval_env = make_eval_env(job)
