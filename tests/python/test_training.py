@@ -405,6 +405,27 @@ def test_a_moved_training_folder_still_loads(trained, tmp_path):
         real.rename(out)
 
 
+def test_retraining_some_segments_keeps_the_others(trained, tmp_path):
+    import shutil
+
+    from mvltl.cli_learning import train_plan
+
+    out, manifest = trained
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    from mvltl.planning import Plan
+
+    plan = Plan.load(copy / "plan.json")
+    spec = mvltl.parse_spec(manifest["jobs"][0]["job"]["spec_json"])
+    again = train_plan(plan, spec, "car", "tube", TrainConfig(**dict(TINY_CONFIG, steps=300, eval_every=300,
+                                                                     checkpoint_every=300)),
+                       copy, segments=[0], progress=False)
+    keys = [(e["job"]["index"], e["job"]["piece"]) for e in again["jobs"]]
+    assert keys == [(e["job"]["index"], e["job"]["piece"]) for e in manifest["jobs"]]
+    assert len(again["results"]) == len(keys)
+    assert ChainedPolicy.load(copy).order()        # still a whole chain
+
+
 def test_malformed_manifest_is_a_clear_error(tmp_path):
     (tmp_path / "train.json").write_text('{"jobs": [{"nojob": 1}]}')
     with pytest.raises(ValueError, match="train.json: malformed"):
@@ -475,6 +496,22 @@ def test_an_attempt_without_success_restarts_with_a_new_seed(tiny, tmp_path, mon
     assert calls == [300, 300, 600]      # the restarted attempt is not restarted again (attempts=2)
     with open(Path(job.out_dir) / "log.csv") as f:
         assert [int(r["steps"]) for r in csv.DictReader(f)] == [300, 600]
+
+
+def test_a_job_that_stopped_early_stays_stopped_on_resume(tiny, tmp_path, monkeypatch):
+    from mvltl.training import worker
+
+    _, spec, plan = tiny
+    monkeypatch.setattr(worker, "evaluate_policy",
+                        lambda model, env, episodes, seed=worker.EVAL_SEED: dict(success=1.0, mean_return=1.0, collisions=0))
+    cfg = TrainConfig(**dict(TINY_CONFIG, steps=1200, eval_every=300, checkpoint_every=600, target_success=1.0))
+    job = tasks.jobs_for_plan(plan, spec, "car", "tube", cfg, str(tmp_path))[0]
+    first = worker.train_segment(job)
+    assert first["status"] == "ok" and first["steps"] == 300          # stopped at the first evaluation
+    for _ in range(2):                                                 # and stays stopped, resume after resume
+        again = worker.train_segment(job, resume=True)
+        assert again["status"] == "ok", again.get("traceback")
+        assert again["steps"] == 300 and again["resumed_from"] == 300
 
 
 # ----------------------------------------------------------------------------- checkpoints
