@@ -62,7 +62,7 @@ class Episode:
         return d
 
     def save(self, path: str | Path) -> Path:
-        from .training.checkpoint import atomic_write_text
+        from .atomic import atomic_write_text
 
         return atomic_write_text(path, json.dumps(self.to_dict(), indent=1) + "\n")
 

@@ -28,7 +28,7 @@ def train_plan(plan, spec, robot: str, reward: str, config, out_dir, *, workers:
     """Train the policies of ``plan`` (one per segment, or one for the lasso) into ``out_dir``;
     writes ``train.json`` and returns it as a dict (``results``: one record per job)."""
     from .planning import load_spec
-    from .training.checkpoint import atomic_write_text
+    from .atomic import atomic_write_text
     from .training.pool import train_jobs
     from .training.tasks import jobs_for_plan
 
@@ -147,7 +147,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def _cmd_eval(args: argparse.Namespace) -> int:
     from .chain import ChainedPolicy, evaluate_chain, summary_line
-    from .training.checkpoint import atomic_write_text
+    from .atomic import atomic_write_text
 
     policy = ChainedPolicy.load(args.train_dir, laps=args.laps)
     result = evaluate_chain(policy, args.episodes, seed=args.seed, progress=not args.quiet)
@@ -162,7 +162,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     from .chain import ChainedPolicy, evaluate_chain, summary_line
     from .planning import load_spec, plan
     from .plotting import plot_learning_curve, plot_plan
-    from .training.checkpoint import atomic_write_text
+    from .atomic import atomic_write_text
 
     t0 = time.monotonic()
     spec_path = Path(args.spec) if args.spec else DEMO_SPEC

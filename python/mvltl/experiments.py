@@ -467,7 +467,6 @@ def _chart(result: dict, path: Path) -> None:
     from .plotting import save_figure
 
     save_figure(fig, path, dpi=120)
-    plt.close(fig)
 
 
 def print_summary(result: dict, echo: Callable[[str], None] = print) -> None:

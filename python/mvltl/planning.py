@@ -100,12 +100,9 @@ class Plan:
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the plan JSON (atomically: a killed process never leaves half a file)."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(self.to_json())
-        os.replace(tmp, path)
-        return path
+        from .atomic import atomic_write_text
+
+        return atomic_write_text(path, self.to_json())
 
     # The JSON's top-level fields.
     @property

@@ -66,11 +66,7 @@ def draw_automaton(nba, path: str | Path, title: str | None = None) -> Path:
     ax.set_aspect("equal")
     ax.axis("off")
     ax.set_title(title if title is not None else nba.name, fontsize=9)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    save_figure(fig, path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=110)
 
 
 # ---------------------------------------------------------------- plans
@@ -269,27 +265,22 @@ def plot_plan(plan, spec, path: str | Path, trees: bool = False, title: str | No
         else:
             title = f"{plan.formula}\nno plan"
     ax.set_title(title, fontsize=9)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    save_figure(fig, path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=110)
 
 
 def save_figure(fig, path: str | Path, dpi: int = 110) -> Path:
-    """``fig.savefig`` to a temporary name next to ``path``, then rename it (atomic: a killed
-    process never leaves half a PNG)."""
-    import os
+    """Write ``fig`` to ``path`` atomically (a killed process never leaves half a PNG), in the
+    format of its extension, and close it."""
+    import matplotlib.pyplot as plt
+
+    from .atomic import atomic_write
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
     try:
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
-        os.replace(tmp, path)
+        return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, bbox_inches="tight",
+                                                           format=path.suffix.lstrip(".") or "png"))
     finally:
-        tmp.unlink(missing_ok=True)
-    return path
+        plt.close(fig)
 
 
 def _trajectories(items) -> list[tuple[np.ndarray, bool]]:
@@ -338,8 +329,4 @@ def plot_learning_curve(logs, path: str | Path, title: str | None = None, labels
         a1.legend(fontsize=7)
     if title:
         fig.suptitle(title, fontsize=10)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    save_figure(fig, path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=100)

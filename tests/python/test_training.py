@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 import mvltl
+from mvltl import atomic
 from mvltl.chain import ChainedPolicy, evaluate_chain, summary_line
 from mvltl.monitor import TraceMonitor
 from mvltl.rewards import labeler_from_spec
@@ -518,14 +519,14 @@ def test_a_job_that_stopped_early_stays_stopped_on_resume(tiny, tmp_path, monkey
 
 def test_atomic_write_leaves_the_old_file_on_error(tmp_path):
     f = tmp_path / "x.txt"
-    checkpoint.atomic_write_text(f, "old")
+    atomic.atomic_write_text(f, "old")
 
     def broken(tmp):
         Path(tmp).write_text("half")
         raise RuntimeError("killed")
 
     with pytest.raises(RuntimeError):
-        checkpoint.atomic_write(f, broken)
+        atomic.atomic_write(f, broken)
     assert f.read_text() == "old" and list(tmp_path.iterdir()) == [f]
 
 

@@ -3,7 +3,7 @@
 * ``config``      ``TrainConfig`` (SAC hyper-parameters and bookkeeping), ``load_config``
 * ``tasks``       ``SegmentJob``, ``jobs_for_plan``, segment splitting, the env a job trains in
 * ``worker``      ``train_segment``: one SAC run (evaluations, checkpoints, log, curve, model)
-* ``checkpoint``  atomic files and checkpoints
+* ``checkpoint``  checkpoints (atomic, through ``mvltl.atomic``)
 * ``pool``        ``train_jobs``: jobs in parallel, local processes or Ray
 
 Importing this package does not import torch; the worker does, in its own process.

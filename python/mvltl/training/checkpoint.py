@@ -1,8 +1,5 @@
-"""Atomic files and checkpoints of one SAC run.
-
-Every file is written to a temporary name in the same folder and renamed over the target
-(``os.replace``: atomic on POSIX), so a run killed at any instant leaves either the old or the new
-file, never half of one. A checkpoint is three files: ``ckpt_<steps>_model.zip``,
+"""Checkpoints of one SAC run, written atomically (``mvltl.atomic``: temp file + rename, so a
+run killed at any instant leaves either the old or the new file, never half of one). A checkpoint is three files: ``ckpt_<steps>_model.zip``,
 ``ckpt_<steps>_replay.pkl`` and ``checkpoint.json`` naming them; ``checkpoint.json`` is written
 last, so it only ever points at complete files. Older checkpoint files are removed after it.
 """
@@ -10,33 +7,13 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
-from typing import Any, Callable
 
-__all__ = ["atomic_write", "atomic_write_text", "load_checkpoint", "save_checkpoint", "save_model"]
+from mvltl.atomic import atomic_write, atomic_write_text
+
+__all__ = ["load_checkpoint", "save_checkpoint", "save_model"]
 
 CHECKPOINT_FILE = "checkpoint.json"
-
-
-def atomic_write(path: str | os.PathLike[str], write: Callable[[str], Any]) -> Path:
-    """Call ``write(tmp_path)`` to produce the file, then rename it to ``path``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
-
-
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
-    return atomic_write(path, lambda tmp: Path(tmp).write_text(text))
 
 
 def save_checkpoint(folder: str | os.PathLike[str], model, state: dict) -> Path:

@@ -29,7 +29,9 @@ from typing import Any
 
 import numpy as np
 
-from .checkpoint import atomic_write, atomic_write_text, load_checkpoint, save_checkpoint, save_model
+from mvltl.atomic import atomic_write, atomic_write_text
+
+from .checkpoint import load_checkpoint, save_checkpoint, save_model
 from .tasks import SegmentJob, make_eval_env, make_training_env
 
 __all__ = ["LOG_COLUMNS", "evaluate_policy", "train_segment"]
