@@ -96,10 +96,15 @@ class TrainConfig:
             if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
                 raise ValueError(f"training config: {name} must be an integer >= {minimum}, got {v!r}")
 
+        def finite(name: str, allow_zero: bool, hint: str = "") -> None:
+            """A finite number, > 0 (or >= 0 with ``allow_zero``; ``hint`` says what 0 means)."""
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0 \
+                    or (v == 0 and not allow_zero):
+                what = f">= 0{hint}" if allow_zero else "a finite number > 0"
+                raise ValueError(f"training config: {name} must be {what}, got {v!r}")
+
         positive_int("lookahead", 0)
-        if not isinstance(self.warmup_prior, (int, float)) or not math.isfinite(self.warmup_prior) \
-                or self.warmup_prior < 0:
-            raise ValueError(f"training config: warmup_prior must be >= 0 (0: uniform warm-up), got {self.warmup_prior!r}")
         if not isinstance(self.use_sde, bool):
             raise ValueError(f"training config: use_sde must be true or false, got {self.use_sde!r}")
         if isinstance(self.sde_sample_freq, bool) or not isinstance(self.sde_sample_freq, int) \
@@ -117,19 +122,13 @@ class TrainConfig:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and lo < v < hi or (name == "tau" and v == 1.0)):
                 raise ValueError(f"training config: {name} must be in ({lo}, {hi}), got {v!r}")
-        if not isinstance(self.split_length, (int, float)) or not math.isfinite(self.split_length) \
-                or self.split_length < 0:
-            raise ValueError(f"training config: split_length must be >= 0 (0: no split), got {self.split_length!r}")
-        if not isinstance(self.min_waypoint_spacing, (int, float)) or not math.isfinite(self.min_waypoint_spacing) \
-                or self.min_waypoint_spacing < 0:
-            raise ValueError(f"training config: min_waypoint_spacing must be >= 0, got {self.min_waypoint_spacing!r}")
-        for name in ("learning_rate", "utd", "time_slack", "vel_scale", "heading_noise", "collision_penalty"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0 or (v == 0 and name != "vel_scale"):
-                raise ValueError(f"training config: {name} must be a finite number > 0, got {v!r}")
-        if not isinstance(self.reward_scale, (int, float)) or not math.isfinite(self.reward_scale) \
-                or self.reward_scale < 0:
-            raise ValueError(f"training config: reward_scale must be >= 0 (0: off), got {self.reward_scale!r}")
+        for name in ("learning_rate", "utd", "time_slack", "heading_noise", "collision_penalty"):
+            finite(name, allow_zero=False)
+        finite("vel_scale", allow_zero=True)
+        finite("warmup_prior", allow_zero=True, hint=" (0: uniform warm-up)")
+        finite("split_length", allow_zero=True, hint=" (0: no split)")
+        finite("min_waypoint_spacing", allow_zero=True, hint=" (0: keep every waypoint)")
+        finite("reward_scale", allow_zero=True, hint=" (0: off)")
         if isinstance(self.ent_coef, str):
             init = self.ent_coef[5:] if self.ent_coef.startswith("auto_") else None
             ok = self.ent_coef == "auto"

@@ -71,7 +71,7 @@ class SegmentJob:
     laps: int = 1
     piece: int = 0
     pieces: int = 1
-    start_noise: float = 0.05
+    start_noise: float = FIRST_SEGMENT_NOISE
     start_heading: float | None = None
 
     def __post_init__(self) -> None:
@@ -84,7 +84,7 @@ class SegmentJob:
         # Only the plain fields travel (to worker processes, Ray): the cached plan, spec and
         # config hold C++ objects that do not pickle, and are rebuilt from the JSON on demand.
         d = dict(self.__dict__)
-        for cached in ("plan", "spec", "train_config"):
+        for cached in ("plan", "spec", "train_config", "segment"):
             d.pop(cached, None)
         return d
 
@@ -120,8 +120,10 @@ class SegmentJob:
 
         return _core.parse_spec(self.spec_json)
 
-    @property
+    @cached_property
     def segment(self):
+        """The path this job trains on (built once: splitting and the goal extension read the
+        plan, the spec and its labels)."""
         from mvltl.envs import lasso_segment
 
         if self.index < 0:
