@@ -193,7 +193,7 @@ def measure_flop_floor(throughput: dict, repeats: int) -> dict:
         rates = [matmul_gflops(f["shapes"], cfg.batch_size) for _ in range(repeats)]
         out[name] = dict(f, gflops=rates)
     out["_square"] = [matmul_gflops([(1024, 1024)], 1024) for _ in range(repeats)]
-    log(f"matmul rates: " + ", ".join(f"{k} {median(v['gflops']):.1f}" for k, v in out.items() if k[0] != "_")
+    log("matmul rates: " + ", ".join(f"{k} {median(v['gflops']):.1f}" for k, v in out.items() if k[0] != "_")
         + f", 1024^3 {median(out['_square']):.1f} GFLOP/s")
     return out
 
@@ -290,12 +290,9 @@ def success_table(res: dict, cap: int, base: str = "ned") -> str:
 
 
 def machine_line() -> str:
-    model = platform.processor() or "unknown"
-    try:
-        with open("/proc/cpuinfo") as f:
-            model = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
+    from mvltl.machine import cpu_model
+
+    model = cpu_model()
     used = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else "?"
     return (f"machine: {model}; {os.cpu_count()} cores ({used} usable by this process), torch "
             f"{torch.__version__} ({torch.get_num_threads()} thread), python {platform.python_version()}")

@@ -6,12 +6,17 @@ arguments, like the other subcommands.
 from __future__ import annotations
 
 import argparse
+import time
 
 from . import experiments
 
 
+def _budget(args: argparse.Namespace):
+    return experiments.budget(args.budget, seeds=args.seeds, steps=args.steps)
+
+
 def _cmd_infeasibility(args: argparse.Namespace) -> int:
-    trials = args.trials if args.trials is not None else experiments.BUDGETS[args.budget]["trials"]
+    trials = args.trials if args.trials is not None else experiments.BUDGETS[args.budget].infeasibility_trials
     result = experiments.infeasibility(
         trials=trials,
         goals=args.goals,
@@ -32,10 +37,89 @@ def _cmd_infeasibility(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
+def _print_learning(result: dict) -> None:
+    print(f"{'task/method':<28} {'final success':>14} {'curve mean':>11}")
+    for key, v in result["summary"].items():
+        print(f"{key:<28} {v['final_mean']:>8.2f} ± {v['final_std']:.2f} {v['auc']:>11.2f}")
+    for c in result["claims"]:
+        print(f"{'holds' if c['holds'] else 'FAILS'}: D-RRT* beats {c['baseline']} on {c['scenario']}")
+
+
+def _print_feasibility(result: dict) -> None:
+    for r in result["records"]:
+        print(f"{r['title']}: plan violation {r['sealed_plan_violation']} sealed -> {r['feasible_plan_violation']} "
+              f"without the walls; exactly satisfied {r['exact']}/{r['episodes']}")
+
+
+def _print_efficiency(result: dict) -> None:
+    for key, v in result["summary"].items():
+        wall = "-" if v["median_wall"] is None else f"{v['median_wall']:.0f} s"
+        print(f"{key:<28} segments at 90 %: {v['reached']}/{v['segments']}; median wall per segment {wall}")
+
+
+def _print_accepting(result: dict) -> None:
+    print(f"{result['title']}: exact plan {'found' if result['strict_plan_found'] else 'none'}; "
+          f"plan violation {result['plan_violation']}")
+    for name, v in result["summary"].items():
+        print(f"{name:<16} accepting-sets reward max {v['reward_max']}; minimally violating "
+              f"{v['minimally_violating']}/{v['episodes']}")
+
+
+PRINTERS = {"learning-curves": _print_learning, "feasibility": _print_feasibility,
+            "efficiency": _print_efficiency, "accepting-sets": _print_accepting}
+
+
+def _run_one(name: str, args: argparse.Namespace, budget) -> dict:
+    print(f"== experiment {name} (budget {budget.name})", flush=True)
+    t0 = time.monotonic()
+    result = experiments.EXPERIMENTS[name](budget, root=args.out, results_md=None if args.no_report else args.results_md,
+                                           figures=args.figures, workers=args.workers, progress=not args.quiet)
+    PRINTERS[name](result)
+    print(f"== {name}: {time.monotonic() - t0:.0f} s", flush=True)
+    return result
+
+
+def _cmd_learning(args: argparse.Namespace) -> int:
+    _run_one(args.experiment, args, _budget(args))
+    if not args.no_report:
+        print(f"report: {args.results_md}")
+    return 0
+
+
+def _cmd_all(args: argparse.Namespace) -> int:
+    budget = _budget(args)
+    t0 = time.monotonic()
+    for name in experiments.EXPERIMENTS:
+        _run_one(name, args, budget)
+    inf = argparse.Namespace(trials=None, budget=args.budget, goals=12, seed=0, out=f"{args.out}/infeasibility",
+                             iterations=2000, time_limit=0.75, seal_probability=0.05, quiet=args.quiet,
+                             no_report=args.no_report, results_md=args.results_md,
+                             figure=f"{args.figures}/infeasibility.png")
+    print(f"== experiment infeasibility (budget {budget.name})", flush=True)
+    code = _cmd_infeasibility(inf)
+    print(f"all experiments: {time.monotonic() - t0:.0f} s" + ("" if args.no_report else f"; report: {args.results_md}"))
+    return code
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--budget", choices=list(experiments.BUDGETS), default="small",
+                   help="tiny: seconds (tests); small: about 30 min on 2 cores per experiment (default); paper: full scale")
+    p.add_argument("--out", default="out/experiments", help="runs, records and CSVs (default out/experiments)")
+    p.add_argument("--workers", type=int, default=2, help="training / evaluation processes at once (default 2)")
+    p.add_argument("--seeds", type=int, help="seeds per method (overrides the budget)")
+    p.add_argument("--steps", type=int, help="environment steps per policy (overrides the budget)")
+    p.add_argument("--results-md", default="docs/results.md", help="report file (default docs/results.md)")
+    p.add_argument("--figures", default="docs/figures", help="folder of the PNG figures (default docs/figures)")
+    p.add_argument("--no-report", action="store_true", help="do not touch the report")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Add ``experiment`` (with its subcommands) to an argparse subparsers object."""
-    ex = subparsers.add_parser("experiment", help="the paper's experiments (infeasibility study)",
-                               description="Reproduce the paper's experiments.")
+    ex = subparsers.add_parser("experiment", help="the paper's experiments (Sec. V): learning curves, feasibility, "
+                                                  "infeasibility, efficiency, accepting sets",
+                               description="Reproduce the paper's experiments; each writes CSV/JSON under --out, PNG "
+                                           "figures and its section of docs/results.md (docs/experiments.md).")
     sub = ex.add_subparsers(dest="experiment", required=True, metavar="EXPERIMENT")
     inf = sub.add_parser(
         "infeasibility",
@@ -46,8 +130,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                     "docs/results.md and a bar chart to docs/figures/infeasibility.png. "
                     "Exit status 0 when every relaxed plan is found within 1 s.",
     )
-    inf.add_argument("--budget", choices=sorted(experiments.BUDGETS), default="paper",
-                     help="small: 10 trials; paper: 50 trials (default)")
+    inf.add_argument("--budget", choices=list(experiments.BUDGETS), default="paper",
+                     help="tiny: 2 trials; small: 10 trials; paper: 50 trials (default)")
     inf.add_argument("--trials", type=int, help="number of trials (overrides --budget)")
     inf.add_argument("--goals", type=int, default=12, help="goal regions per trial (default 12)")
     inf.add_argument("--seed", type=int, default=0, help="seed of the random workspaces (default 0)")
@@ -62,4 +146,20 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     inf.add_argument("--no-report", action="store_true", help="do not write the report and chart")
     inf.add_argument("--quiet", action="store_true", help="no progress bar")
     inf.set_defaults(func=_cmd_infeasibility)
+
+    helps = {
+        "learning-curves": "Fig. 4/5: D-RRT* vs G-RRT*, NED, TL at equal environment steps (chained policy, monitored)",
+        "feasibility": "sealing walls removed: plan violation 0 and the chained policy satisfies the task exactly",
+        "efficiency": "Fig. 6b: wall time per reach-avoid segment to 90 %% success, D-RRT* vs D-NED",
+        "accepting-sets": "the accepting-sets reward (Hasanbeig et al.) is flat on phi1,fin with g2 sealed; ours is not",
+    }
+    for name, text in helps.items():
+        p = sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".")
+        _common(p)
+        p.set_defaults(func=_cmd_learning)
+    al = sub.add_parser("all", help="every experiment in turn (infeasibility last), regenerating docs/results.md",
+                        description="Run learning-curves, feasibility, efficiency, accepting-sets and infeasibility "
+                                    "with one budget; training runs are shared and cached under --out.")
+    _common(al)
+    al.set_defaults(func=_cmd_all)
     return ex

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 import math
-from typing import Any, Callable, Iterable, Mapping, Sequence
+from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
@@ -547,7 +547,7 @@ class GrrtReward(TubeReward):
     once, and with "the best ball containing x" over the whole path the end of the prefix
     would already be in the goal's ball (D = 0). So D(x) only considers the balls ahead of the
     best one within ``horizon`` of path length: j with Dist(x_j) >= D_min - horizon (``horizon``
-    default 4 r; before any ball, all balls count). Reached = the goal's ball is in that window
+    default 4 r; an episode starts with the first ball as the best one). Reached = the goal's ball is in that window
     and ``|x - x*| <= goal_radius``. Defaults of r, r+, r++, r- as ``TubeReward``, computed on
     the unrolled path. ``extra()`` as ``TubeReward`` (best index / number of waypoints).
     """
@@ -578,8 +578,14 @@ class GrrtReward(TubeReward):
         return self._best_ball(near)
 
     def reset(self, x: Any) -> None:
-        self._d_min, self._best = math.inf, -1
-        super().reset(x)
+        # The episode starts at the path's first ball: the window is the path's start. (With
+        # "all balls" a lasso that ends where it starts, e.g. phi_1,fin ending at ginit, was
+        # "reached" at the first step.)
+        self._d_min, self._best = float(self.dist[0]), 0
+        d, j = self.ball_distance(x)
+        if d < self._d_min:
+            self._d_min, self._best = d, j
+        self._started = True
 
     def _reached(self, x: np.ndarray) -> bool:
         return bool(self._d_min == 0.0 and np.linalg.norm(x - self.goal) <= self.goal_radius)

@@ -7,6 +7,9 @@ import numpy as np
 import pytest
 
 import mvltl
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
 from mvltl.rewards import (GrrtReward, NedReward, TlReward, TubeReward, labeler_from_spec,
                            theorem1_min_r_plus_plus)
 
@@ -199,3 +202,16 @@ def test_grrt_and_ned_on_real_plan(real_plan):
     n = NedReward(s)
     n.reset(s.waypoints[0])
     assert n(s.waypoints[0], s.waypoints[1], False)[0] < 0
+
+
+def test_grrt_lasso_ending_at_its_start_is_not_reached_at_the_start():
+    """phi_1,fin ends in ginit, around the start: the episode must not count as done at step 0."""
+    spec = mvltl.load_spec(ROOT / "examples" / "demo_car.yaml")
+    plan = mvltl.plan(spec, task="G !o & F (g1 & F (g2 & F (g3 & F ginit)))", seed=0)
+    g = GrrtReward(plan)
+    start = g.waypoints[0]
+    assert np.linalg.norm(g.goal - start) <= g.radius + g.goal_radius   # the end is next to the start
+    g.reset(start)
+    assert g.best_index < len(g.waypoints) // 2          # near the beginning of the path, not its end
+    assert not g(start, start, False)[1]
+    assert not g(start, g.waypoints[1], False)[1]

@@ -397,7 +397,7 @@ class SegmentEnv(gym.Env):
             raise ValueError(f"set_segment: the new reward's extra_dim {reward.extra_dim} differs from "
                              f"{self.reward.extra_dim} (the observation size would change)")
         if self.lookahead and not hasattr(reward, "targets"):
-            raise ValueError(f"set_segment: lookahead needs a reward with targets(k)")
+            raise ValueError("set_segment: lookahead needs a reward with targets(k)")
         self.segment = segment
         self.waypoints = np.asarray(segment.waypoints, float)
         length = float(getattr(segment, "length", np.sum(np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1))))

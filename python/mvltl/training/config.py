@@ -9,7 +9,7 @@ import dataclasses
 import json
 import math
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -49,6 +49,9 @@ class TrainConfig:
     radius of the segment that hands over, see tasks.start_noises). ``heading_noise``: initial
     heading spread (rad) around the direction the chain arrives from (tasks.arrival_headings);
     the chain's first unit starts in every direction.
+    ``snapshot_every``: also keep the current policy every that many steps as
+    ``snapshots/model_<steps>.zip`` (and at an early stop), for learning curves of the whole
+    chain (``mvltl.experiments``); 0: none.
     """
 
     steps: int = 60_000
@@ -81,6 +84,7 @@ class TrainConfig:
     vel_scale: float = 1.0
     heading_noise: float = math.pi / 2
     time_slack: float = 3.0
+    snapshot_every: int = 0
 
     def __post_init__(self) -> None:
         if isinstance(self.net, (str, bytes)) or not hasattr(self.net, "__iter__"):
@@ -115,6 +119,7 @@ class TrainConfig:
             positive_int(name)
         positive_int("learning_starts", 0)
         positive_int("restart_after", 0)
+        positive_int("snapshot_every", 0)
         positive_int("attempts")
         if not self.net or any(n < 1 for n in self.net):
             raise ValueError(f"training config: net must list positive layer widths, got {self.net!r}")

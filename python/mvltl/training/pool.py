@@ -17,7 +17,7 @@ import multiprocessing as mp
 import os
 import time
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Sequence
 
 from .tasks import SegmentJob
 from .worker import train_segment

@@ -11,6 +11,8 @@ segment does not take the others down. Files in ``out_dir``:
 * ``curve.png``   the learning curve (success rate and return vs steps);
 * ``model.zip``   the policy of the best evaluation so far (ties: the later one);
 * ``checkpoint.json`` + ``ckpt_<steps>_*``  the last checkpoint (``checkpoint.py``);
+* ``snapshots/model_<steps>.zip`` the policy every ``snapshot_every`` steps and at an early
+  stop (only when ``snapshot_every`` > 0; for learning curves of a whole chain);
 * ``progress.json`` steps done, for the parent's progress bars; ``result.json`` the outcome.
 
 ``resume=True`` continues from the last checkpoint: the model, its replay buffer, the step
@@ -21,7 +23,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
 import time
 import traceback
 from pathlib import Path
@@ -162,7 +163,7 @@ def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earl
         best = float(record.get("best_success", -1.0))
         wall_before = float(record.get("wall_s", 0.0))
     else:
-        for stale in list(out.glob("ckpt_*")) + list(out.glob(".*.tmp")) + [
+        for stale in list(out.glob("ckpt_*")) + list(out.glob(".*.tmp")) + list(out.glob("snapshots/*")) + [
                 out / "checkpoint.json", log_path, out / "model.zip"]:
             stale.unlink(missing_ok=True)
         model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **cfg.sac_kwargs())
@@ -196,6 +197,11 @@ def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earl
                                              attempt=attempt, earlier_attempts=earlier))
         state["saved_at"] = model_now.num_timesteps
 
+    def snapshot(model_now) -> None:
+        path = out / "snapshots" / f"model_{model_now.num_timesteps}.zip"
+        path.parent.mkdir(exist_ok=True)
+        atomic_write(path, lambda tmp: save_model(model_now, tmp))
+
     class Hooks(BaseCallback):
         """Evaluations, checkpoints, progress and the early stop, by step count."""
 
@@ -206,6 +212,8 @@ def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earl
                 success = evaluate_and_log(self.model, round(float(np.mean(recent)), 6) if recent else "")
                 if cfg.target_success is not None and success >= cfg.target_success:
                     state["stopped"] = True
+            if cfg.snapshot_every and (n % cfg.snapshot_every == 0 or state["stopped"]):
+                snapshot(self.model)
             if (cfg.restart_after and n == cfg.restart_after and state["best"] <= 0
                     and attempt + 1 < cfg.attempts):
                 state["restart"] = True
@@ -229,6 +237,8 @@ def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earl
         evaluate_and_log(model, "")
     if state["saved_at"] != model.num_timesteps:
         checkpoint_now(model)
+    if cfg.snapshot_every and not (out / "snapshots" / f"model_{model.num_timesteps}.zip").exists():
+        snapshot(model)
     progress(int(model.num_timesteps), rows[-1]["eval_success"])
     env.close()
     eval_env.close()

@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import json
 import math
-import re
 import statistics
 import time
 from dataclasses import dataclass
@@ -42,7 +41,6 @@ from typing import Any, Callable
 import numpy as np
 
 __all__ = [
-    "BUDGETS",
     "TrialWorld",
     "make_trial",
     "phi3_fin",
@@ -52,8 +50,6 @@ __all__ = [
     "write_report",
 ]
 
-# --budget small|paper: (trials, iterations, time limit in s).
-BUDGETS = {"small": {"trials": 10}, "paper": {"trials": 50}}
 
 SIZE = 10.0
 ROBOT_RADIUS = 0.1
@@ -391,35 +387,24 @@ def write_report(result: dict, results_md: str | Path | None = "docs/results.md"
     if results_md is None:
         return
     md = Path(results_md)
-    fig_rel = None
-    if figure is not None:
-        try:
-            fig_rel = Path(figure).resolve().relative_to(md.resolve().parent)
-        except ValueError:
-            fig_rel = Path(figure).resolve()
-    budget = "small" if len(result["trials"]) == BUDGETS["small"]["trials"] else ("paper" if len(result["trials"]) == 50 else None)
+    from .report import machine_line, write_section
+
+    from .scenarios import BUDGETS
+
+    budget = next((b.name for b in BUDGETS.values() if b.infeasibility_trials == len(result["trials"])), None)
     cmd = "mvltl experiment infeasibility" + (f" --budget {budget}" if budget else f" --trials {len(result['trials'])}")
     body = [
         SECTION,
         "",
         "The paper's Sec. V-5.5 (`mvltl.experiments.infeasibility`; run with "
         f"`{cmd}`, {result.get('wall_s', 0):.0f} s). Tasks: φ3,fin = `{cfg['tasks']['phi3_fin']}`, "
-        f"φ3,inf = `G !o & GF g1 & ... & GF g{cfg['goals']}`. Workspace: {cfg['workspace']}.",
+        f"φ3,inf = `G !o & GF g1 & ... & GF g{cfg['goals']}`. Workspace: {cfg['workspace']}. "
+        + machine_line(),
         "",
         _table(result),
         "",
     ]
-    if fig_rel is not None:
-        body += [f"![infeasibility study]({fig_rel.as_posix()})", ""]
-    section = "\n".join(body)
-    if md.exists():
-        text = md.read_text()
-        pattern = re.compile(rf"^{re.escape(SECTION)}\n.*?(?=^## |\Z)", re.S | re.M)
-        text = pattern.sub(lambda _: section + "\n", text, count=1) if pattern.search(text) else text.rstrip() + "\n\n" + section
-    else:
-        text = "# Results\n\nExperiments of the paper reproduced with this project (`mvltl experiment ...`).\n\n" + section
-    md.parent.mkdir(parents=True, exist_ok=True)
-    md.write_text(text.rstrip() + "\n")
+    write_section(md, SECTION.removeprefix("## "), body[2:], [] if figure is None else [("infeasibility study", Path(figure))])
 
 
 def _chart(result: dict, path: Path) -> None:
@@ -464,7 +449,7 @@ def _chart(result: dict, path: Path) -> None:
     axes[0].legend(fontsize=7, loc="upper center")
     axes[2].legend(fontsize=7, loc="upper left")
     fig.tight_layout()
-    from .plotting import save_figure
+    from ..plotting import save_figure
 
     save_figure(fig, path, dpi=120)
 

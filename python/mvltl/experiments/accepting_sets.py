@@ -1,0 +1,157 @@
+"""Experiment 5, the "accepting sets" baseline (Hasanbeig et al. 2019; the paper's Sec. V).
+
+That method rewards a policy for every accepting set of the (LDG)Büchi automaton its trajectory
+visits, and handles an infeasible task by visiting as many accepting sets as it can. For
+φ1,fin with g2 sealed the automaton has a single accepting set, and no trajectory reaches it
+*without violation* (the exact product has no accepting run: standard TL-RRT* returns no plan),
+so that reward is zero on every trajectory: every policy is optimal and nothing is learned.
+
+Measured here, on the sealed world: the exact automaton (transitions only where the label
+enables them, i.e. zero violation) is tracked along (a) random-action exploration episodes and
+(b) the executed D-RRT* chained policy; for each episode we record the accepting-set reward
+(accepting visits of an exact run) and the monitored violation of our relaxed product.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .report import machine_line, write_section
+from .runs import Run, plan_world, train_runs
+from .scenarios import Budget, Scenario, scenarios_for
+
+__all__ = ["accepting_sets", "exact_accepting_visits", "SECTION"]
+
+SECTION = "Baseline: visiting accepting sets (Hasanbeig et al.)"
+
+
+def exact_accepting_visits(automaton, labels, cap: int = 1) -> int:
+    """Accepting visits (up to ``cap``) that a run of the *exact* automaton can make on the label
+    sequence ``labels``: the most visits reachable at violation 0 in the relaxed-product DP."""
+    from mvltl.monitor import TraceMonitor
+
+    mon = TraceMonitor(automaton, lambda x: x, visits_needed=cap)
+    for label in labels:
+        mon.read(label)
+    zero = np.where(np.min(mon.cost, axis=0) == 0.0)[0]
+    return int(zero.max()) if zero.size else 0
+
+
+def _random_episode(job, seed: int, steps: int) -> tuple[list, list, bool]:
+    """Uniform random actions from the spec's start for ``steps`` steps (or until a collision)."""
+    from mvltl import envs
+    from mvltl.rewards import labeler_from_spec
+    from mvltl.training.tasks import segment_reward
+
+    env = envs.make(job.robot, job.spec_json, job.segment, reward=segment_reward(job, steps), max_steps=steps,
+                    lookahead=job.train_config.lookahead)
+    label = labeler_from_spec(job.spec_json)
+    try:
+        start = np.asarray(json.loads(job.spec_json)["start"], float)
+        _obs, info = env.reset(seed=seed, options={"x0": start})
+        rng = np.random.default_rng(seed)
+        positions, labels, collided = [info["x"].tolist()], [frozenset(label(info["x"]))], False
+        for _ in range(steps):
+            _obs, _r, terminated, truncated, info = env.step(rng.uniform(-1, 1, env.action_space.shape))
+            positions.append(info["x"].tolist())
+            labels.append(frozenset(label(info["x"])))
+            if info["collided"]:
+                collided = True
+                break
+            if terminated or truncated:     # the first piece's goal ball, or the horizon
+                break
+    finally:
+        env.close()
+    return positions, labels, collided
+
+
+def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
+                   figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
+                   scenarios: dict[str, Scenario] | None = None) -> dict:
+    import mvltl
+    from mvltl.chain import ChainedPolicy
+    from mvltl.monitor import TraceMonitor
+    from mvltl.planning import load_spec
+    from mvltl.plotting import plot_plan
+    from mvltl.training.tasks import job_step_limit
+
+    root, figures = Path(root), Path(figures)
+    scen = (scenarios or scenarios_for(budget.world))[budget.accepting]
+    plan = plan_world(scen, "sealed", root)
+    spec = load_spec(scen.spec)
+    strict = mvltl.plan(spec, task=scen.task, seed=0, relax=False)
+    nba = plan.automaton
+    run = Run.for_budget(scen, "sealed", "D-RRT*", 0, budget)      # the learning-curve run when shared
+    train_runs([run], root, workers=workers, progress=progress)
+    policy = ChainedPolicy.load(run.folder(root), laps=1)
+    horizon = sum(job_step_limit(j) for j in policy.jobs)
+    episodes = {"random actions": [], "D-RRT* (ours)": []}
+    trajectories = []
+    n = budget.random_episodes
+    for k in range(n):
+        pos, labels, collided = _random_episode(policy.jobs[0], 2000 + k, horizon)
+        mon = TraceMonitor(nba, lambda x: x, policy.visits_needed())
+        for label in labels:
+            mon.read(label)
+        episodes["random actions"].append(dict(reward=exact_accepting_visits(nba, labels), violation=mon.violation,
+                                               collided=collided))
+        if k < 3:
+            trajectories.append((np.asarray(pos), collided))
+        ep, _ = policy.run(seed=1000 + k)
+        episodes["D-RRT* (ours)"].append(dict(reward=exact_accepting_visits(nba, [frozenset(l) for l in ep.labels]),
+                                              violation=ep.violation, collided=ep.collided))
+        if k < 3:
+            trajectories.append((np.asarray(ep.positions), ep.collided))
+    summary = {}
+    for name, eps in episodes.items():
+        finite = [e["violation"] for e in eps if np.isfinite(e["violation"])]
+        summary[name] = dict(episodes=len(eps), reward_max=max(e["reward"] for e in eps),
+                             reward_mean=float(np.mean([e["reward"] for e in eps])),
+                             collisions=sum(e["collided"] for e in eps),
+                             minimally_violating=sum(1 for e in eps if not e["collided"] and e["violation"] <= plan.violation["total"]),
+                             mean_violation=float(np.mean(finite)) if finite else None, unfinished=len(eps) - len(finite))
+    fig = figures / f"accepting_sets_{scen.name}.png"
+    plot_plan(plan, spec, fig, trajectories=trajectories,
+              title=f"{scen.title}, g2 sealed: 3 random-action and 3 D-RRT* episodes over the plan")
+    result = dict(budget=budget.name, scenario=scen.name, title=scen.title, task=scen.task,
+                  automaton=dict(states=nba.num_states, accepting=sorted(int(q) for q in nba.accepting)),
+                  strict_plan_found=bool(strict.found), plan_violation=plan.violation["total"], summary=summary,
+                  figure=str(fig))
+    if results_md is not None:
+        _report(result, budget, Path(results_md), fig)
+    return result
+
+
+def _report(result: dict, budget: Budget, md: Path, fig: Path) -> None:
+    a = result["automaton"]
+    lines = [
+        f"`mvltl experiment accepting-sets --budget {budget.name}`. " + machine_line(),
+        "",
+        f"{result['title']} (`{result['task']}`), g2 sealed. Our automaton has {a['states']} states and one "
+        f"accepting set ({len(a['accepting'])} accepting state(s): {a['accepting']}), like the paper's LDGBA of "
+        f"φ1,fin (its figure of that automaton: F = {{q3}}). Standard (exact) product planning: "
+        f"{'a plan' if result['strict_plan_found'] else '**no plan**'}; minimum-violation plan: violation "
+        f"{result['plan_violation']}.",
+        "",
+        "The accepting-sets reward counts the accepting visits of an exact automaton run along the episode "
+        "(Hasanbeig et al. reward each accepting set visited). Episodes: random actions from the start (as "
+        "long as the whole chain's step limit) and the trained D-RRT* chained policy (the learning-curve run, "
+        "seed 0).",
+        "",
+        "| policy | episodes | accepting-sets reward: max | mean | minimally violating episodes (no collision, "
+        "violation = plan minimum) | mean monitored violation | collisions |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, v in result["summary"].items():
+        mv = "-" if v["mean_violation"] is None else f"{v['mean_violation']:.2f}"
+        lines.append(f"| {name} | {v['episodes']} | {v['reward_max']} | {v['reward_mean']:.2f} | "
+                     f"{v['minimally_violating']}/{v['episodes']} | {mv} | {v['collisions']} |")
+    zero = all(v["reward_max"] == 0 for v in result["summary"].values())
+    lines += ["", ("The accepting-sets reward is 0 on every episode, of any policy: the objective is flat, so "
+                   "maximising it gives no behaviour, while the minimum-violation plan still gives the D-RRT* "
+                   "policies a task to learn (their episodes are judged by the monitored violation).") if zero else
+              "Some episode earned an accepting-sets reward: the accepting set is reachable here (check the world).",
+              ]
+    write_section(md, SECTION, lines, [("accepting sets", fig)])

@@ -1,0 +1,180 @@
+"""Experiment 1, learning curves (the paper's Fig. 4 and 5): D-RRT* against G-RRT*, NED and TL.
+
+Every method trains on the same sealed (infeasible) world with the same SAC settings and the
+same total number of environment steps: D-RRT* and NED one policy per reach-avoid piece of the
+plan (``steps`` each), G-RRT* and TL one policy for the whole task (``steps`` x pieces). At
+``points`` equally spaced fractions of the budget the whole chained policy is rebuilt from the
+snapshots and executed from the start under the runtime monitor; an episode succeeds when it
+collides with nothing and its monitored violation is the plan's minimum (the paper's goal:
+minimally violating, not merely moving). Curves are the mean ± std over seeds.
+"""
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+import numpy as np
+
+from .report import machine_line, mean_std, write_section
+from .runs import Run, evaluate_snapshots, train_runs
+from .scenarios import METHODS, Budget, Scenario, scenarios_for
+
+__all__ = ["learning_curves", "SECTION"]
+
+SECTION = "Learning curves (Fig. 4, 5)"
+COLORS = {"D-RRT*": "#1f77b4", "G-RRT*": "#ff7f0e", "NED": "#2ca02c", "TL": "#d62728"}
+CSV_COLUMNS = ["scenario", "method", "seed", "point", "total_steps", "steps_per_policy", "success_rate",
+               "mean_violation", "plan_minimum", "collisions", "timeouts", "mean_return"]
+
+
+def _runs(budget: Budget, scenarios: dict[str, Scenario]) -> list[Run]:
+    return [Run.for_budget(scenarios[name], "sealed", method, seed, budget)
+            for name in budget.learning for method in METHODS for seed in range(budget.seeds)]
+
+
+def _plot(name: str, title: str, rows: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from mvltl.plotting import save_figure
+
+    fig, (ax_s, ax_r) = plt.subplots(1, 2, figsize=(11, 3.8))
+    for method in METHODS:
+        mine = [r for r in rows if r["method"] == method]
+        if not mine:
+            continue
+        steps = sorted({r["total_steps"] for r in mine})
+        for ax, key in ((ax_s, "success_rate"), (ax_r, "mean_return")):
+            vals = [[r[key] for r in mine if r["total_steps"] == s and r[key] is not None] for s in steps]
+            xs = [s for s, v in zip(steps, vals) if v]
+            m = np.array([np.mean(v) for v in vals if v])
+            sd = np.array([np.std(v) for v in vals if v])
+            if not xs:
+                continue
+            ax.plot(xs, m, "-o", ms=3, color=COLORS[method], label=method)
+            ax.fill_between(xs, m - sd, m + sd, color=COLORS[method], alpha=0.2)
+    ax_s.set_ylim(-0.05, 1.05)
+    ax_s.set_xlabel("environment steps (all policies of the method)")
+    ax_s.set_ylabel("task success rate (monitored)")
+    ax_s.set_title(f"{title}: success (no collision, violation = plan minimum)", fontsize=9)
+    ax_r.set_xlabel("environment steps (all policies of the method)")
+    ax_r.set_ylabel("evaluation return (each method's own reward)")
+    ax_r.set_title("return (scales differ between methods)", fontsize=9)
+    ax_s.legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+
+
+def _summary(rows: list[dict]) -> dict:
+    """Per (scenario, method): final success mean/std over seeds, the mean over all points (area
+    under the curve) and the success at every point."""
+    out: dict = {}
+    for scen in sorted({r["scenario"] for r in rows}):
+        for method in METHODS:
+            mine = [r for r in rows if r["scenario"] == scen and r["method"] == method]
+            if not mine:
+                continue
+            last = max(r["point"] for r in mine)
+            final = [r["success_rate"] for r in mine if r["point"] == last]
+            points = sorted({r["point"] for r in mine})
+            out[f"{scen}/{method}"] = dict(
+                final_mean=float(np.mean(final)), final_std=float(np.std(final)), seeds=len(final),
+                auc=float(np.mean([r["success_rate"] for r in mine])),
+                by_point=[float(np.mean([r["success_rate"] for r in mine if r["point"] == p])) for p in points],
+                total_steps=[int(np.mean([r["total_steps"] for r in mine if r["point"] == p])) for p in points],
+                final_violation=mean_std([r["mean_violation"] for r in mine if r["point"] == last]),
+                plan_minimum=mine[0]["plan_minimum"],
+                final_collisions=float(np.mean([r["collisions"] for r in mine if r["point"] == last])))
+    return out
+
+
+def _claims(summary: dict, scenarios: list[str]) -> list[dict]:
+    """D-RRT* against each baseline: final success and area under the success curve."""
+    claims = []
+    for scen in scenarios:
+        ours = summary.get(f"{scen}/D-RRT*")
+        for method in METHODS:
+            other = summary.get(f"{scen}/{method}")
+            if method == "D-RRT*" or ours is None or other is None:
+                continue
+            claims.append(dict(scenario=scen, baseline=method,
+                               holds=ours["final_mean"] > other["final_mean"] and ours["auc"] >= other["auc"],
+                               ours_final=ours["final_mean"], baseline_final=other["final_mean"],
+                               ours_auc=ours["auc"], baseline_auc=other["auc"]))
+    return claims
+
+
+def learning_curves(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
+                    figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
+                    scenarios: dict[str, Scenario] | None = None) -> dict:
+    """Train (or reuse) every run, evaluate the chained policies at every point, write
+    ``<root>/learning_curves.csv``, one PNG per scenario and the report section."""
+    from mvltl.atomic import atomic_write_text
+
+    root, figures = Path(root), Path(figures)
+    scenarios = scenarios or scenarios_for(budget.world)
+    runs = _runs(budget, scenarios)
+    train_runs(runs, root, workers=workers, progress=progress)
+    curves = evaluate_snapshots(runs, root, budget.episodes, workers=workers, progress=progress)
+    rows = []
+    for run, points in zip(runs, curves):
+        for p in points:
+            rows.append(dict(scenario=run.scenario.name, method=run.method, seed=run.seed,
+                             **{k: p[k] for k in CSV_COLUMNS[3:]}))
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=CSV_COLUMNS)
+    w.writeheader()
+    w.writerows(rows)
+    atomic_write_text(root / "learning_curves.csv", buf.getvalue())
+    figs = {}
+    for name in budget.learning:
+        figs[name] = figures / f"learning_{name}.png"
+        _plot(name, scenarios[name].title, [r for r in rows if r["scenario"] == name], figs[name])
+    summary = _summary(rows)
+    claims = _claims(summary, list(budget.learning))
+    result = dict(budget=budget.name, rows=rows, summary=summary, claims=claims, figures={k: str(v) for k, v in figs.items()})
+    if results_md is not None:
+        _report(result, budget, scenarios, Path(results_md), figs, root)
+    return result
+
+
+def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Path, figs: dict, root: Path) -> None:
+    s = result["summary"]
+    lines = [
+        f"`mvltl experiment learning-curves --budget {budget.name}` (records: `{root}/learning_curves.csv`). "
+        + machine_line(),
+        "",
+        f"Every method gets the same SAC settings (our defaults, docs/training.md; no restarts) and the same "
+        f"total environment steps: D-RRT* (ours: tube reward per piece) and NED (negative distance to the "
+        f"piece's goal; the paper's D-NED) train one policy per reach-avoid piece of the plan with "
+        f"{budget.steps:,} steps each; G-RRT* (the tube over the whole lasso) and TL (automaton-based reward, "
+        f"Cai et al.) train one policy for the whole task with {budget.steps:,} × (number of pieces) steps. "
+        f"At {budget.points} points along the budget the chained policy is rebuilt from snapshots and run "
+        f"{budget.episodes} times from the start under the runtime monitor: success = no collision and "
+        f"monitored violation = the plan's minimum. {budget.seeds} seeds; mean ± std. The goal g2 is sealed.",
+        "",
+        "| task | world | method | success at the end (mean ± std) | success by point (mean over seeds) | "
+        "mean success over the curve | monitored violation at the end (plan minimum) | collisions per "
+        f"{budget.episodes} episodes at the end |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for name in budget.learning:
+        for method in METHODS:
+            v = s.get(f"{name}/{method}")
+            if v is None:
+                continue
+            by_point = " ".join(f"{x:.2f}" for x in v["by_point"])
+            lines.append(f"| {scenarios[name].title} | `{Path(scenarios[name].spec).name}` | {method} | "
+                         f"{v['final_mean']:.2f} ± {v['final_std']:.2f} | {by_point} (at {v['total_steps'][0]:,} … "
+                         f"{v['total_steps'][-1]:,} steps) | {v['auc']:.2f} | {v['final_violation']} "
+                         f"({v['plan_minimum']}) | {v['final_collisions']:.1f} |")
+    lines += ["", "Claim: D-RRT* beats each baseline in success rate at equal steps (final success higher, "
+              "mean over the curve at least as high):", ""]
+    for c in result["claims"]:
+        lines.append(f"- {scenarios[c['scenario']].title} vs {c['baseline']}: "
+                     f"{'**holds**' if c['holds'] else '**does not hold**'} (final {c['ours_final']:.2f} vs "
+                     f"{c['baseline_final']:.2f}; curve mean {c['ours_auc']:.2f} vs {c['baseline_auc']:.2f})")
+    write_section(md, SECTION, lines, [(f"learning curves, {scenarios[n].title}", f) for n, f in figs.items()])

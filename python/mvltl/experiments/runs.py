@@ -1,0 +1,262 @@
+"""Training runs of the learning experiments, shared between them and cached on disk.
+
+A ``Run`` is one method (``METHODS``) trained on one scenario's world with one seed and one
+step budget. It lives in ``<root>/<scenario>/<world>/<method>/steps<S>_seed<k>/`` as an ordinary
+``mvltl train`` folder (``train.json``, one sub-folder per policy), so ``mvltl run`` / ``eval``
+work on it too. A run whose ``train.json`` records the same configuration is not trained again:
+the experiments share runs (the efficiency study reads the learning-curve runs) and an
+interrupted experiment resumes (unfinished jobs continue from their checkpoints).
+
+Every policy keeps snapshots (``TrainConfig.snapshot_every``) at ``points`` equally spaced step
+counts; ``evaluate_snapshots`` rebuilds the whole chained policy from the snapshots at each point
+and runs it under the monitor, which gives learning curves of the *task* (not of one segment) at
+equal total environment steps for every method.
+"""
+from __future__ import annotations
+
+import json
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Sequence
+
+from .scenarios import METHODS, Budget, Scenario
+
+__all__ = ["Run", "PLAN_CLEARANCE", "plan_world", "train_runs", "evaluate_snapshots", "snapshot_steps"]
+
+#: Margin (m) the experiments plan with around the robot, as ``mvltl demo`` (policies track the
+#: plan with some error).
+PLAN_CLEARANCE = 0.1
+#: Seeds of the evaluation episodes (different from the training runs' own evaluations).
+EPISODE_SEED = 1000
+
+
+def _slug(method: str) -> str:
+    return method.lower().replace("*", "star").replace("-", "_")
+
+
+def plan_world(scenario: Scenario, world: str, root: Path):
+    """The plan of ``scenario`` in its ``world`` ("sealed" or "feasible"), made once and kept in
+    ``<root>/<scenario>/<world>/plan.json`` (planner seed 0, clearance ``PLAN_CLEARANCE``)."""
+    from mvltl.planning import Plan, load_spec, plan
+
+    path = root / scenario.name / world / "plan.json"
+    if path.exists():
+        return Plan.load(path)
+    spec = load_spec(scenario.spec if world == "sealed" else scenario.feasible_spec)
+    result = plan(spec, task=scenario.task, seed=0, clearance=PLAN_CLEARANCE)
+    if not result.found:
+        raise RuntimeError(f"{scenario.name} ({world}): the planner found no plan")
+    result.save(path)
+    return result
+
+
+@dataclass(frozen=True)
+class Run:
+    scenario: Scenario
+    world: str
+    method: str
+    seed: int
+    steps: int               # per policy for per-piece methods; the whole-task total is steps x pieces
+    points: int
+    eval_episodes: int
+    learning_starts: int | None = None
+    early_stop: bool = True
+
+    @classmethod
+    def for_budget(cls, scenario: Scenario, world: str, method: str, seed: int, budget: Budget,
+                   steps: int | None = None) -> "Run":
+        return cls(scenario, world, method, seed, steps or budget.steps, budget.points, budget.eval_episodes,
+                   budget.learning_starts)
+
+    @property
+    def reward(self) -> str:
+        return METHODS[self.method]
+
+    @property
+    def whole_task(self) -> bool:
+        from mvltl.training.tasks import WHOLE_TASK_REWARDS
+
+        return self.reward in WHOLE_TASK_REWARDS
+
+    def folder(self, root: Path) -> Path:
+        return root / self.scenario.name / self.world / _slug(self.method) / f"steps{self.steps}_seed{self.seed}"
+
+    def config(self, pieces: int):
+        """The training config: our defaults, no restarts (a restart would hide steps from the
+        curves), snapshots at ``points`` equal steps; whole-task runs get ``pieces`` times the steps."""
+        from mvltl.training.config import TrainConfig
+
+        per_policy = self.steps * (pieces if self.whole_task else 1)
+        every = max(1, per_policy // self.points)
+        # Checkpoints hold the replay buffer (tens of MB): about every 5 k steps, on a snapshot.
+        checkpoint_every = every * max(1, -(-5_000 // every))
+        changes = dict(steps=every * self.points, snapshot_every=every, eval_every=every,
+                       eval_episodes=self.eval_episodes, checkpoint_every=checkpoint_every, restart_after=0,
+                       target_success=1.0 if self.early_stop else None)
+        if self.learning_starts is not None:
+            changes["learning_starts"] = self.learning_starts
+        return TrainConfig(**changes)
+
+    def jobs(self, root: Path):
+        from mvltl.planning import load_spec
+        from mvltl.training.tasks import chain_units, jobs_for_plan
+
+        plan = plan_world(self.scenario, self.world, root)
+        spec = load_spec(self.scenario.spec if self.world == "sealed" else self.scenario.feasible_spec)
+        spec_dict = json.loads(spec.to_json())
+        spec_dict["task"] = self.scenario.task
+        from mvltl.planning import parse_spec
+
+        spec = parse_spec(json.dumps(spec_dict), str(self.scenario.spec))
+        from mvltl.training.config import TrainConfig
+
+        pieces = len(chain_units(plan, TrainConfig().split_length))
+        cfg = self.config(pieces)
+        return plan, spec, jobs_for_plan(plan, spec, self.scenario.robot, self.reward, cfg,
+                                         str(self.folder(root).resolve()), seed=1_000_003 * self.seed, laps=1)
+
+    def manifest(self, root: Path) -> dict | None:
+        """The run's ``train.json`` when it finished with this configuration, else None."""
+        f = self.folder(root) / "train.json"
+        try:
+            m = json.loads(f.read_text())
+        except (OSError, json.JSONDecodeError):
+            return None
+        _, _, jobs = self.jobs(root)
+        if m.get("config") != jobs[0].config or len(m.get("results", [])) != len(jobs):
+            return None
+        if any(r.get("status") != "ok" for r in m["results"]):
+            return None
+        return m
+
+
+def train_runs(runs: Sequence[Run], root: Path, workers: int = 2, progress: bool = True) -> list[dict]:
+    """Train every run not finished yet, all their jobs in one pool (``workers`` at a time);
+    returns each run's manifest (``train.json`` content), in order. A failed job fails the
+    experiment with its error (rerunning the command resumes the unfinished jobs)."""
+    from mvltl.atomic import atomic_write_text
+    from mvltl.training.pool import train_jobs
+
+    todo, all_jobs = [], []
+    for run in runs:
+        if run.manifest(root) is None:
+            plan, _spec, jobs = run.jobs(root)
+            todo.append((run, plan, jobs))
+            all_jobs.extend(jobs)
+    if all_jobs:
+        t0 = time.monotonic()
+        results = train_jobs(all_jobs, workers=workers, resume=True, progress=progress)
+        by_dir = {r["out_dir"]: r for r in results}
+        failed = [r for r in results if r.get("status") != "ok"]
+        for run, plan, jobs in todo:
+            out = run.folder(root)
+            plan.save(out / "plan.json")
+            manifest = dict(robot=run.scenario.robot, reward=run.reward, laps=1, backend="process",
+                            workers=workers, wall_s=round(time.monotonic() - t0, 3), config=jobs[0].config,
+                            jobs=[dict(job=asdict(j)) for j in jobs],
+                            results=[by_dir.get(j.out_dir, dict(status="failed", error="no result")) for j in jobs],
+                            experiment=dict(scenario=run.scenario.name, world=run.world, method=run.method,
+                                            seed=run.seed, steps=run.steps))
+            atomic_write_text(out / "train.json", json.dumps(manifest, indent=1) + "\n")
+        if failed:
+            raise RuntimeError(f"{len(failed)} training job(s) failed, e.g. {failed[0].get('name')}: "
+                               f"{failed[0].get('error')} (rerun the experiment to resume)")
+    return [run.manifest(root) for run in runs]
+
+
+def snapshot_steps(manifest: dict) -> list[int]:
+    """Per-policy step counts of the evaluation points of a run."""
+    cfg = manifest["config"]
+    every = int(cfg["snapshot_every"])
+    return [every * k for k in range(1, int(cfg["steps"]) // every + 1)]
+
+
+def _snapshot(job_dir: Path, steps: int) -> Path:
+    """The policy at ``steps``: the snapshot at that count, or the last one before it (a policy
+    that stopped early at 100 % keeps its last snapshot)."""
+    snaps = sorted(((int(p.stem.split("_")[1]), p) for p in (job_dir / "snapshots").glob("model_*.zip")))
+    before = [p for s, p in snaps if s <= steps]
+    if not before:
+        raise FileNotFoundError(f"{job_dir}: no snapshot at or before {steps} steps")
+    return before[-1]
+
+
+def _own_return(job_dir: Path, steps: int) -> float | None:
+    """The policy's own evaluation return (its reward, unscaled) at ``steps`` (log.csv)."""
+    import csv
+
+    with (job_dir / "log.csv").open() as f:
+        rows = [r for r in csv.DictReader(f) if int(r["steps"]) <= steps]
+    return float(rows[-1]["eval_return"]) if rows else None
+
+
+def _evaluate_one(folder: str, episodes: int) -> list[dict]:
+    """Every evaluation point of the run in ``folder`` (in a worker process)."""
+    import os
+
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    import numpy as np
+    import torch
+    from stable_baselines3 import SAC
+
+    from mvltl.chain import ChainedPolicy, evaluate_chain
+    from mvltl.training.tasks import SegmentJob
+
+    torch.set_num_threads(1)
+    manifest = json.loads((Path(folder) / "train.json").read_text())
+    jobs = [SegmentJob(**e["job"]) for e in manifest["jobs"]]
+    points = []
+    for k, steps in enumerate(snapshot_steps(manifest), start=1):
+        models = [SAC.load(str(_snapshot(Path(j.out_dir), steps)), device="cpu") for j in jobs]
+        policy = ChainedPolicy(jobs, models, laps=int(manifest.get("laps", 1)))
+        ev = evaluate_chain(policy, episodes, seed=EPISODE_SEED, progress=False)
+        returns = [r for r in (_own_return(Path(j.out_dir), steps) for j in jobs) if r is not None]
+        points.append(dict(point=k, steps_per_policy=steps, total_steps=steps * len(jobs),
+                           success_rate=ev["success_rate"], mean_violation=ev["mean_violation"],
+                           collisions=ev["collisions"], timeouts=ev["timeouts"], plan_minimum=ev["plan_minimum"],
+                           mean_return=float(np.mean(returns)) if returns else None, episodes=episodes,
+                           runs=ev["runs"]))
+    return points
+
+
+def evaluate_snapshots(runs: Sequence[Run], root: Path, episodes: int, workers: int = 2,
+                       progress: bool = True) -> list[list[dict]]:
+    """The learning curve of each (trained) run: at every snapshot point the chained policy's
+    success rate, monitored violation, collisions over ``episodes`` episodes and the policies'
+    own mean return. Cached per run in ``curve.json``; ``workers`` runs evaluated at once."""
+    from mvltl.atomic import atomic_write_text
+
+    out: list[list[dict] | None] = [None] * len(runs)
+    todo = []
+    for i, run in enumerate(runs):
+        f = run.folder(root) / "curve.json"
+        try:
+            cached = json.loads(f.read_text())
+            if cached.get("episodes") == episodes:
+                out[i] = cached["points"]
+                continue
+        except (OSError, json.JSONDecodeError):
+            pass
+        todo.append(i)
+    if todo:
+        import multiprocessing as mp
+
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=len(todo), desc="evaluate chains", unit="run")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
+            futures = {pool.submit(_evaluate_one, str(runs[i].folder(root)), episodes): i for i in todo}
+            for fut in futures:
+                i = futures[fut]
+                out[i] = fut.result()
+                atomic_write_text(runs[i].folder(root) / "curve.json",
+                                  json.dumps(dict(episodes=episodes, points=out[i]), indent=1) + "\n")
+                if bar is not None:
+                    bar.update(1)
+        if bar is not None:
+            bar.close()
+    return out  # type: ignore[return-value]

@@ -1,0 +1,132 @@
+"""The tasks, worlds and budgets of the paper's learning experiments (Sec. V).
+
+A ``Scenario`` is one robot + one task of the paper in one workspace, in two variants: the
+*sealed* world of the paper (goal g2 walled in, so the task is infeasible) and the *feasible*
+world (the same without the sealing walls, for "feasibility generalisation"). ``--budget small``
+uses compact worlds (6 x 6 m car, 6 x 6 x 3 m quadrotor) so that an experiment finishes on two
+CPU cores in about half an hour; ``--budget paper`` the paper-size cluttered worlds (10 x 10 m,
+10 x 10 x 4 m) and more steps and seeds. ``tiny`` is for the tests (seconds; it runs the code,
+not a measurement).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+__all__ = ["PHI1_FIN", "PHI1_INF", "PHI2_FIN", "PHI2_INF", "METHODS", "Scenario", "Budget", "BUDGETS",
+           "scenarios_for", "budget"]
+
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
+
+PHI1_FIN = "G !o & F (g1 & F (g2 & F (g3 & F ginit)))"
+PHI1_INF = "G !o & G F (g1 & F (g2 & F (g3 & F ginit)))"
+PHI2_FIN = "G !o & F g1 & F g2 & F g3"
+PHI2_INF = "G !o & G F g1 & G F g2 & G F g3"
+
+#: Method name of the paper -> reward of ``mvltl train`` (docs/rewards.md). D-RRT* and NED train
+#: one policy per reach-avoid piece of the plan (NED is then the paper's "D-NED"); G-RRT* and TL
+#: one policy for the whole task.
+METHODS = {"D-RRT*": "tube", "G-RRT*": "g-rrt", "NED": "ned", "TL": "tl"}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """``name``: folder-safe id (``car_phi1_fin``); ``title``: for tables (``car, φ1,fin``);
+    ``spec`` / ``feasible_spec``: the sealed and the unsealed world (spec files); ``task``
+    overrides the spec's task."""
+
+    name: str
+    title: str
+    robot: str
+    spec: str
+    feasible_spec: str
+    task: str
+
+    @property
+    def finite(self) -> bool:
+        return "G F" not in self.task and "GF" not in self.task
+
+
+def _worlds(size: str) -> dict[str, tuple[str, str]]:
+    if size == "paper":
+        return {"car": ("car_phi1.yaml", "car_phi1_feasible.yaml"),
+                "drone": ("drone_phi2.yaml", "drone_phi2_feasible.yaml")}
+    return {"car": ("demo_car.yaml", "demo_car_feasible.yaml"),
+            "drone": ("drone_small.yaml", "drone_small_feasible.yaml")}
+
+
+def scenarios_for(size: str) -> dict[str, Scenario]:
+    """The paper's four learning tasks (car: φ1,fin / φ1,inf; quadrotor: φ2,fin / φ2,inf) in the
+    worlds of ``size`` ("small" or "paper")."""
+    worlds = _worlds(size)
+    out = {}
+    for robot, phi, fin, inf in (("car", "φ1", PHI1_FIN, PHI1_INF), ("drone", "φ2", PHI2_FIN, PHI2_INF)):
+        sealed, feasible = (str(EXAMPLES / f) for f in worlds[robot])
+        for horizon, task in (("fin", fin), ("inf", inf)):
+            name = f"{robot}_{phi.replace('φ', 'phi')}_{horizon}"
+            out[name] = Scenario(name, f"{'car' if robot == 'car' else 'quadrotor'}, {phi},{horizon}",
+                                 robot, sealed, feasible, task)
+    return out
+
+
+@dataclass(frozen=True)
+class Budget:
+    """How much of each experiment to run.
+
+    ``steps``: environment steps per policy of the per-piece methods (D-RRT*, NED); the
+    whole-task methods (G-RRT*, TL) get ``steps`` times the plan's number of pieces, so every
+    method has the same total. ``points``: snapshots along the budget where the whole chained
+    policy is evaluated (``episodes`` monitored episodes each). ``eval_episodes``: the training
+    runs' own periodic evaluations (early stop at 100 %). ``learning``, ``feasibility``,
+    ``efficiency``, ``accepting``: the scenarios of each experiment; ``efficiency_seeds`` /
+    ``efficiency_steps`` for the efficiency runs not shared with the learning curves;
+    ``phi3_goals``: goals of φ3,fin in the efficiency study (0: left out).
+    """
+
+    name: str
+    world: str
+    steps: int
+    seeds: int
+    points: int
+    episodes: int
+    eval_episodes: int
+    learning: tuple[str, ...]
+    feasibility: tuple[str, ...]
+    feasibility_steps: int
+    feasibility_episodes: int
+    efficiency: tuple[str, ...]
+    efficiency_steps: int
+    efficiency_seeds: int
+    phi3_goals: int
+    accepting: str
+    random_episodes: int
+    infeasibility_trials: int
+    learning_starts: int | None = None
+    overrides: dict = field(default_factory=dict)
+
+
+BUDGETS: dict[str, Budget] = {
+    "tiny": Budget("tiny", "small", steps=300, seeds=1, points=2, episodes=1, eval_episodes=1,
+                   learning=("car_phi1_fin",), feasibility=("car_phi1_fin",), feasibility_steps=300,
+                   feasibility_episodes=1, efficiency=("car_phi1_fin",), efficiency_steps=300,
+                   efficiency_seeds=1, phi3_goals=0, accepting="car_phi1_fin", random_episodes=2,
+                   infeasibility_trials=2, learning_starts=100),
+    "small": Budget("small", "small", steps=10_000, seeds=3, points=5, episodes=5, eval_episodes=5,
+                    learning=("car_phi1_fin",), feasibility=("car_phi1_fin",), feasibility_steps=15_000,
+                    feasibility_episodes=20, efficiency=("car_phi1_fin",),
+                    efficiency_steps=20_000, efficiency_seeds=1, phi3_goals=0, accepting="car_phi1_fin",
+                    random_episodes=20, infeasibility_trials=50),
+    "paper": Budget("paper", "paper", steps=30_000, seeds=3, points=6, episodes=20, eval_episodes=20,
+                    learning=("car_phi1_fin", "car_phi1_inf", "drone_phi2_fin", "drone_phi2_inf"),
+                    feasibility=("car_phi1_inf", "drone_phi2_inf"), feasibility_steps=60_000,
+                    feasibility_episodes=50, efficiency=("car_phi1_fin", "drone_phi2_fin"),
+                    efficiency_steps=60_000, efficiency_seeds=3, phi3_goals=12, accepting="car_phi1_fin",
+                    random_episodes=100, infeasibility_trials=50),
+}
+
+
+def budget(name: str, **changes) -> Budget:
+    """``BUDGETS[name]`` with ``changes`` (``None`` values ignored)."""
+    if name not in BUDGETS:
+        raise ValueError(f"unknown budget {name!r} (expected one of {', '.join(BUDGETS)})")
+    return replace(BUDGETS[name], **{k: v for k, v in changes.items() if v is not None})
