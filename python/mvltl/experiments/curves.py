@@ -4,7 +4,8 @@ Every method trains on the same sealed (infeasible) world with the same SAC sett
 same total number of environment steps: D-RRT* and NED one policy per reach-avoid piece of the
 plan (``steps`` each), G-RRT* and TL one policy for the whole task (``steps`` x pieces). At
 ``points`` equally spaced fractions of the budget the whole chained policy is rebuilt from the
-snapshots and executed from the start under the runtime monitor; an episode succeeds when it
+snapshots (each policy: its best so far by its own periodic evaluation, runs.py) and executed
+from the start under the runtime monitor; an episode succeeds when it
 collides with nothing and its monitored violation is the plan's minimum (the paper's goal:
 minimally violating, not merely moving). Curves are the mean ± std over seeds.
 """
@@ -62,7 +63,8 @@ def _plot(name: str, title: str, rows: list[dict], path: Path) -> None:
     ax_s.set_title(f"{title}: success (no collision, violation = plan minimum)", fontsize=9)
     ax_r.set_xlabel("environment steps (all policies of the method)")
     ax_r.set_ylabel("evaluation return (each method's own reward)")
-    ax_r.set_title("return (scales differ between methods)", fontsize=9)
+    ax_r.set_yscale("symlog", linthresh=1.0)     # the methods' goal rewards differ by orders of magnitude
+    ax_r.set_title("return (symlog; scales differ between methods)", fontsize=9)
     ax_s.legend(fontsize=8)
     fig.tight_layout()
     save_figure(fig, path, dpi=110)
@@ -152,7 +154,8 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
         f"piece's goal; the paper's D-NED) train one policy per reach-avoid piece of the plan with "
         f"{budget.steps:,} steps each; G-RRT* (the tube over the whole lasso) and TL (automaton-based reward, "
         f"Cai et al.) train one policy for the whole task with {budget.steps:,} × (number of pieces) steps. "
-        f"At {budget.points} points along the budget the chained policy is rebuilt from snapshots and run "
+        f"At {budget.points} points along the budget the chained policy is rebuilt from snapshots (each "
+        f"policy: its best so far by its own periodic evaluation, the same rule for every method) and run "
         f"{budget.episodes} times from the start under the runtime monitor: success = no collision and "
         f"monitored violation = the plan's minimum. {budget.seeds} seeds; mean ± std. The goal g2 is sealed.",
         "",

@@ -145,4 +145,12 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
             fmt = (lambda x, u="s": "-" if x is None else f"{x:,.0f} {u}".strip())
             lines.append(f"| {scenarios[n].title} | {LABELS[method]} | {v['reached']}/{v['segments']} | "
                          f"{fmt(v['median_wall'])} | {fmt(v['mean_wall'])} | {fmt(v['median_steps'], '')} |")
+    lines += ["", "Claim: D-RRT* trains each reach-avoid segment faster than D-NED (at least as many segments reach "
+              "90 %, and a lower median wall time among them):", ""]
+    for n in scenarios:
+        ours, ned = s[f"{n}/D-RRT*"], s[f"{n}/NED"]
+        holds = (ours["reached"] >= ned["reached"] and ours["median_wall"] is not None
+                 and (ned["median_wall"] is None or ours["median_wall"] < ned["median_wall"]))
+        lines.append(f"- {scenarios[n].title}: {'**holds**' if holds else '**does not hold**'} "
+                     f"({ours['reached']} vs {ned['reached']} segments reached 90 %)")
     write_section(md, SECTION, lines, [("training efficiency", fig)])

@@ -8,9 +8,10 @@ the experiments share runs (the efficiency study reads the learning-curve runs) 
 interrupted experiment resumes (unfinished jobs continue from their checkpoints).
 
 Every policy keeps snapshots (``TrainConfig.snapshot_every``) at ``points`` equally spaced step
-counts; ``evaluate_snapshots`` rebuilds the whole chained policy from the snapshots at each point
-and runs it under the monitor, which gives learning curves of the *task* (not of one segment) at
-equal total environment steps for every method.
+counts; ``evaluate_snapshots`` rebuilds the whole chained policy at each point (each policy: its
+best snapshot so far by its own periodic evaluation, the rule ``mvltl train`` uses for
+``model.zip``) and runs it under the monitor, which gives learning curves of the *task* (not of
+one segment) at equal total environment steps for every method.
 """
 from __future__ import annotations
 
@@ -30,6 +31,8 @@ __all__ = ["Run", "PLAN_CLEARANCE", "plan_world", "train_runs", "evaluate_snapsh
 PLAN_CLEARANCE = 0.1
 #: Seeds of the evaluation episodes (different from the training runs' own evaluations).
 EPISODE_SEED = 1000
+#: How a point picks each policy's snapshot (``_snapshot``); part of the cache key of curve.json.
+SELECTION = "best-so-far"
 
 
 def _slug(method: str) -> str:
@@ -173,23 +176,21 @@ def snapshot_steps(manifest: dict) -> list[int]:
     return [every * k for k in range(1, int(cfg["steps"]) // every + 1)]
 
 
-def _snapshot(job_dir: Path, steps: int) -> Path:
-    """The policy at ``steps``: the snapshot at that count, or the last one before it (a policy
-    that stopped early at 100 % keeps its last snapshot)."""
-    snaps = sorted(((int(p.stem.split("_")[1]), p) for p in (job_dir / "snapshots").glob("model_*.zip")))
-    before = [p for s, p in snaps if s <= steps]
-    if not before:
-        raise FileNotFoundError(f"{job_dir}: no snapshot at or before {steps} steps")
-    return before[-1]
-
-
-def _own_return(job_dir: Path, steps: int) -> float | None:
-    """The policy's own evaluation return (its reward, unscaled) at ``steps`` (log.csv)."""
+def _snapshot(job_dir: Path, steps: int) -> tuple[Path, float]:
+    """The policy a run would deploy after ``steps`` steps and its own evaluation return: the
+    snapshot of its best periodic evaluation so far (ties: the later one), as ``mvltl train``
+    keeps ``model.zip``; the same rule for every method. A policy that stopped early keeps its
+    last snapshot."""
     import csv
 
     with (job_dir / "log.csv").open() as f:
         rows = [r for r in csv.DictReader(f) if int(r["steps"]) <= steps]
-    return float(rows[-1]["eval_return"]) if rows else None
+    snaps = {int(p.stem.split("_")[1]): p for p in (job_dir / "snapshots").glob("model_*.zip")}
+    rows = [r for r in rows if int(r["steps"]) in snaps]
+    if not rows:
+        raise FileNotFoundError(f"{job_dir}: no evaluated snapshot at or before {steps} steps")
+    best = rows[max(range(len(rows)), key=lambda i: (float(rows[i]["eval_success"]), i))]
+    return snaps[int(best["steps"])], float(best["eval_return"])
 
 
 def _evaluate_one(folder: str, episodes: int) -> list[dict]:
@@ -209,10 +210,11 @@ def _evaluate_one(folder: str, episodes: int) -> list[dict]:
     jobs = [SegmentJob(**e["job"]) for e in manifest["jobs"]]
     points = []
     for k, steps in enumerate(snapshot_steps(manifest), start=1):
-        models = [SAC.load(str(_snapshot(Path(j.out_dir), steps)), device="cpu") for j in jobs]
+        chosen = [_snapshot(Path(j.out_dir), steps) for j in jobs]
+        models = [SAC.load(str(path), device="cpu") for path, _ in chosen]
         policy = ChainedPolicy(jobs, models, laps=int(manifest.get("laps", 1)))
         ev = evaluate_chain(policy, episodes, seed=EPISODE_SEED, progress=False)
-        returns = [r for r in (_own_return(Path(j.out_dir), steps) for j in jobs) if r is not None]
+        returns = [ret for _, ret in chosen]
         points.append(dict(point=k, steps_per_policy=steps, total_steps=steps * len(jobs),
                            success_rate=ev["success_rate"], mean_violation=ev["mean_violation"],
                            collisions=ev["collisions"], timeouts=ev["timeouts"], plan_minimum=ev["plan_minimum"],
@@ -234,7 +236,7 @@ def evaluate_snapshots(runs: Sequence[Run], root: Path, episodes: int, workers: 
         f = run.folder(root) / "curve.json"
         try:
             cached = json.loads(f.read_text())
-            if cached.get("episodes") == episodes:
+            if cached.get("episodes") == episodes and cached.get("selection") == SELECTION:
                 out[i] = cached["points"]
                 continue
         except (OSError, json.JSONDecodeError):
@@ -254,7 +256,7 @@ def evaluate_snapshots(runs: Sequence[Run], root: Path, episodes: int, workers: 
                 i = futures[fut]
                 out[i] = fut.result()
                 atomic_write_text(runs[i].folder(root) / "curve.json",
-                                  json.dumps(dict(episodes=episodes, points=out[i]), indent=1) + "\n")
+                                  json.dumps(dict(episodes=episodes, selection=SELECTION, points=out[i]), indent=1) + "\n")
                 if bar is not None:
                     bar.update(1)
         if bar is not None:
