@@ -24,7 +24,7 @@ from typing import Sequence
 
 from .scenarios import METHODS, Budget, Scenario
 
-__all__ = ["Run", "PLAN_CLEARANCE", "plan_world", "train_runs", "evaluate_snapshots", "snapshot_steps"]
+__all__ = ["Run", "PLAN_CLEARANCE", "plan_world", "world_spec", "train_runs", "evaluate_snapshots", "snapshot_steps"]
 
 #: Margin (m) the experiments plan with around the robot, as ``mvltl demo`` (policies track the
 #: plan with some error).
@@ -39,16 +39,25 @@ def _slug(method: str) -> str:
     return method.lower().replace("*", "star").replace("-", "_")
 
 
+def world_spec(scenario: Scenario, world: str):
+    """The spec of ``scenario``'s ``world`` with the scenario's task."""
+    from mvltl.planning import load_spec, parse_spec
+
+    path = scenario.spec_file(world)
+    data = json.loads(load_spec(path).to_json())
+    data["task"] = scenario.task
+    return parse_spec(json.dumps(data), path)
+
+
 def plan_world(scenario: Scenario, world: str, root: Path):
     """The plan of ``scenario`` in its ``world`` ("sealed" or "feasible"), made once and kept in
     ``<root>/<scenario>/<world>/plan.json`` (planner seed 0, clearance ``PLAN_CLEARANCE``)."""
-    from mvltl.planning import Plan, load_spec, plan
+    from mvltl.planning import Plan, plan
 
     path = root / scenario.name / world / "plan.json"
     if path.exists():
         return Plan.load(path)
-    spec = load_spec(scenario.spec if world == "sealed" else scenario.feasible_spec)
-    result = plan(spec, task=scenario.task, seed=0, clearance=PLAN_CLEARANCE)
+    result = plan(world_spec(scenario, world), seed=0, clearance=PLAN_CLEARANCE)
     if not result.found:
         raise RuntimeError(f"{scenario.name} ({world}): the planner found no plan")
     result.save(path)
@@ -103,20 +112,13 @@ class Run:
         return TrainConfig(**changes)
 
     def jobs(self, root: Path):
-        from mvltl.planning import load_spec
+        """(plan, spec, the ``SegmentJob`` list) of this run."""
+        from mvltl.training.config import TrainConfig
         from mvltl.training.tasks import chain_units, jobs_for_plan
 
         plan = plan_world(self.scenario, self.world, root)
-        spec = load_spec(self.scenario.spec if self.world == "sealed" else self.scenario.feasible_spec)
-        spec_dict = json.loads(spec.to_json())
-        spec_dict["task"] = self.scenario.task
-        from mvltl.planning import parse_spec
-
-        spec = parse_spec(json.dumps(spec_dict), str(self.scenario.spec))
-        from mvltl.training.config import TrainConfig
-
-        pieces = len(chain_units(plan, TrainConfig().split_length))
-        cfg = self.config(pieces)
+        spec = world_spec(self.scenario, self.world)
+        cfg = self.config(len(chain_units(plan, TrainConfig().split_length)))
         return plan, spec, jobs_for_plan(plan, spec, self.scenario.robot, self.reward, cfg,
                                          str(self.folder(root).resolve()), seed=1_000_003 * self.seed, laps=1)
 

@@ -42,6 +42,12 @@ class Scenario:
     feasible_spec: str
     task: str
 
+    def spec_file(self, world: str) -> str:
+        """The spec file of ``world``: "sealed" (the paper's) or "feasible" (walls removed)."""
+        if world not in ("sealed", "feasible"):
+            raise ValueError(f"unknown world {world!r} (expected 'sealed' or 'feasible')")
+        return self.spec if world == "sealed" else self.feasible_spec
+
     @property
     def finite(self) -> bool:
         return "G F" not in self.task and "GF" not in self.task
