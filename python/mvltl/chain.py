@@ -22,11 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from .monitor import TraceMonitor, plan_violation_for_laps
+from .training.manifest import MANIFEST
 from .training.tasks import SegmentJob, job_step_limit, make_eval_env, segment_reward
 
 __all__ = ["ChainedPolicy", "Episode", "evaluate_chain", "summary_line"]
-
-MANIFEST = "train.json"
 
 
 @dataclass

@@ -29,8 +29,13 @@ def _cmd_infeasibility(args: argparse.Namespace) -> int:
         results_md=None if args.no_report else args.results_md,
         figure=None if args.no_report else args.figure,
     )
+    return _infeasibility_verdict(result, args.out, None if args.no_report else (args.results_md, args.figure))
+
+
+def _infeasibility_verdict(result: dict, out: str, report: tuple[str, str] | None) -> int:
+    """Print the study's table and its pass line; exit status 0 when every relaxed plan was found within 1 s."""
     experiments.print_summary(result)
-    print(f"\nrecords: {args.out}/results.json" + ("" if args.no_report else f"; report: {args.results_md}, {args.figure}"))
+    print(f"\nrecords: {out}/results.json" + ("" if report is None else f"; report: {report[0]}, {report[1]}"))
     s = result["summary"]
     ok = all(s[f"{t}/relaxed"]["success"] == 1.0 and s[f"{t}/relaxed"]["max_time_s"] < 1.0 for t in result["config"]["tasks"])
     print(("PASS" if ok else "FAIL") + "  relaxed: 100% success and every plan < 1 s")
@@ -91,12 +96,12 @@ def _cmd_all(args: argparse.Namespace) -> int:
     t0 = time.monotonic()
     for name in experiments.EXPERIMENTS:
         _run_one(name, args, budget)
-    inf = argparse.Namespace(trials=None, budget=args.budget, goals=12, seed=0, out=f"{args.out}/infeasibility",
-                             iterations=2000, time_limit=0.75, seal_probability=0.05, quiet=args.quiet,
-                             no_report=args.no_report, results_md=args.results_md,
-                             figure=f"{args.figures}/infeasibility.png")
     print(f"== experiment infeasibility (budget {budget.name})", flush=True)
-    code = _cmd_infeasibility(inf)
+    out, figure = f"{args.out}/infeasibility", f"{args.figures}/infeasibility.png"
+    result = experiments.infeasibility(trials=budget.infeasibility_trials, out_dir=out, progress=not args.quiet,
+                                       results_md=None if args.no_report else args.results_md,
+                                       figure=None if args.no_report else figure)
+    code = _infeasibility_verdict(result, out, None if args.no_report else (args.results_md, figure))
     print(f"all experiments: {time.monotonic() - t0:.0f} s" + ("" if args.no_report else f"; report: {args.results_md}"))
     return code
 
@@ -131,7 +136,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                     "Exit status 0 when every relaxed plan is found within 1 s.",
     )
     inf.add_argument("--budget", choices=list(experiments.BUDGETS), default="paper",
-                     help="tiny: 2 trials; small: 10 trials; paper: 50 trials (default)")
+                     help="; ".join(f"{b.name}: {b.infeasibility_trials} trials" for b in experiments.BUDGETS.values())
+                     + " (default paper)")
     inf.add_argument("--trials", type=int, help="number of trials (overrides --budget)")
     inf.add_argument("--goals", type=int, default=12, help="goal regions per trial (default 12)")
     inf.add_argument("--seed", type=int, default=0, help="seed of the random workspaces (default 0)")

@@ -28,7 +28,7 @@ def train_plan(plan, spec, robot: str, reward: str, config, out_dir, *, workers:
     """Train the policies of ``plan`` (one per segment, or one for the lasso) into ``out_dir``;
     writes ``train.json`` and returns it as a dict (``results``: one record per job)."""
     from .planning import load_spec
-    from .atomic import atomic_write_text
+    from .training.manifest import MANIFEST, write_manifest
     from .training.pool import train_jobs
     from .training.tasks import jobs_for_plan
 
@@ -43,12 +43,9 @@ def train_plan(plan, spec, robot: str, reward: str, config, out_dir, *, workers:
     results = train_jobs(jobs, workers=workers, backend=backend, address=address, resume=resume, progress=progress)
     entries = [dict(job=asdict(j)) for j in jobs]
     if segments is not None:
-        entries, results = _merge_with_earlier(out / "train.json", plan, entries, results)
-    manifest = dict(robot=robot, reward=reward, laps=laps, backend=backend, workers=workers,
-                    wall_s=round(time.monotonic() - t0, 3), config=config.to_dict(),
-                    jobs=entries, results=results)
-    atomic_write_text(out / "train.json", json.dumps(manifest, indent=1) + "\n")
-    return manifest
+        entries, results = _merge_with_earlier(out / MANIFEST, plan, entries, results)
+    return write_manifest(out, entries, results, robot=robot, reward=reward, laps=laps, backend=backend,
+                          workers=workers, wall_s=time.monotonic() - t0, config=config.to_dict())
 
 
 def _merge_with_earlier(manifest_file: Path, plan, entries: list[dict], results: list[dict]):

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .report import machine_line, write_section
-from .runs import Run, plan_world, train_runs
+from .runs import Run, plan_world, train_runs, world_spec
 from .scenarios import Budget, Scenario, scenarios_for
 
 __all__ = ["accepting_sets", "exact_accepting_visits", "SECTION"]
@@ -73,15 +73,14 @@ def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results
     import mvltl
     from mvltl.chain import ChainedPolicy
     from mvltl.monitor import TraceMonitor
-    from mvltl.planning import load_spec
     from mvltl.plotting import plot_plan
     from mvltl.training.tasks import job_step_limit
 
     root, figures = Path(root), Path(figures)
     scen = (scenarios or scenarios_for(budget.world))[budget.accepting]
     plan = plan_world(scen, "sealed", root)
-    spec = load_spec(scen.spec)
-    strict = mvltl.plan(spec, task=scen.task, seed=0, relax=False)
+    spec = world_spec(scen, "sealed")
+    strict = mvltl.plan(spec, seed=0, relax=False)
     nba = plan.automaton
     run = Run.for_budget(scen, "sealed", "D-RRT*", 0, budget)      # the learning-curve run when shared
     train_runs([run], root, workers=workers, progress=progress)

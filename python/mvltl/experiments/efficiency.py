@@ -139,10 +139,12 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
         "| task | method | segments reaching 90 % | median wall to 90 % per segment | mean | median steps to 90 % |",
         "|---|---|---|---|---|---|",
     ]
+    def fmt(x, unit="s"):
+        return "-" if x is None else f"{x:,.0f} {unit}".strip()
+
     for n in scenarios:
         for method in METHODS:
             v = s[f"{n}/{method}"]
-            fmt = (lambda x, u="s": "-" if x is None else f"{x:,.0f} {u}".strip())
             lines.append(f"| {scenarios[n].title} | {LABELS[method]} | {v['reached']}/{v['segments']} | "
                          f"{fmt(v['median_wall'])} | {fmt(v['mean_wall'])} | {fmt(v['median_steps'], '')} |")
     lines += ["", "Claim: D-RRT* trains each reach-avoid segment faster than D-NED (at least as many segments reach "

@@ -1,7 +1,6 @@
-"""The paper's experiments as functions (``mvltl experiment ...`` on the command line).
-
-``infeasibility``: Sec. V, "5.5 Infeasibility Analysis". The paper samples 12 obstacle-free
-goal regions at random in a cluttered workspace, plans for
+"""The infeasibility study (``mvltl experiment infeasibility``): Sec. V, "5.5 Infeasibility
+Analysis". The paper samples 12 obstacle-free goal regions at random in a cluttered workspace,
+plans for
 
 * phi_3,fin = G !o & F(g1 & F(g2 & ... & F g12))      (visit them in order), and
 * phi_3,inf = G !o & GF g1 & GF g2 & ... & GF g12     (visit each infinitely often),
@@ -336,7 +335,7 @@ def summarize(result: dict) -> dict:
     return out
 
 
-SECTION = "## Infeasibility study"
+SECTION = "Infeasibility study"
 
 
 def _table(result: dict) -> str:
@@ -386,16 +385,12 @@ def write_report(result: dict, results_md: str | Path | None = "docs/results.md"
         _chart(result, figure)
     if results_md is None:
         return
-    md = Path(results_md)
     from .report import machine_line, write_section
-
     from .scenarios import BUDGETS
 
     budget = next((b.name for b in BUDGETS.values() if b.infeasibility_trials == len(result["trials"])), None)
     cmd = "mvltl experiment infeasibility" + (f" --budget {budget}" if budget else f" --trials {len(result['trials'])}")
     body = [
-        SECTION,
-        "",
         "The paper's Sec. V-5.5 (`mvltl.experiments.infeasibility`; run with "
         f"`{cmd}`, {result.get('wall_s', 0):.0f} s). Tasks: φ3,fin = `{cfg['tasks']['phi3_fin']}`, "
         f"φ3,inf = `G !o & GF g1 & ... & GF g{cfg['goals']}`. Workspace: {cfg['workspace']}. "
@@ -404,7 +399,7 @@ def write_report(result: dict, results_md: str | Path | None = "docs/results.md"
         _table(result),
         "",
     ]
-    write_section(md, SECTION.removeprefix("## "), body[2:], [] if figure is None else [("infeasibility study", Path(figure))])
+    write_section(results_md, SECTION, body, [] if figure is None else [("infeasibility study", figure)])
 
 
 def _chart(result: dict, path: Path) -> None:

@@ -77,9 +77,9 @@ class Run:
     early_stop: bool = True
 
     @classmethod
-    def for_budget(cls, scenario: Scenario, world: str, method: str, seed: int, budget: Budget,
-                   steps: int | None = None) -> "Run":
-        return cls(scenario, world, method, seed, steps or budget.steps, budget.points, budget.eval_episodes,
+    def for_budget(cls, scenario: Scenario, world: str, method: str, seed: int, budget: Budget) -> "Run":
+        """The run of the learning curves (``budget.steps``, ``budget.points``)."""
+        return cls(scenario, world, method, seed, budget.steps, budget.points, budget.eval_episodes,
                    budget.learning_starts)
 
     @property
@@ -111,26 +111,31 @@ class Run:
             changes["learning_starts"] = self.learning_starts
         return TrainConfig(**changes)
 
+    def _pieces(self, root: Path) -> int:
+        from mvltl.training.config import TrainConfig
+        from mvltl.training.tasks import chain_units
+
+        return len(chain_units(plan_world(self.scenario, self.world, root), TrainConfig().split_length))
+
     def jobs(self, root: Path):
         """(plan, spec, the ``SegmentJob`` list) of this run."""
-        from mvltl.training.config import TrainConfig
-        from mvltl.training.tasks import chain_units, jobs_for_plan
+        from mvltl.training.tasks import jobs_for_plan
 
         plan = plan_world(self.scenario, self.world, root)
         spec = world_spec(self.scenario, self.world)
-        cfg = self.config(len(chain_units(plan, TrainConfig().split_length)))
-        return plan, spec, jobs_for_plan(plan, spec, self.scenario.robot, self.reward, cfg,
+        return plan, spec, jobs_for_plan(plan, spec, self.scenario.robot, self.reward, self.config(self._pieces(root)),
                                          str(self.folder(root).resolve()), seed=1_000_003 * self.seed, laps=1)
 
     def manifest(self, root: Path) -> dict | None:
         """The run's ``train.json`` when it finished with this configuration, else None."""
-        f = self.folder(root) / "train.json"
+        from mvltl.training.manifest import MANIFEST
+
         try:
-            m = json.loads(f.read_text())
+            m = json.loads((self.folder(root) / MANIFEST).read_text())
         except (OSError, json.JSONDecodeError):
             return None
-        _, _, jobs = self.jobs(root)
-        if m.get("config") != jobs[0].config or len(m.get("results", [])) != len(jobs):
+        pieces = self._pieces(root)
+        if m.get("config") != self.config(pieces).to_dict() or len(m.get("results", [])) != (1 if self.whole_task else pieces):
             return None
         if any(r.get("status") != "ok" for r in m["results"]):
             return None
@@ -141,7 +146,7 @@ def train_runs(runs: Sequence[Run], root: Path, workers: int = 2, progress: bool
     """Train every run not finished yet, all their jobs in one pool (``workers`` at a time);
     returns each run's manifest (``train.json`` content), in order. A failed job fails the
     experiment with its error (rerunning the command resumes the unfinished jobs)."""
-    from mvltl.atomic import atomic_write_text
+    from mvltl.training.manifest import write_manifest
     from mvltl.training.pool import train_jobs
 
     todo, all_jobs = [], []
@@ -158,13 +163,12 @@ def train_runs(runs: Sequence[Run], root: Path, workers: int = 2, progress: bool
         for run, plan, jobs in todo:
             out = run.folder(root)
             plan.save(out / "plan.json")
-            manifest = dict(robot=run.scenario.robot, reward=run.reward, laps=1, backend="process",
-                            workers=workers, wall_s=round(time.monotonic() - t0, 3), config=jobs[0].config,
-                            jobs=[dict(job=asdict(j)) for j in jobs],
-                            results=[by_dir.get(j.out_dir, dict(status="failed", error="no result")) for j in jobs],
-                            experiment=dict(scenario=run.scenario.name, world=run.world, method=run.method,
-                                            seed=run.seed, steps=run.steps))
-            atomic_write_text(out / "train.json", json.dumps(manifest, indent=1) + "\n")
+            write_manifest(out, [dict(job=asdict(j)) for j in jobs],
+                           [by_dir.get(j.out_dir, dict(status="failed", error="no result")) for j in jobs],
+                           robot=run.scenario.robot, reward=run.reward, laps=1, backend="process", workers=workers,
+                           wall_s=time.monotonic() - t0, config=jobs[0].config,
+                           experiment=dict(scenario=run.scenario.name, world=run.world, method=run.method,
+                                           seed=run.seed, steps=run.steps))
         if failed:
             raise RuntimeError(f"{len(failed)} training job(s) failed, e.g. {failed[0].get('name')}: "
                                f"{failed[0].get('error')} (rerun the experiment to resume)")
@@ -208,7 +212,9 @@ def _evaluate_one(folder: str, episodes: int) -> list[dict]:
     from mvltl.training.tasks import SegmentJob
 
     torch.set_num_threads(1)
-    manifest = json.loads((Path(folder) / "train.json").read_text())
+    from mvltl.training.manifest import MANIFEST
+
+    manifest = json.loads((Path(folder) / MANIFEST).read_text())
     jobs = [SegmentJob(**e["job"]) for e in manifest["jobs"]]
     points = []
     for k, steps in enumerate(snapshot_steps(manifest), start=1):

@@ -5,6 +5,7 @@
 * ``worker``      ``train_segment``: one SAC run (evaluations, checkpoints, log, curve, model)
 * ``checkpoint``  checkpoints (atomic, through ``mvltl.atomic``)
 * ``pool``        ``train_jobs``: jobs in parallel, local processes or Ray
+* ``manifest``    ``train.json`` of a training folder (``write_manifest``)
 
 Importing this package does not import torch; the worker does, in its own process.
 """
