@@ -83,7 +83,8 @@ def test_snapshots_are_kept_at_every_point(ran):
     every = b.steps // b.points
     job = next((ran["dir"] / "runs" / "car_tiny_fin" / "sealed" / "d_rrtstar").glob("*/segment_00*"))
     snaps = sorted(int(p.stem.split("_")[1]) for p in (job / "snapshots").glob("model_*.zip"))
-    assert snaps == [every * k for k in range(1, b.points + 1)] or snaps[-1] <= b.steps
+    # one per evaluation point, from the first on; fewer only when the policy stopped early
+    assert snaps and snaps == [every * k for k in range(1, len(snaps) + 1)] and snaps[-1] <= b.steps
 
 
 def test_runs_are_shared_not_retrained(ran):
