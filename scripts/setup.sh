@@ -25,7 +25,8 @@ APT_PACKAGES=(
   build-essential
   libeigen3-dev        # linear algebra
   libfcl-dev           # collision checking
-  libompl-dev          # nearest neighbours, samplers, RRT* baselines
+  libompl-dev          # RRT* baseline of the planner benchmark
+  libnanoflann-dev     # k-d tree: nearest / near queries of the planner
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev   # OMPL's CMake config links these
   catch2               # C++ tests (v2 on Debian 12)
   nlohmann-json3-dev   # plan / spec JSON

@@ -193,17 +193,19 @@ class Grower {
   // state is closest to the target toward a region its next transition's guard requires.
   bool sample(Point& from, Point& target) {
     std::uniform_real_distribution<double> u01(0.0, 1.0);
-    if (u01(rng_) < goal_bias_ && biased(from, target)) return true;
+    if (u01(rng_) < goal_bias_ && biased(from, target, u01(rng_) < kLeastViolationShare)) return true;
     target = uniform_point();
     from = tree_.position(tree_.nearest(target)).x;
     return true;
   }
 
-  bool biased(Point& from, Point& target) {
-    // The most promising automaton states: those not dominated in (least violation so far,
-    // distance to the target); one of them at random. Least violation alone would keep
-    // pushing at a sealed goal forever; distance alone would spread violation (in the relaxed
-    // product every state is reached at once, by violating).
+  // The most promising automaton states: those not dominated in (least violation so far,
+  // distance to the target). With `least`, the one of least violation (the first feasible plan
+  // comes from it), unless no free route leads from its nodes to the region it needs; else one
+  // of them at random. Least violation alone would keep pushing at a sealed goal forever;
+  // distance alone would spread violation (in the relaxed product every state is reached at
+  // once, by violating).
+  bool biased(Point& from, Point& target, bool least) {
     std::vector<int> pareto;
     for (int q = 0; q < product_.num_states(); ++q) {
       const int d = target_dist_[static_cast<std::size_t>(q)];
@@ -218,7 +220,10 @@ class Grower {
       if (!dominated) pareto.push_back(q);
     }
     if (pareto.empty()) return false;
-    const int best_q = pareto[std::uniform_int_distribution<std::size_t>(0, pareto.size() - 1)(rng_)];
+    int best_q = pareto[std::uniform_int_distribution<std::size_t>(0, pareto.size() - 1)(rng_)];
+    if (least)
+      for (int q : pareto)
+        if (tree_.best_violation(q) < tree_.best_violation(best_q)) best_q = q;
     std::vector<int> closer;
     for (int q2 : product_.successors(best_q))
       if (q2 != best_q && target_dist_[static_cast<std::size_t>(q2)] >= 0 &&
@@ -250,6 +255,7 @@ class Grower {
         const int d = world_.guide.distance(tree_.position(tree_.node(w).pos).x, *name);
         if (d >= 0 && (best_d < 0 || d < best_d)) { v = w; best_d = d; }
       }
+      if (least && best_d < 0) return biased(from, target, false);  // sealed off: pay violation elsewhere
     }
     from = tree_.position(tree_.node(v).pos).x;
     if (goal_point_ && target_dist_[static_cast<std::size_t>(q2)] == 0 && u01_(rng_) < 0.5) {
@@ -325,6 +331,7 @@ class Grower {
  public:
   std::optional<Point> goal_point_;  // suffix trees: the root position to return to
   double goal_bias_ = 0.9;           // set from the options; lowered for refinement
+  static constexpr double kLeastViolationShare = 0.75;  // of the biased samples (measured: docs/benchmarks.md)
 
  private:
   const World& world_;
