@@ -191,3 +191,21 @@ def test_state_count_against_spot(capsys):
               f"{len(worse)} formulas bigger than Spot's")
         for d, text, a, b in worse[:5]:
             print(f"    +{d}: {a} vs {b}  {text}")
+
+
+def test_obligations_are_no_bigger_than_their_minimal_wdba():
+    """For obligation properties (Spot's Manna-Pnueli classes B, G, S, O) the translation is at
+    most as big as the minimal weak deterministic automaton (Spot's minimize_wdba): ours builds
+    it and keeps it when it is smaller than the tableau's automaton (automata/wdba.hpp)."""
+    failures = []
+    checked = 0
+    for text, f in formulas():
+        if spot.mp_class(f) not in "BGSO":
+            continue
+        checked += 1
+        ours = mvltl.translate(text).num_states
+        wdba = spot.minimize_wdba(spot.translate(f))
+        if ours > wdba.num_states():
+            failures.append((text, f"{ours} states, minimal WDBA {wdba.num_states()}"))
+    assert checked > 100
+    assert not failures, _report("obligations vs minimize_wdba", failures, checked)

@@ -5,8 +5,10 @@
 #include <map>
 #include <unordered_map>
 
+#include "generalized.hpp"
 #include "mvltl/automata/analysis.hpp"
 #include "mvltl/automata/reduce.hpp"
+#include "mvltl/automata/wdba.hpp"
 #include "mvltl/ltl/parser.hpp"
 #include "mvltl/ltl/printer.hpp"
 #include "mvltl/ltl/simplify.hpp"
@@ -16,6 +18,8 @@ namespace {
 
 using ltl::Formula;
 using ltl::Op;
+using detail::GEdge;
+using detail::Generalized;
 
 // ---------------------------------------------------------------------------
 // Tableau terms (Couvreur 1999, in the style of Spot's ltl2tgba_fm).
@@ -202,20 +206,6 @@ class Tableau {
   }
 };
 
-// ---------------------------------------------------------------------------
-// The generalised automaton: states are formulas, one acceptance set per eventuality.
-struct GEdge {
-  int dst;
-  Guard guard;
-  std::vector<std::pair<int, Guard>> acc;  // (set, letters fulfilling it); absent: all of guard
-};
-
-struct Generalized {
-  std::vector<Formula> states;
-  std::vector<std::vector<GEdge>> edges;
-  int num_sets = 0;
-};
-
 Generalized build_tgba(Formula init, const std::vector<std::string>& aps) {
   Tableau tableau(aps);
   Generalized g;
@@ -334,6 +324,9 @@ Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps) {
   return out;
 }
 
+// Above this size the subset construction of minimize_obligation is not tried.
+constexpr int kMaxObligationStates = 64;
+
 }  // namespace
 
 Buchi translate(ltl::Formula f, const TranslateOptions& options) {
@@ -346,8 +339,20 @@ Buchi translate(ltl::Formula f, const TranslateOptions& options) {
   if (init->op == Op::False) {
     result = Buchi(aps, 1, 0);
   } else {
-    Buchi ba = degeneralize(build_tgba(init, aps), aps);
+    Generalized tgba = build_tgba(init, aps);
+    if (options.reduce) tgba = detail::reduce_generalized(tgba);
+    Buchi ba = degeneralize(tgba, aps);
     result = options.reduce ? reduce(ba) : remove_useless_states(ba);
+    if (options.reduce && options.minimize_obligations && result.num_states() <= kMaxObligationStates) {
+      TranslateOptions negated = options;
+      negated.minimize_obligations = false;
+      negated.state_based = false;
+      const Buchi negation = translate(ltl::mk_not(f), negated);
+      if (auto w = minimize_obligation(result, negation))
+        if (w->num_states() < result.num_states() ||
+            (w->num_states() == result.num_states() && w->num_edges() < result.num_edges()))
+          result = std::move(*w);
+    }
   }
   if (options.state_based) result = to_state_based(result);
   result.set_name(ltl::to_string(f));

@@ -13,8 +13,10 @@
 ///    which is what keeps `GF g1 & ... & GF gN` at one state and one term (no 2^N).
 /// 3. Degeneralisation to one acceptance set, per SCC, only on the sets an SCC needs,
 ///    skipping levels when a letter fulfils several sets at once.
-/// 4. Reductions: dead/unreachable states removed, edges merged, dominated edges
-///    dropped, states with equal futures merged (bisimulation quotient).
+/// 4. Reductions: the generalised automaton is quotiented by direct simulation before step 3;
+///    then dead/unreachable states removed, edges merged, dominated edges dropped, states with
+///    equal futures merged (bisimulation quotient), direct simulation again; for obligations
+///    the minimal weak deterministic automaton replaces the result when it is smaller.
 /// Cost: linear in the output automaton on the formulas of this project; exponential in
 /// the worst case, as every LTL translation.
 #include <string>
@@ -28,6 +30,9 @@ struct TranslateOptions {
   bool simplify = true;      ///< rewrite the formula first (ltl::simplify)
   bool state_based = false;  ///< return a classic NBA with accepting states (split by to_state_based)
   bool reduce = true;        ///< run the post-translation reductions
+  /// With `reduce`: for obligations, the minimal weak deterministic automaton when it is
+  /// smaller (automata/wdba.hpp; costs one more translation, of the negation, for the check).
+  bool minimize_obligations = true;
 };
 
 Buchi translate(ltl::Formula f, const TranslateOptions& options = {});

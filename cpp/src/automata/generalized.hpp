@@ -1,0 +1,34 @@
+#pragma once
+// Private to automata/: the transition-based generalised Büchi automaton that the tableau of
+// translate.cpp builds (states are formulas, one acceptance set per eventuality), and its
+// reduction by direct simulation before degeneralisation.
+#include <utility>
+#include <vector>
+
+#include "mvltl/automata/guard.hpp"
+#include "mvltl/ltl/formula.hpp"
+
+namespace mvltl::automata::detail {
+
+struct GEdge {
+  int dst;
+  Guard guard;
+  std::vector<std::pair<int, Guard>> acc;  // (set, letters fulfilling it); absent: all of guard
+};
+
+struct Generalized {
+  std::vector<ltl::Formula> states;  // state 0 is initial
+  std::vector<std::vector<GEdge>> edges;
+  int num_sets = 0;
+};
+
+/// Quotient of `g` by mutual direct simulation (a run of p is matched step by step by a run of
+/// q on the same letters, with at least the same acceptance sets on every transition), with
+/// "little brother" edges dropped and acceptance sets removed from transitions outside
+/// accepting SCCs, where they cannot matter. The language is unchanged. Reducing here, before
+/// degeneralisation, shrinks the Büchi automaton more than reducing it afterwards: each
+/// generalised state merged saves one state per degeneralisation level.
+/// Left as it is when it has more than `max_states` states or more than 64 sets.
+Generalized reduce_generalized(const Generalized& g, int max_states = 128);
+
+}  // namespace mvltl::automata::detail
