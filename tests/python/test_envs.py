@@ -19,8 +19,10 @@ DRONE_SPEC = ROOT / "examples" / "drone_phi1.yaml"
 
 @pytest.fixture(scope="module")
 def car_plan():
+    # 5 cm of clearance: edges of a plain plan may clear obstacles by millimetres, less than
+    # the scripted tracker's 2 cm tolerance (as mvltl demo plans with clearance for policies).
     spec = mvltl.load_spec(CAR_SPEC)
-    return spec, mvltl.plan(spec, seed=0, iterations=2000)
+    return spec, mvltl.plan(spec, seed=0, iterations=2000, clearance=0.05)
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +54,7 @@ def test_check_env_drone(drone_plan):
 
 def _tracker(env, tol=0.02, etol=0.03):
     """Turn-then-drive tracking of the segment's polyline (uses the env's true state; test only).
-    The plans' edges clear obstacles by millimetres, so corner-cutting pursuit would not do."""
+    The plans' edges clear obstacles by little, so corner-cutting pursuit would not do."""
     w = env.waypoints
     j = 1 if len(w) > 1 else 0
 
