@@ -25,7 +25,7 @@ from .monitor import TraceMonitor, plan_violation_for_laps
 from .training.manifest import MANIFEST
 from .training.tasks import SegmentJob, job_step_limit, make_eval_env, segment_reward
 
-__all__ = ["ChainedPolicy", "Episode", "evaluate_chain", "summary_line"]
+__all__ = ["ChainedPolicy", "Episode", "evaluate_chain", "model_path", "summary_line"]
 
 
 @dataclass
@@ -48,6 +48,9 @@ class Episode:
     timeouts: int
     steps: int
     wall_s: float
+    #: per switch to a policy after the first: (job key, the robot's state there, the outcome of
+    #: that policy's run); not in to_dict (training.handovers records them).
+    handovers: list = field(default_factory=list, repr=False)
 
     @property
     def success(self) -> bool:
@@ -55,6 +58,7 @@ class Episode:
 
     def to_dict(self) -> dict:
         d = asdict(self)
+        d.pop("handovers")
         d["success"] = self.success
         d["violation"] = None if not np.isfinite(self.violation) else float(self.violation)
         return d
@@ -63,6 +67,13 @@ class Episode:
         from .atomic import atomic_write_text
 
         return atomic_write_text(path, json.dumps(self.to_dict(), indent=1) + "\n")
+
+
+def model_path(train_dir: str | Path, job: SegmentJob) -> Path:
+    """Where ``job``'s ``model.zip`` is: in its ``out_dir``, or next to ``train.json`` when the
+    folder was moved since training."""
+    model_file = Path(job.out_dir) / "model.zip"
+    return model_file if model_file.exists() else Path(train_dir) / Path(job.out_dir).name / "model.zip"
 
 
 class ChainedPolicy:
@@ -105,10 +116,7 @@ class ChainedPolicy:
             raise ValueError(f"{manifest_file}: malformed ({type(e).__name__}: {e}); rerun mvltl train") from None
         models = []
         for job in jobs:
-            # The folder may have been moved since training: look next to train.json as well.
-            model_file = Path(job.out_dir) / "model.zip"
-            if not model_file.exists():
-                model_file = train_dir / Path(job.out_dir).name / "model.zip"
+            model_file = model_path(train_dir, job)
             if not model_file.exists():
                 raise FileNotFoundError(f"{model_file}: the model of {job.name} is missing "
                                         f"(did its training fail? see {model_file.parent / 'result.json'})")
@@ -162,12 +170,13 @@ class ChainedPolicy:
             monitor = TraceMonitor(self.plan.automaton, labeler_from_spec(first_job.spec_json), self.visits_needed())
             positions = [info["x"].tolist()]
             monitor.observe(info["x"])
-            segments, goals, timeouts, collided, steps = [], [], 0, False, 0
+            segments, goals, timeouts, collided, steps, handovers = [], [], 0, False, 0, []
             suffix = [] if self.whole_task else self._suffix_keys()
             laps_done, lap_clean = 0, True     # a lap counts when every suffix policy reached its goal
             for k, key in enumerate(order):
                 job, model = self.by_key[key]
                 if k > 0:
+                    handovers.append([key, env.handover_state(), None])
                     limit = job_step_limit(job)
                     obs = env.set_segment(job.segment, segment_reward(job, limit), max_steps=limit)
                 first = steps
@@ -189,6 +198,8 @@ class ChainedPolicy:
                     if terminated or truncated:
                         break
                 timeouts += outcome == "timeout"
+                if k > 0:
+                    handovers[-1][2] = outcome
                 if outcome == "reached" and job.index >= 0 and job.final_piece:
                     goals.append(self.plan.segments[job.index].goal)
                 segments.append(dict(index=job.index, piece=job.piece, first_step=first, last_step=steps,
@@ -204,7 +215,7 @@ class ChainedPolicy:
                               labels=[sorted(l) for l in monitor.labels], segments=segments,
                               violation=monitor.violation, plan_minimum=self.plan_minimum(), collided=collided,
                               goals_visited=goals, laps_completed=laps_done, timeouts=timeouts, steps=steps,
-                              wall_s=round(time.monotonic() - t0, 3))
+                              wall_s=round(time.monotonic() - t0, 3), handovers=[tuple(h) for h in handovers])
         finally:
             env.close()
         return episode, frames

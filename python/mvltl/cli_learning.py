@@ -106,6 +106,20 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_finetune(args: argparse.Namespace) -> int:
+    from .training.handovers import HANDOVERS, finetune
+
+    manifest = finetune(args.train_dir, args.out, episodes=args.episodes, steps=args.budget, workers=args.workers,
+                        backend=args.backend, address=args.address, seed=args.seed, progress=not args.quiet)
+    done = json.loads((Path(args.out) / HANDOVERS).read_text())["pieces"]
+    print(f"{'piece':<12} {'hand-overs':>10} {'failed':>7}  action")
+    for p in done:
+        print(f"{p['name']:<12} {p['handovers']:>10} {p['failures']:>7}  {'fine-tuned' if p['finetuned'] else 'kept'}")
+    failed = _print_results(dict(results=[r for r, p in zip(manifest["results"], done) if p["finetuned"]]))
+    print(f"wrote {args.out}/train.json; evaluate with: mvltl eval {args.out}")
+    return 1 if failed else 0
+
+
 def _run_and_report(policy, args, out_dir: Path) -> dict:
     from .envs import save_rollout
     from .plotting import plot_plan
@@ -191,7 +205,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     if failed:
         print(f"mvltl demo: {failed} segment(s) failed to train", file=sys.stderr)
         return 1
-    policy = ChainedPolicy.load(out, laps=args.laps)
+    final, tuned_rounds = _finetune_rounds(out, args)
+    policy = ChainedPolicy.load(final, laps=args.laps)
     print("[3/4] running the chained policy once")
     run_args = argparse.Namespace(seed=args.seed, gif=str(out / "run.gif") if args.gif else None)
     _run_and_report(policy, run_args, out / "run")
@@ -202,11 +217,42 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     print(f"\n{'stage':<10} {'result':<60}")
     print(f"{'plan':<10} violation {v['total']} in {result.stats['time_s']:.2f} s")
     print(f"{'train':<10} {len(manifest['results'])} policies in {manifest['wall_s']:.0f} s")
+    for k, (folder, names, wall_ft) in enumerate(tuned_rounds, 1):
+        print(f"{'finetune':<10} round {k}: {', '.join(names) or 'no piece failed from its hand-overs'}"
+              + (f" in {wall_ft:.0f} s -> {folder}" if names else ""))
     print(f"{'evaluate':<10} {ev['successes']}/{ev['episodes']} successes, {ev['collisions']} collisions, "
           f"{ev['timeouts']} segment timeouts")
     print(f"wrote {out}/ (plan.png, learning_curves.png, run/trajectory.png, eval.json)")
     print(summary_line(ev, wall_s=wall))
     return 0
+
+
+def _finetune_rounds(out: Path, args) -> tuple[Path, list]:
+    """The demo's hand-over fine-tuning (training/handovers.py): up to ``--finetune-rounds``
+    rounds, each into ``out/finetune_<k>``, until a round finds no piece failing from the states
+    the chain hands it. Returns the final training folder and, per round, (folder, fine-tuned
+    pieces, wall s)."""
+    import shutil
+
+    from .training.handovers import HANDOVERS, finetune
+
+    if args.finetune_rounds < 0:
+        raise ValueError(f"--finetune-rounds must be >= 0, got {args.finetune_rounds}")
+    final, rounds = out, []
+    for k in range(1, args.finetune_rounds + 1):
+        folder = out / f"finetune_{k}"
+        print(f"      hand-over round {k}: recording {args.finetune_episodes} chain runs")
+        manifest = finetune(final, folder, episodes=args.finetune_episodes, steps=args.finetune_budget,
+                            workers=args.workers, seed=10_000 * k, progress=not args.quiet)
+        pieces = json.loads((folder / HANDOVERS).read_text())["pieces"]
+        names = [p["name"] for p in pieces if p["finetuned"]]
+        rounds.append((folder, names, manifest["wall_s"]))
+        if not names:
+            shutil.rmtree(folder)   # nothing changed: the chain stays where it was
+            break
+        print(f"      fine-tuned {', '.join(names)} ({args.finetune_budget} steps each at most)")
+        final = folder
+    return final, rounds
 
 
 def _add_training_options(p: argparse.ArgumentParser, budget_default: int | None) -> None:
@@ -256,6 +302,24 @@ def add_parsers(sub) -> None:
     ev.add_argument("--quiet", action="store_true")
     ev.set_defaults(func=_cmd_eval)
 
+    ft = sub.add_parser("finetune", help="train pieces further from the states the chained policy hands them",
+                        description="Run the chained policy of TRAIN_DIR, record the robot's state at every switch "
+                                    "to a piece, and train each piece that failed from such a state further, from its "
+                                    "policy, with half of its starts drawn from the recorded states (config "
+                                    "handover_share). Writes a complete training folder to --out; rerun it on that "
+                                    "folder to reach pieces further along the chain (docs/training.md).")
+    ft.add_argument("train_dir", metavar="TRAIN_DIR", help="folder written by mvltl train (or finetune)")
+    ft.add_argument("--out", required=True, help="the new training folder")
+    ft.add_argument("--episodes", type=int, default=30, help="chain runs that record hand-overs (default 30)")
+    ft.add_argument("--budget", type=int, default=20_000, metavar="STEPS",
+                    help="further environment steps per fine-tuned piece (default 20000)")
+    ft.add_argument("--workers", type=int, default=2)
+    ft.add_argument("--backend", choices=list(BACKENDS), default="process")
+    ft.add_argument("--address", help="Ray cluster address (ray backend)")
+    ft.add_argument("--seed", type=int, default=10_000, help="first recording episode seed (default 10000)")
+    ft.add_argument("--quiet", action="store_true")
+    ft.set_defaults(func=_cmd_finetune)
+
     dm = sub.add_parser("demo", help="the whole pipeline on a built-in example: plan, train, run, evaluate",
                         description="Plan the built-in car example (paper's phi1 with one goal sealed; or --spec), "
                                     "train its segments in parallel, run and evaluate the chained policy.")
@@ -266,5 +330,11 @@ def add_parsers(sub) -> None:
     dm.add_argument("--clearance", type=float, default=DEMO_CLEARANCE,
                     help=f"planning margin around the robot, m (default {DEMO_CLEARANCE})")
     dm.add_argument("--gif", action="store_true", help="also render the run as a GIF")
+    dm.add_argument("--finetune-rounds", type=int, default=2, metavar="N",
+                    help="rounds of hand-over fine-tuning after training (mvltl finetune; default 2, 0: none)")
+    dm.add_argument("--finetune-episodes", type=int, default=20, metavar="N",
+                    help="chain runs recorded per round (default 20)")
+    dm.add_argument("--finetune-budget", type=int, default=20_000, metavar="STEPS",
+                    help="further steps per fine-tuned piece (default 20000)")
     _add_training_options(dm, DEMO_BUDGET)
     dm.set_defaults(func=_cmd_demo)

@@ -441,6 +441,9 @@ def test_cli_reports_bad_input(tmp_path, capsys):
     (tmp_path / "plan.json").write_text("{not json")
     (tmp_path / "s.yaml").write_text(TINY_SPEC)
     assert main(["train", str(tmp_path / "plan.json"), str(tmp_path / "s.yaml"), "--robot", "car"]) == 2
+    capsys.readouterr()
+    assert main(["finetune", str(tmp_path), "--out", str(tmp_path / "ft")]) == 2
+    assert "train.json" in capsys.readouterr().err
 
 
 def test_ray_backend_trains_loadable_models(tiny, tmp_path):
@@ -589,3 +592,94 @@ def test_demo_runs_the_whole_pipeline(tiny, tmp_path, capsys):
                      r"collisions \d+; wall [0-9.]+ s$", out, re.M), out
     for name in ("plan.png", "learning_curves.png", "eval.json", "train.json", "run/trajectory.png"):
         assert (tmp_path / "demo" / name).exists(), name
+
+
+# ----------------------------------------------------------------------------- hand-over fine-tuning
+
+def test_handover_state_restores_the_robot(tiny):
+    """reset(options=handover_state()) puts the robot back where it was, at the same speed; a pool
+    of such states supplies a share of the starts."""
+    _, spec, plan = tiny
+    env = mvltl.envs.make("car", spec, plan.segments[0])
+    try:
+        env.reset(seed=0)
+        for _ in range(15):
+            env.step(np.array([0.8, 0.4], np.float32))
+        state = env.handover_state()
+        assert set(state) == {"x0", "heading", "v", "omega"} and state["v"] > 0
+        json.dumps(state)
+        env.reset(seed=1, options=state)
+        again = env.handover_state()
+        for k in state:
+            assert np.allclose(again[k], state[k], atol=1e-6), k
+    finally:
+        env.close()
+    pooled = mvltl.envs.make("car", spec, plan.segments[0], start_states=[state], start_states_share=1.0)
+    plain = mvltl.envs.make("car", spec, plan.segments[0], start_states=[state], start_states_share=0.0)
+    try:
+        assert all(np.allclose(pooled.reset(seed=s)[1]["x"], state["x0"]) for s in range(5))
+        assert not any(np.allclose(plain.reset(seed=s)[1]["x"], state["x0"]) for s in range(5))
+    finally:
+        pooled.close()
+        plain.close()
+    with pytest.raises(ValueError, match="start_states_share"):
+        mvltl.envs.make("car", spec, plan.segments[0], start_states_share=1.5)
+
+
+def test_drone_handover_state_round_trips():
+    spec = mvltl.load_spec(Path(__file__).resolve().parents[2] / "examples" / "drone_small.yaml")
+    plan = mvltl.plan(spec, seed=0, iterations=300)
+    env = mvltl.envs.make("drone", spec, plan.segments[0])
+    try:
+        env.reset(seed=0)
+        for _ in range(10):
+            env.step(np.array([0.5, 0.2, 0.3, 0.1], np.float32))
+        state = env.handover_state()
+        assert set(state) == {"x0", "orientation", "v", "omega", "yaw"}
+        env.reset(seed=3, options=json.loads(json.dumps(state)))
+        again = env.handover_state()
+        for k in state:
+            assert np.allclose(again[k], state[k], atol=1e-6), k
+    finally:
+        env.close()
+
+
+def test_finetune_trains_the_pieces_that_failed_from_their_handovers(trained, tmp_path, monkeypatch):
+    """finetune: one piece 'failed' from a recorded hand-over (patched recording): it is trained
+    from its policy with the recorded starts; the others are copied; the new folder evaluates."""
+    from mvltl.training import handovers
+
+    out, _ = trained
+    policy = ChainedPolicy.load(out)
+    real = handovers.record_handovers(policy, 2, seed=5, progress=False)
+    assert real and all(len(v) == 2 for v in real.values())       # every hand-over recorded per run
+    victim = sorted(real)[0]
+
+    original = handovers.record_handovers
+
+    def patched(policy, episodes, seed=0, progress=True):
+        rec = original(policy, episodes, seed, progress)
+        rec[victim] = [(s, "collision") for s, _ in rec[victim]]
+        return rec
+
+    monkeypatch.setattr(handovers, "record_handovers", patched)
+    new = tmp_path / "ft"
+    manifest = handovers.finetune(out, new, episodes=2, steps=600, workers=1, progress=False)
+    summary = {p["name"]: p for p in json.loads((new / handovers.HANDOVERS).read_text())["pieces"]}
+    tuned = [j for j in manifest["jobs"] if j["job"]["init_model"]]
+    assert [tuple((j["job"]["index"], j["job"]["piece"])) for j in tuned] == [victim]
+    job = tuned[0]["job"]
+    assert len(job["start_states"]) == 2 and job["config"]["steps"] == 600
+    assert Path(job["init_model"]).parent.parent == out.resolve()
+    rows = (Path(job["out_dir"]) / "log.csv").read_text().splitlines()
+    assert rows[-1].split(",")[0] == "600"
+    for entry in manifest["jobs"]:
+        name = Path(entry["job"]["out_dir"]).name
+        assert summary[name]["finetuned"] == bool(entry["job"]["init_model"])
+        if not entry["job"]["init_model"]:
+            assert (new / name / "model.zip").read_bytes() == (out / name / "model.zip").read_bytes()
+    result = evaluate_chain(ChainedPolicy.load(new), 1, progress=False)
+    assert result["episodes"] == 1
+    with pytest.raises(ValueError, match="folder of their own"):
+        handovers.finetune(out, out, episodes=1)
+

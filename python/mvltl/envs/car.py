@@ -99,6 +99,9 @@ class CarEnv(SegmentEnv):
         self.omega = float(options.get("omega", self.np_random.uniform(-s, s) * W_MAX))
         self._set_pose(self.pos[0], self.pos[1], self.theta)
 
+    def _state_options(self) -> dict:
+        return {"heading": float(self.theta), "v": float(self.v), "omega": float(self.omega)}
+
     def _advance(self, a: np.ndarray) -> bool:
         v_cmd, w_cmd = float(a[0]) * V_MAX, float(a[1]) * W_MAX
         x, y, th = float(self.pos[0]), float(self.pos[1]), self.theta

@@ -120,11 +120,17 @@ class DroneEnv(SegmentEnv):
         s = self.vel_scale
         v0 = np.asarray(options.get("v", self.np_random.uniform(-s, s, 3) * np.array([VXY_MAX, VXY_MAX, VZ_MAX])))
         w0 = np.asarray(options.get("omega", self.np_random.uniform(-s, s, 3) * 0.5))
-        q = p.getQuaternionFromEuler([0.0, 0.0, yaw])
-        p.resetBasePositionAndOrientation(self.robot, list(map(float, x0)), q, physicsClientId=c)
+        q = options.get("orientation", p.getQuaternionFromEuler([0.0, 0.0, yaw]))
+        p.resetBasePositionAndOrientation(self.robot, list(map(float, x0)), list(map(float, q)), physicsClientId=c)
         p.resetBaseVelocity(self.robot, v0.tolist(), w0.tolist(), physicsClientId=c)
         self.yaw_d = yaw
         self._read()
+
+    def _state_options(self) -> dict:
+        c = self.world.client
+        _pos, q = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)
+        v, w = p.getBaseVelocity(self.robot, physicsClientId=c)
+        return {"orientation": list(q), "v": list(v), "omega": list(w), "yaw": float(self.yaw_d)}
 
     def _read(self) -> None:
         c = self.world.client

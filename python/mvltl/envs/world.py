@@ -297,6 +297,7 @@ class SegmentEnv(gym.Env):
     def __init__(self, spec, segment, reward=None, *, pos_noise: float = 0.05, vel_scale: float = 0.5,
                  heading_noise: float = float(np.pi), max_steps: int | None = None, time_slack: float = 3.0,
                  extra_steps: int = 100, lookahead: int = 0, heading: float | None = None,
+                 start_states: list[dict] | None = None, start_states_share: float = 0.0,
                  render_mode: str | None = None,
                  render_size: tuple[int, int] = (320, 320)):
         super().__init__()
@@ -305,6 +306,10 @@ class SegmentEnv(gym.Env):
         self.segment = segment
         self.waypoints = np.asarray(segment.waypoints, float)
         self.pos_noise = float(pos_noise)
+        self.start_states = list(start_states or [])
+        self.start_states_share = float(start_states_share)
+        if not 0.0 <= self.start_states_share <= 1.0:
+            raise ValueError(f"start_states_share must be in [0, 1], got {start_states_share!r}")
         self.vel_scale = float(vel_scale)
         self.heading_noise = float(heading_noise)
         self.heading = None if heading is None else float(heading)
@@ -357,9 +362,13 @@ class SegmentEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         x0 = self._sample_start()
-        if options and "x0" in options:
+        options = dict(options or {})
+        # A share of the starts are recorded states (handover_state) the chain handed over here.
+        if self.start_states and "x0" not in options and self.np_random.uniform() < self.start_states_share:
+            options.update(self.start_states[int(self.np_random.integers(len(self.start_states)))])
+        if "x0" in options:
             x0 = np.asarray(options["x0"], float)
-        self._place(x0, options or {})
+        self._place(x0, options)
         self._steps = 0
         self._x = self._position()
         self.reward.reset(self._x.copy())
@@ -378,6 +387,15 @@ class SegmentEnv(gym.Env):
         truncated = bool(self._steps >= self.max_steps and not terminated)
         info = {"x": self._x.copy(), "collided": collided, "reached": bool(reached), "steps": self._steps}
         return self._obs(), float(r), terminated, truncated, info
+
+    def handover_state(self) -> dict:
+        """The robot's full state as ``reset(options=...)`` takes it back (JSON-able): the chained
+        policy records it where it switches segments, and training can start from it."""
+        return {"x0": self._x.tolist(), **self._state_options()}
+
+    def _state_options(self) -> dict:
+        """``_place`` options that restore the robot's state besides its position."""
+        return {}
 
     def step_limit(self, length: float) -> int:
         """Truncation for a segment of path length ``length`` (see ``step_limit_for``)."""

@@ -49,6 +49,8 @@ class TrainConfig:
     radius of the segment that hands over, see tasks.start_noises). ``heading_noise``: initial
     heading spread (rad) around the direction the chain arrives from (tasks.arrival_headings);
     the chain's first unit starts in every direction.
+    ``handover_share``: when a job carries recorded hand-over states (``mvltl finetune``), the
+    share of its training and evaluation starts drawn from them.
     ``snapshot_every``: also keep the current policy every that many steps as
     ``snapshots/model_<steps>.zip`` (and at an early stop), for learning curves of the whole
     chain (``mvltl.experiments``); 0: none.
@@ -85,6 +87,7 @@ class TrainConfig:
     heading_noise: float = math.pi / 2
     time_slack: float = 3.0
     snapshot_every: int = 0
+    handover_share: float = 0.5
 
     def __post_init__(self) -> None:
         if isinstance(self.net, (str, bytes)) or not hasattr(self.net, "__iter__"):
@@ -150,6 +153,8 @@ class TrainConfig:
         if self.target_success is not None and not (0.0 < float(self.target_success) <= 1.0):
             raise ValueError(f"training config: target_success must be in (0, 1] or null, "
                              f"got {self.target_success!r}")
+        if not (isinstance(self.handover_share, (int, float)) and 0.0 <= self.handover_share <= 1.0):
+            raise ValueError(f"training config: handover_share must be in [0, 1], got {self.handover_share!r}")
         if self.pos_noise is not None and (not math.isfinite(self.pos_noise) or self.pos_noise < 0):
             raise ValueError(f"training config: pos_noise must be >= 0 or null, got {self.pos_noise!r}")
 

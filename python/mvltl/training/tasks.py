@@ -73,6 +73,10 @@ class SegmentJob:
     pieces: int = 1
     start_noise: float = FIRST_SEGMENT_NOISE
     start_heading: float | None = None
+    #: hand-over fine-tuning (training.handovers): the policy to start from, and the states the
+    #: chain handed this piece (a share ``handover_share`` of the training starts)
+    init_model: str | None = None
+    start_states: list | None = None
 
     def __post_init__(self) -> None:
         if self.robot not in ROBOTS:
@@ -372,9 +376,10 @@ def _env(job: SegmentJob, render_mode: str | None = None):
     max_steps = job_step_limit(job)
     heading_kw = {} if job.start_heading is None else dict(heading=job.start_heading,
                                                             heading_noise=cfg.heading_noise)
+    handover_kw = dict(start_states=job.start_states, start_states_share=cfg.handover_share) if job.start_states else {}
     return envs.make(job.robot, job.spec_json, segment, reward=segment_reward(job, max_steps),
                      pos_noise=noise, vel_scale=cfg.vel_scale, time_slack=cfg.time_slack, max_steps=max_steps,
-                     lookahead=lookahead, render_mode=render_mode, **heading_kw)
+                     lookahead=lookahead, render_mode=render_mode, **heading_kw, **handover_kw)
 
 
 def job_step_limit(job: SegmentJob) -> int:

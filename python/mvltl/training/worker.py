@@ -166,7 +166,12 @@ def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earl
         for stale in list(out.glob("ckpt_*")) + list(out.glob(".*.tmp")) + list(out.glob("snapshots/*")) + [
                 out / "checkpoint.json", log_path, out / "model.zip"]:
             stale.unlink(missing_ok=True)
-        model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **cfg.sac_kwargs())
+        if job.init_model:  # fine-tuning: the trained policy, an empty buffer, steps from 0
+            model = SAC.load(job.init_model, env=env, device="cpu")
+            model.set_random_seed(seed)
+            model.num_timesteps, model._episode_num = 0, 0
+        else:
+            model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **cfg.sac_kwargs())
         rows, best, wall_before = [], -1.0, 0.0
     start_steps = int(model.num_timesteps)
     clock0 = time.monotonic()
