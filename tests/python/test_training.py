@@ -585,9 +585,11 @@ def test_demo_runs_the_whole_pipeline(tiny, tmp_path, capsys):
     cfg = tmp_path / "cfg.json"
     cfg.write_text(json.dumps(dict(TINY_CONFIG, steps=600, eval_every=300, checkpoint_every=300)))
     rc = main(["demo", "--spec", str(spec_file), "--budget", "600", "--config", str(cfg), "--episodes", "2",
-               "--clearance", "0.05", "--out", str(tmp_path / "demo"), "--quiet"])
+               "--clearance", "0.05", "--out", str(tmp_path / "demo"), "--quiet",
+               "--finetune-rounds", "1", "--finetune-episodes", "2", "--finetune-budget", "300"])
     out = capsys.readouterr().out
     assert rc == 0, out
+    assert re.search(r"^finetune +round 1: ", out, re.M), out
     assert re.search(r"^summary: success \d+/2 episodes; mean violation [0-9.]+ \(plan minimum 0\); "
                      r"collisions \d+; wall [0-9.]+ s$", out, re.M), out
     for name in ("plan.png", "learning_curves.png", "eval.json", "train.json", "run/trajectory.png"):
