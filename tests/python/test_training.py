@@ -647,21 +647,28 @@ def test_drone_handover_state_round_trips():
 
 
 def test_finetune_trains_the_pieces_that_failed_from_their_handovers(trained, tmp_path, monkeypatch):
-    """finetune: one piece 'failed' from a recorded hand-over (patched recording): it is trained
-    from its policy with the recorded starts; the others are copied; the new folder evaluates."""
+    """finetune: one piece 'failed' from two hand-overs (patched recording, so that the test does
+    not depend on how well the tiny policies fly): it is trained from its policy with those
+    starts; the others are copied; the new folder evaluates."""
     from mvltl.training import handovers
 
     out, _ = trained
     policy = ChainedPolicy.load(out)
     real = handovers.record_handovers(policy, 2, seed=5, progress=False)
-    assert real and all(len(v) == 2 for v in real.values())       # every hand-over recorded per run
-    victim = sorted(real)[0]
-
+    for key, recorded in real.items():
+        assert key in policy.by_key and 1 <= len(recorded) <= 2
+        assert all(outcome in ("reached", "timeout", "collision") and "x0" in state for state, outcome in recorded)
+    victim = policy.order()[1]
+    env = tasks.make_eval_env(policy.by_key[victim][0])
+    try:
+        states = [env.reset(seed=s)[0] is not None and env.handover_state() for s in (1, 2)]
+    finally:
+        env.close()
     original = handovers.record_handovers
 
     def patched(policy, episodes, seed=0, progress=True):
         rec = original(policy, episodes, seed, progress)
-        rec[victim] = [(s, "collision") for s, _ in rec[victim]]
+        rec[victim] = [(state, "collision") for state in states]
         return rec
 
     monkeypatch.setattr(handovers, "record_handovers", patched)
