@@ -660,8 +660,11 @@ def test_finetune_trains_the_pieces_that_failed_from_their_handovers(trained, tm
         assert all(outcome in ("reached", "timeout", "collision") and "x0" in state for state, outcome in recorded)
     victim = policy.order()[1]
     env = tasks.make_eval_env(policy.by_key[victim][0])
+    states = []
     try:
-        states = [env.reset(seed=s)[0] is not None and env.handover_state() for s in (1, 2)]
+        for s in (1, 2):
+            env.reset(seed=s)
+            states.append(env.handover_state())
     finally:
         env.close()
     original = handovers.record_handovers
