@@ -11,7 +11,7 @@
 #include <optional>
 
 #include "mvltl/planning/plan_json.hpp"
-#include "mvltl/planning/tlrrt.hpp"
+#include "mvltl/planning/task.hpp"
 #include "mvltl/spec/spec.hpp"
 
 namespace py = pybind11;
@@ -30,7 +30,7 @@ void bind_planning(py::module_& m) {
       [](const sp::Spec& spec_in, std::optional<std::string> task, std::optional<std::string> nba_hoa,
          std::optional<std::uint64_t> seed, std::optional<std::int64_t> iterations, std::optional<double> time_limit,
          std::optional<bool> relax, std::optional<double> beta, std::optional<double> step,
-         std::optional<py::function> progress) {
+         std::optional<bool> certify, std::optional<py::function> progress) {
         sp::Spec spec = spec_in;
         auto& opt = spec.planner;
         if (seed) opt.seed = *seed;
@@ -39,6 +39,7 @@ void bind_planning(py::module_& m) {
         if (relax) opt.relax = *relax;
         if (beta) opt.beta = std::isinf(*beta) && *beta > 0 ? std::nullopt : std::optional<double>(*beta);
         if (step) opt.step = *step;
+        if (certify) opt.certify = *certify;
 
         std::string json;
         std::exception_ptr callback_error;
@@ -74,7 +75,7 @@ void bind_planning(py::module_& m) {
       py::arg("spec"), py::kw_only(), py::arg("task") = py::none(), py::arg("nba_hoa") = py::none(),
       py::arg("seed") = py::none(), py::arg("iterations") = py::none(), py::arg("time_limit") = py::none(),
       py::arg("relax") = py::none(), py::arg("beta") = py::none(), py::arg("step") = py::none(),
-      py::arg("progress") = py::none(),
+      py::arg("certify") = py::none(), py::arg("progress") = py::none(),
       "Minimum-violation TL-RRT* on `spec`; returns the plan JSON text (docs/formats.md). Keyword options "
       "override the spec's planner keys (beta=inf: lexicographic); task / nba_hoa (HOA text) replace its task. "
       "progress(done, budget, solved) is called about 10 times a second. The GIL is released while planning. "

@@ -22,7 +22,7 @@
 #include "mvltl/ltl/formula.hpp"
 #include "mvltl/ltl/parser.hpp"
 #include "mvltl/planning/plan_json.hpp"
-#include "mvltl/planning/tlrrt.hpp"
+#include "mvltl/planning/task.hpp"
 #include "mvltl/spec/spec.hpp"
 
 namespace {
@@ -51,7 +51,7 @@ constexpr const char* kLtl2nbaUsage =
 constexpr const char* kPlanUsage =
     "usage: mvplan plan SPEC [--task LTL | --nba FILE.hoa] [--out PLAN.json] [--seed N]\n"
     "                        [--iterations N] [--time-limit S] [--no-relax] [--beta B] [--step S]\n"
-    "                        [--quiet]\n"
+    "                        [--no-certify] [--quiet]\n"
     "\n"
     "Plan a minimally-violating lasso path (TL-RRT* on the relaxed product automaton) for the\n"
     "workspace and task of SPEC (YAML or JSON, docs/spec_format.md) and write the plan JSON\n"
@@ -69,11 +69,15 @@ constexpr const char* kPlanUsage =
     "  --beta B          weighted objective length + B * violation (inf: lexicographic, violation\n"
     "                    first; the default unless the spec sets beta)\n"
     "  --step S          steering step eta (workspace units)\n"
+    "  --no-certify      skip the violation certificate (lower bound and witness, docs/planner.md)\n"
     "  --quiet           no progress and no summary on stderr\n"
     "\n"
     "Ctrl-C stops planning early and writes the best plan found so far.\n"
-    "exit status: 0 a plan was found, 3 no plan was found (the JSON has found = false),\n"
-    "             2 bad input (spec, formula, automaton or option), 1 internal error\n";
+    "The summary line says whether the plan's violation meets its certified lower bound\n"
+    "(\"minimal\"); a plan above its bound gets a warning and exit status 4.\n"
+    "exit status: 0 a plan was found (minimal, or no certificate), 4 a plan was found above its\n"
+    "             lower bound, 3 no plan was found (the JSON has found = false), 2 bad input\n"
+    "             (spec, formula, automaton or option), 1 internal error\n";
 
 int usage_error(const std::string& msg, const char* usage) {
   std::cerr << "mvplan: error: " << msg << "\n\n" << usage;
@@ -171,7 +175,7 @@ std::string read_file(const std::string& path) {
 
 struct PlanArgs {
   std::string spec_path, out_path, task, nba_path;
-  bool have_spec = false, have_task = false, have_nba = false, quiet = false, no_relax = false;
+  bool have_spec = false, have_task = false, have_nba = false, quiet = false, no_relax = false, no_certify = false;
   std::optional<std::uint64_t> seed;
   std::optional<std::int64_t> iterations;
   std::optional<double> time_limit, beta, step;
@@ -201,6 +205,8 @@ int parse_plan_args(const std::vector<std::string>& args, PlanArgs& p) {
       p.quiet = true;
     } else if (a == "--no-relax") {
       p.no_relax = true;
+    } else if (a == "--no-certify") {
+      p.no_certify = true;
     } else if (a == "--task") {
       if (!take()) return missing();
       p.task = value, p.have_task = true;
@@ -296,6 +302,7 @@ int cmd_plan(const std::vector<std::string>& args) {
   if (p.iterations) opt.iterations = *p.iterations;
   if (p.time_limit) opt.time_limit = *p.time_limit;
   if (p.no_relax) opt.relax = false;
+  if (p.no_certify) opt.certify = false;
   if (p.beta) opt.beta = std::isinf(*p.beta) ? std::nullopt : std::optional<double>(*p.beta);
   if (p.step) opt.step = *p.step;
 
@@ -344,20 +351,35 @@ int cmd_plan(const std::vector<std::string>& args) {
     }
   }
   if (g_interrupted.load() && !p.quiet) std::cerr << "mvplan: interrupted; wrote the best plan found so far\n";
+  const auto& cert = plan.certificate;
   if (!plan.found) {
     std::cerr << "mvplan: no plan found (" << plan.stats.iterations << " iterations, " << plan.stats.time_s << " s"
-              << (spec.planner.relax ? "" : "; --no-relax: the task may be infeasible") << ")\n";
+              << (cert.computed && !cert.lower_bound ? "; proven: no plan exists in this workspace"
+                  : spec.planner.relax                ? ""
+                                                      : "; --no-relax: the task may be infeasible")
+              << ")\n";
     return 3;
   }
   if (!p.quiet) {
     std::ostringstream s;
     s.precision(4);
     s << "mvplan: plan found: violation " << plan.violation_total() << " (prefix " << plan.violation_prefix
-      << ", suffix " << plan.violation_suffix << "), length " << plan.prefix_length << " + " << plan.suffix_length
+      << ", suffix " << plan.violation_suffix << "), ";
+    if (cert.lower_bound)
+      s << (plan.minimal() ? "minimal" : "ABOVE") << " (lower bound " << *cert.lower_bound << "), ";
+    else
+      s << "not certified, ";
+    s << "length " << plan.prefix_length << " + " << plan.suffix_length
       << ", " << plan.segments.size() << " segments, " << plan.stats.iterations << " iterations, " << plan.stats.time_s
       << " s";
     if (!p.out_path.empty() && p.out_path != "-") s << " -> " << p.out_path;
     std::cerr << s.str() << "\n";
+  }
+  if (cert.lower_bound && !plan.minimal()) {
+    if (!p.quiet)
+      std::cerr << "mvplan: warning: the plan's violation " << plan.violation_total() << " is above its lower bound "
+                << *cert.lower_bound << ": not proven minimal (more --iterations may find a better plan)\n";
+    return 4;
   }
   return 0;
 }

@@ -74,9 +74,13 @@ def _plan_summary(plan) -> str:
     v, c = plan.violation, plan.cost
     first = st.get("first_solution_s")
     first_text = f", first plan after {first * 1000:.1f} ms" if first is not None else ""
+    bound = plan.lower_bound
+    certified = ("not certified" if bound is None
+                 else f"{'minimal' if plan.minimal else 'ABOVE'} (lower bound {bound})")
     return (
         f"plan found: {'satisfies the task' if plan.feasible else 'violates the task'}, violation {v['total']} "
-        f"(prefix {v['prefix']}, suffix {v['suffix']}), length {c['prefix_length']:.3f} + {c['suffix_length']:.3f}, "
+        f"(prefix {v['prefix']}, suffix {v['suffix']}), {certified}, "
+        f"length {c['prefix_length']:.3f} + {c['suffix_length']:.3f}, "
         f"{len(plan.segments)} segments, {st['iterations']} iterations, {st['nodes']} nodes, "
         f"{st['time_s']:.3f} s{first_text}"
     )
@@ -101,7 +105,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     try:
         result = plan(spec, task=args.task, nba=nba, seed=args.seed, iterations=args.iterations,
                       time_limit=args.time_limit, relax=False if args.no_relax else None, beta=args.beta,
-                      step=args.step, clearance=args.clearance, progress=progress)
+                      step=args.step, clearance=args.clearance, certify=False if args.no_certify else None,
+                      progress=progress)
     finally:
         bar.close()
     to_stdout = args.out == "-"
@@ -117,9 +122,15 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         plot_plan(result, spec, args.png)
         print(f"wrote {args.png}", file=summary)
     if not result.found:
-        print("mvltl: no plan" + ("" if not args.no_relax else " (--no-relax: the task may be infeasible)"),
+        proven = result.certificate.get("computed") and result.lower_bound is None
+        print("mvltl: no plan" + (" (proven: no plan exists in this workspace)" if proven
+                                  else " (--no-relax: the task may be infeasible)" if args.no_relax else ""),
               file=sys.stderr)
         return 3
+    if result.minimal is False:
+        print(f"mvltl: warning: the plan's violation {result.violation['total']} is above its lower bound "
+              f"{result.lower_bound}: not proven minimal (more --iterations may find a better plan)", file=sys.stderr)
+        return 4
     return 0
 
 
@@ -163,7 +174,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     pl = sub.add_parser("plan", help="minimum-violation TL-RRT* plan for a spec file (as `mvplan plan`)",
                         description="Plan a minimally-violating lasso path for the workspace + task of SPEC. "
-                                    "Options override the spec's planner keys. Exit status: 0 plan found, "
+                                    "Options override the spec's planner keys. The summary says whether the "
+                                    "plan's violation meets its certified lower bound. Exit status: 0 plan "
+                                    "found (minimal, or not certified), 4 plan found above its lower bound, "
                                     "3 no plan, 2 bad input.")
     pl.add_argument("spec", metavar="SPEC", help="workspace + task file (YAML or JSON)")
     task = pl.add_mutually_exclusive_group()
@@ -179,6 +192,8 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--step", type=float, metavar="S", help="steering step eta")
     pl.add_argument("--clearance", type=float, metavar="M",
                     help="plan for a robot M larger than the spec's (a margin for learned controllers)")
+    pl.add_argument("--no-certify", action="store_true",
+                    help="skip the violation certificate (lower bound and witness)")
     pl.add_argument("--png", metavar="FILE", help="also draw the plan to FILE")
     pl.add_argument("--quiet", action="store_true", help="no progress bar")
     pl.set_defaults(func=_cmd_plan)

@@ -141,6 +141,23 @@ class Plan:
         return self.data["cost"]
 
     @property
+    def certificate(self) -> dict:
+        """The evidence of minimality (docs/planner.md, "Certificate"): {computed, lower_bound,
+        minimal, witness_violation, resolution, cells, zones, witness_cells, time_s}."""
+        return self.data.get("certificate", {"computed": False, "lower_bound": None, "minimal": None})
+
+    @property
+    def lower_bound(self) -> int | None:
+        """No plan in this workspace can violate the task less (None: not computed, or no plan exists)."""
+        return self.certificate.get("lower_bound")
+
+    @property
+    def minimal(self) -> bool | None:
+        """True when the plan's violation equals its lower bound (provably minimal); False when it is
+        above it; None without a bound."""
+        return self.certificate.get("minimal")
+
+    @property
     def prefix(self) -> list:
         """Prefix nodes {x, q, label}; its last node is the suffix's first."""
         return self.data["prefix"]
@@ -188,6 +205,7 @@ def plan(
     beta: float | None = None,
     step: float | None = None,
     clearance: float | None = None,
+    certify: bool | None = None,
     progress: Callable[[int, int, bool], None] | None = None,
 ) -> Plan:
     """Plan a minimally-violating lasso path for ``spec`` (a ``Spec`` or a spec file path).
@@ -197,8 +215,11 @@ def plan(
     text) replaces its automaton. ``progress(done, budget, solved)`` is called about ten times a
     second from the planning thread. ``clearance`` (> 0) plans for a robot that much larger than
     the spec's (a safety margin for controllers that track the path with some error, e.g. the
-    learned policies); the plan JSON records it as ``"clearance"``. Returns a ``Plan`` (``plan.found`` is False when there is
-    none, e.g. ``relax=False`` on an infeasible task). Ctrl-C stops planning (KeyboardInterrupt).
+    learned policies); the plan JSON records it as ``"clearance"``. ``certify=False`` skips the
+    violation certificate (``plan.lower_bound`` is then None). Returns a ``Plan`` (``plan.found``
+    is False when there is none, e.g. ``relax=False`` on an infeasible task); ``plan.minimal``
+    says whether its violation is provably the least possible. Ctrl-C stops planning
+    (KeyboardInterrupt).
     """
     if not isinstance(spec, _core.Spec):
         spec = load_spec(spec)
@@ -219,6 +240,7 @@ def plan(
         relax=relax,
         beta=beta,
         step=step,
+        certify=certify,
         progress=progress,
     )
     if clearance is not None:

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -251,6 +252,56 @@ bool contains(const Shape& s, const Point& p) {
   }
   return false;
 }
+
+namespace {
+
+// The point of the convex counter-clockwise polygon nearest to q (q itself inside).
+Eigen::Vector2d polygon_closest(const std::vector<Eigen::Vector2d>& v, const Eigen::Vector2d& q) {
+  bool inside = true;
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d nearest = q;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const Eigen::Vector2d& a = v[i];
+    const Eigen::Vector2d e = v[(i + 1) % v.size()] - a;
+    if (e.x() * (q.y() - a.y()) - e.y() * (q.x() - a.x()) < 0) inside = false;
+    const Eigen::Vector2d on = a + std::clamp((q - a).dot(e) / e.squaredNorm(), 0.0, 1.0) * e;
+    if (const double d = (on - q).squaredNorm(); d < best) best = d, nearest = on;
+  }
+  return inside ? q : nearest;
+}
+
+}  // namespace
+
+Point closest_point(const Shape& s, const Point& p) {
+  Point out = p;
+  switch (s.kind) {
+    case ShapeKind::box:
+      for (int i = 0; i < s.dimension; ++i) out[i] = std::clamp(p[i], s.min[i], s.max[i]);
+      return out;
+    case ShapeKind::sphere: {
+      Point d = Point::Zero();
+      for (int i = 0; i < s.dimension; ++i) d[i] = p[i] - s.center[i];
+      const double n = d.norm();
+      if (n <= s.radius) return out;
+      for (int i = 0; i < s.dimension; ++i) out[i] = s.center[i] + d[i] * (s.radius / n);
+      return out;
+    }
+    case ShapeKind::cylinder: {  // disc x interval: the nearest points of the factors combine
+      const Eigen::Vector2d d(p.x() - s.center.x(), p.y() - s.center.y());
+      const double n = d.norm();
+      if (n > s.radius) out.head<2>() = Eigen::Vector2d(s.center.x(), s.center.y()) + d * (s.radius / n);
+      out.z() = std::clamp(p.z(), s.zmin, s.zmax);
+      return out;
+    }
+    case ShapeKind::polygon:
+      out.head<2>() = polygon_closest(s.vertices, Eigen::Vector2d(p.x(), p.y()));
+      if (s.dimension == 3) out.z() = std::clamp(p.z(), s.zmin, s.zmax);
+      return out;
+  }
+  return out;
+}
+
+double distance(const Shape& s, const Point& p) { return (closest_point(s, p) - p).norm(); }
 
 std::optional<Interval> segment_interval(const Shape& s, const Point& a, const Point& b) {
   const Point d = b - a;

@@ -101,7 +101,8 @@ class Grower {
   }
 
   /// Adds `x` (if collision-free) connected from near nodes; used to close the suffix too.
-  std::vector<int> connect(const Point& x_new) {
+  /// `via`: a position that is a parent candidate too (the previous point of a seeded chain).
+  std::vector<int> connect(const Point& x_new, int via = -1) {
     const std::size_t n = tree_.num_positions() + 1;
     const double radius = std::min(gamma_ * std::pow(std::log(static_cast<double>(n)) / static_cast<double>(n), 1.0 / world_.dim), step());
     // k-nearest RRT*: k = e (1 + 1/d) log n (Karaman & Frazzoli 2011), also within the radius.
@@ -111,8 +112,10 @@ class Grower {
     // A point already in the tree adds nothing (and exact duplicates would make the k-nearest
     // set, hence the plan, depend on the index's internal order).
     if ((tree_.position(nearest).x - x_new).norm() < 1e-9) return {};
-    if (std::find(near.begin(), near.end(), nearest) == near.end() && (tree_.position(nearest).x - x_new).norm() <= step() + 1e-9)
-      near.push_back(nearest);
+    for (int extra : {nearest, via})
+      if (extra >= 0 && std::find(near.begin(), near.end(), extra) == near.end() &&
+          (tree_.position(extra).x - x_new).norm() <= step() + 1e-9)
+        near.push_back(extra);
     // Segments are checked lazily (collision and label trace are most of an iteration's
     // cost): candidates are visited in order of a lower bound of their cost (the labels
     // crossed inside a segment only add violation), and a segment is checked only when
@@ -187,6 +190,52 @@ class Grower {
   }
 
   double step() const { return *opt_.step; }
+
+  /// Seeds the tree with a path from the position `from`: each point joins from the previous
+  /// one (and its near positions), so the tree holds the path at no more than its cost.
+  /// Returns the position of the last point (-1 when a point could not be joined).
+  int add_chain(int from, const std::vector<Point>& points) {
+    for (const Point& x : points) {
+      const int nearest = tree_.nearest(x);
+      if ((tree_.position(nearest).x - x).norm() < 1e-9) {  // a position of the tree (a path may revisit one)
+        join(from, nearest);
+        from = nearest;
+        continue;
+      }
+      const std::vector<int> added = connect(x, from);
+      if (added.empty()) return -1;
+      from = tree_.node(added.front()).pos;
+    }
+    return from;
+  }
+
+ private:
+  // Nodes at position `to` reached from those at `from` by the straight segment: added where
+  // `to` has no node of that automaton state yet, re-parented where cheaper.
+  void join(int from, int to) {
+    const SegmentInfo seg = world_.segment(tree_.position(from).x, tree_.position(to).x);
+    if (!seg.free || seg.length <= 1e-12) return;
+    const int nq = product_.num_states();
+    for (int q2 = 0; q2 < nq; ++q2) {
+      const int mid = product_.crossing_violation(seg.labels, q2);
+      if (mid < 0 || (!product_.relax() && mid > 0)) continue;
+      int parent = -1;
+      Cost best;
+      for (int q = 0; q < nq; ++q) {
+        const int v = tree_.node_at(from, q);
+        const int first = tree_.position(from).leave[static_cast<std::size_t>(q * nq + q2)];
+        if (v < 0 || first < 0 || (!product_.relax() && first > 0)) continue;
+        const Cost c = tree_.node(v).cost + Cost{first + mid, seg.length};
+        if (parent < 0 || objective_.less(c, best)) parent = v, best = c;
+      }
+      if (parent < 0) continue;
+      const int w = tree_.node_at(to, q2);
+      if (w < 0) tree_.add_node(to, q2, parent, best);
+      else if (w != parent && objective_.less(best, tree_.node(w).cost) && !tree_.descends(parent, w)) tree_.reparent(w, parent, best);
+    }
+  }
+
+ public:
 
  private:
   // Biased sampling (TL-RRT*): with probability goal_bias, grow from a node whose automaton

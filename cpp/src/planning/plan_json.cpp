@@ -1,6 +1,9 @@
 // The plan JSON (DESIGN.md "Plan"). Keys, in this order:
 //   formula, found, feasible, dimension, aps,
-//   violation {prefix, suffix, total, steps: [{segment, part, edge, required, label, cost, q, q_next}]},
+//   violation {prefix, suffix, total, lower_bound, minimal,
+//              steps: [{segment, part, edge, required, label, cost, q, q_next}]},
+//   certificate {computed, lower_bound, minimal, witness_violation, resolution, cells, zones,
+//                witness_cells, time_s},
 //   cost {prefix_length, suffix_length, objective},
 //   prefix / suffix: [{x, q, label}], segments: [{index, part, q, q_next, goal, goal_label,
 //   waypoints, cost_to_go, violation}],
@@ -9,7 +12,8 @@
 // Labels are lists of AP names (in `aps` order). Points have `dimension` coordinates.
 // No plan (found == false): the same keys; prefix, suffix, segments and violation.steps are
 // empty, feasible is false, and violation.{prefix, suffix, total} and the three costs are
-// null. A non-finite number (an infinite objective) is written as null; so is an absent
+// null. `lower_bound` is null when no certificate was computed (certify off) or when it proves
+// that no plan exists (then certificate.computed is true); `minimal` is null without a bound. A non-finite number (an infinite objective) is written as null; so is an absent
 // first_solution_* / first_feasible_* (no lasso, or none of violation 0).
 #include "mvltl/planning/plan_json.hpp"
 
@@ -86,8 +90,25 @@ std::string plan_to_json(const Plan& plan, int dimension, int indent) {
     violation["suffix"] = nullptr;
     violation["total"] = nullptr;
   }
+  const Certificate& cert = plan.certificate;
+  const json lower_bound = cert.lower_bound ? json(*cert.lower_bound) : json(nullptr);
+  const json minimal = plan.found && cert.lower_bound ? json(plan.minimal()) : json(nullptr);
+  violation["lower_bound"] = lower_bound;
+  violation["minimal"] = minimal;
   violation["steps"] = std::move(steps);
   j["violation"] = std::move(violation);
+
+  json certificate = json::object();
+  certificate["computed"] = cert.computed;
+  certificate["lower_bound"] = lower_bound;
+  certificate["minimal"] = minimal;
+  certificate["witness_violation"] = cert.witness ? json(*cert.witness) : json(nullptr);
+  certificate["resolution"] = number(cert.resolution);
+  certificate["cells"] = cert.cells;
+  certificate["zones"] = cert.zones;
+  certificate["witness_cells"] = cert.witness_cells;
+  certificate["time_s"] = number(cert.time_s);
+  j["certificate"] = std::move(certificate);
 
   json cost = json::object();
   cost["prefix_length"] = plan.found ? number(plan.prefix_length) : json(nullptr);

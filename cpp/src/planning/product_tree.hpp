@@ -7,7 +7,7 @@
 #include <nanoflann.hpp>
 #include <vector>
 
-#include "mvltl/geometry/fcl_collision_checker.hpp"
+#include "mvltl/geometry/collision_checker.hpp"
 #include "mvltl/geometry/labels.hpp"
 #include "mvltl/planning/guide.hpp"
 #include "mvltl/planning/product.hpp"
@@ -41,12 +41,12 @@ struct Node {
 // The workspace side shared by the trees.
 struct World {
   const geometry::Workspace& ws;
-  geometry::FclCollisionChecker checker;
+  const geometry::CollisionChecker& checker;
   geometry::Labeler labeler;
   int dim;
   mutable RegionGuide guide;
-  World(const geometry::Workspace& w, std::vector<std::string> aps, double step)
-      : ws(w), checker(w), labeler(w, std::move(aps)), dim(w.dimension), guide(w, checker, step) {}
+  World(const geometry::Workspace& w, const geometry::CollisionChecker& c, std::vector<std::string> aps, double step)
+      : ws(w), checker(c), labeler(w, std::move(aps)), dim(w.dimension), guide(w, checker, step) {}
 
   SegmentInfo segment(const Point& a, const Point& b) const {
     SegmentInfo s;
@@ -155,6 +155,14 @@ class Tree {
       if (x.cost.violation != old_violation) note_violation(x.q, x.cost.violation, m);
       todo.insert(todo.end(), x.children.begin(), x.children.end());
     }
+  }
+
+  /// True when node n lies in the subtree of `ancestor` (re-parenting `ancestor` under n would
+  /// make a cycle).
+  bool descends(int n, int ancestor) const {
+    for (int m = n; m >= 0; m = node(m).parent)
+      if (m == ancestor) return true;
+    return false;
   }
 
   std::vector<int> path_to(int n) const {

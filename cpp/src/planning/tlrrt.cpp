@@ -1,5 +1,7 @@
-// Minimum-violation TL-RRT* (see tlrrt.hpp): the prefix and suffix phases, suffix closing,
-// lasso extraction. The trees are in product_tree.hpp, their growth in grower.hpp.
+// Minimum-violation TL-RRT* (see tlrrt.hpp): one planner object whose named steps run in
+// order: bound (the violation certificate), seed the witness, grow the prefix tree, seed the
+// suffix trees, grow them, grow on while above the bound, refine, extract the lasso and
+// account for it. The trees are in product_tree.hpp, their growth in grower.hpp.
 #include "mvltl/planning/tlrrt.hpp"
 
 #include <algorithm>
@@ -10,12 +12,10 @@
 
 #include "mvltl/automata/io.hpp"
 #include "mvltl/automata/reduce.hpp"
-#include "mvltl/automata/translate.hpp"
-#include "mvltl/ltl/parser.hpp"
 #include "mvltl/geometry/fcl_collision_checker.hpp"
-#include "mvltl/geometry/labels.hpp"
+#include "mvltl/planning/certificate.hpp"
 #include "mvltl/planning/decompose.hpp"
-#include "mvltl/planning/guide.hpp"
+#include "mvltl/planning/free_space.hpp"
 #include "mvltl/planning/product.hpp"
 #include "grower.hpp"
 #include "product_tree.hpp"
@@ -36,14 +36,11 @@ Termination Termination::operator||(const Termination& other) const {
 namespace {
 
 using geometry::Point;
+using detail::Grower;
 using detail::Node;
-using detail::Position;
 using detail::SegmentInfo;
 using detail::Tree;
 using detail::World;
-using detail::Grower;
-using detail::geometric_feasibility;
-using detail::guiding_distances;
 
 // A suffix tree rooted at an accepting prefix node, and the best cycle found back to it.
 struct SuffixSearch {
@@ -54,6 +51,7 @@ struct SuffixSearch {
   bool trivial = false;  // the root's self-loop is the cycle
   bool closed = false;
   Cost cycle;
+  std::int64_t grown = 0;  // iterations done
 };
 
 void validate(const spec::PlannerOptions& o) {
@@ -65,301 +63,449 @@ void validate(const spec::PlannerOptions& o) {
   if (!(o.rewire_factor > 0) || !std::isfinite(o.rewire_factor)) bad("rewire_factor must be positive");
   if (!(o.suffix_weight >= 0) || !std::isfinite(o.suffix_weight)) bad("suffix_weight must be >= 0");
   if (o.time_limit && !(*o.time_limit >= 0)) bad("time_limit must be >= 0");
+  if (o.bound_resolution && (!(*o.bound_resolution > 0) || !std::isfinite(*o.bound_resolution)))
+    bad("bound_resolution must be a positive number");
+  if (o.bound_iterations && *o.bound_iterations < 0) bad("bound_iterations must be >= 0");
+  if (o.suffix_trees < 1) bad("suffix_trees must be at least 1");
+  if (!(o.prefix_time_share >= 0 && o.prefix_time_share <= 1)) bad("prefix_time_share must be in [0, 1]");
+  if (!(o.refine_goal_bias >= 0 && o.refine_goal_bias <= 1)) bad("refine_goal_bias must be in [0, 1]");
 }
 
-}  // namespace
+class TlRrtPlanner {
+ public:
+  TlRrtPlanner(const spec::Spec& spec, const automata::Buchi& nba_in, const spec::PlannerOptions& options,
+               const geometry::CollisionChecker& checker, const Termination& stop, const Progress& progress)
+      : t0_(std::chrono::steady_clock::now()), spec_(spec), options_(options),
+        nba_(automata::to_state_based(nba_in)), product_(nba_, options.relax), objective_(options.beta),
+        world_(spec.workspace, checker, nba_.aps(), *options.step),
+        stop_(options.time_limit ? (stop || Termination::after_seconds(*options.time_limit)) : stop),
+        progress_(progress), rng_(options.seed), feasible_(detail::geometric_feasibility(product_, spec.workspace)) {
+    if (!checker.point_free(spec.start))
+      throw std::invalid_argument(spec.source + ": start: the start point is in collision or outside the bounds");
+    plan_.formula = nba_in.name();
+    plan_.aps = nba_.aps();
+    plan_.automaton_hoa = automata::to_hoa(nba_);
+    std::vector<bool> accepting_on_cycle(static_cast<std::size_t>(nba_.num_states()), false);
+    for (int q = 0; q < nba_.num_states(); ++q)
+      accepting_on_cycle[static_cast<std::size_t>(q)] = product_.distance_to_acceptance()[static_cast<std::size_t>(q)] == 0;
+    prefix_ = std::make_unique<Grower>(world_, product_, objective_, options_, rng_,
+                                       detail::guiding_distances(product_, accepting_on_cycle, feasible_), feasible_);
+    prefix_->root(spec.start, nba_.initial());
+  }
 
-Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba_in, const spec::PlannerOptions& options,
-                const Termination& stop_in, const Progress& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  validate(options);
-  const automata::Buchi nba = automata::to_state_based(nba_in);
-  const RelaxedProduct product(nba, options.relax);
-  const Objective objective(options.beta);
-  const World world(spec.workspace, nba.aps(), *options.step);
-  if (!world.checker.point_free(spec.start))
-    throw std::invalid_argument(spec.source + ": start: the start point is in collision or outside the bounds");
-  Termination stop = options.time_limit ? (stop_in || Termination::after_seconds(*options.time_limit)) : stop_in;
-  std::mt19937_64 rng(options.seed);
+  Plan solve() {
+    bound();
+    const Certificate& c = plan_.certificate;
+    if (c.computed && !c.lower_bound) return finish();  // proven: no plan exists
+    grow_prefix();
+    seed_suffixes();
+    grow_suffixes();
+    if (above_bound()) {
+      find_witness();
+      seed_witness();
+      grow_to_bound();
+    }
+    refine();
+    adopt_stay_put();
+    extract_lasso();
+    return finish();
+  }
 
-  Plan plan;
-  plan.formula = nba_in.name();
-  plan.aps = nba.aps();
-  plan.automaton_hoa = automata::to_hoa(nba);
+ private:
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  Tree& prefix_tree() { return prefix_->tree(); }
+  std::int64_t budget() const { return options_.iterations; }
+  void report() {
+    if (progress_ && it_ % 256 == 0) progress_(it_, (1 + options_.suffix_trees) * budget(), best_suffix() != nullptr);
+  }
 
-  const auto feasible = geometric_feasibility(product, spec.workspace);
-  std::vector<bool> accepting_on_cycle(static_cast<std::size_t>(nba.num_states()), false);
-  for (int q = 0; q < nba.num_states(); ++q)
-    accepting_on_cycle[static_cast<std::size_t>(q)] = product.distance_to_acceptance()[static_cast<std::size_t>(q)] == 0;
-  Grower prefix(world, product, objective, options, rng, guiding_distances(product, accepting_on_cycle, feasible), feasible);
-  prefix.root(spec.start, nba.initial());
-  std::vector<SuffixSearch> suffixes;
-  constexpr std::size_t kMaxSuffixTrees = 2;
-  std::int64_t it = 0, prefix_it = 0, suffix_it = 0;
+  // ---- bound: the violation lower bound of the certificate, before any tree.
+  void bound() {
+    if (!options_.certify) return;
+    const double t = elapsed();
+    const FreeSpace space(spec_.workspace, nba_.aps(), decomposition(false));
+    bound_ = violation_lower_bound(space, product_, world_.labeler, spec_.start);
+    Certificate& c = plan_.certificate;
+    c.computed = bound_.computed;
+    c.lower_bound = bound_.violation;
+    c.resolution = space.resolution();
+    c.cells = space.cells().size();
+    c.zones = bound_.zones;
+    c.time_s = elapsed() - t;
+  }
 
-  auto lasso_cost = [&](const SuffixSearch& s) {
-    const Cost pre = prefix.tree().node(s.prefix_node).cost;
-    return Cost{pre.violation + s.cycle.violation,
-                pre.length + options.suffix_weight * s.cycle.length};
-  };
-  auto best_suffix = [&]() -> const SuffixSearch* {
+  FreeSpaceOptions decomposition(bool resolve_passages) const {
+    FreeSpaceOptions fo;
+    fo.resolution = options_.bound_resolution.value_or(0.0);
+    fo.resolve_passages = resolve_passages;
+    return fo;
+  }
+
+  // ---- find_witness: when the trees stay above the bound, the free-cell roadmap's lasso (a
+  // finer decomposition: free cells along every passage).
+  void find_witness() {
+    const double t = elapsed();
+    const FreeSpace space(spec_.workspace, nba_.aps(), decomposition(true));
+    const ViolationBound fine = violation_lower_bound(space, product_, world_.labeler, spec_.start);
+    witness_ = witness_lasso(space, product_, world_.labeler, world_.checker, spec_.start, *options_.step, objective_,
+                             options_.suffix_weight, fine.computed ? fine : bound_);
+    Certificate& c = plan_.certificate;
+    if (witness_.found()) c.witness = witness_.cost.violation;
+    c.witness_cells = space.cells().size();
+    c.time_s += elapsed() - t;
+  }
+
+  bool above_bound() const {
+    const SuffixSearch* best = best_suffix();
+    const auto& lb = plan_.certificate.lower_bound;
+    return lb && (!best || lasso_cost(*best).violation > *lb);
+  }
+
+  // ---- seed_witness: the witness path into the prefix tree, its cycle into a suffix tree
+  // (rooted at the prefix tree's node where the witness path ends).
+  void seed_witness() {
+    if (!witness_.found()) return;
+    std::vector<Point> points;
+    for (std::size_t i = 1; i < witness_.prefix.size(); ++i) points.push_back(witness_.prefix[i].x);
+    const int last = prefix_->add_chain(0, points);
+    if (last < 0) return;
+    const int node = prefix_tree().node_at(last, witness_.prefix.back().q);
+    if (node < 0) return;
+    for (const auto& sf : suffixes_)
+      if (sf.prefix_node == node) return;
+    start_suffix(node);  // beside the pool's trees: it holds the witness cycle
+    SuffixSearch& s = suffixes_.back();
+    if (witness_.suffix.size() < 2) return;  // a stay-put cycle: start_suffix found it
+    std::vector<Point> cycle;
+    for (std::size_t i = 1; i + 1 < witness_.suffix.size(); ++i) cycle.push_back(witness_.suffix[i].x);
+    const int end = cycle.empty() ? s.root : s.grower->add_chain(s.grower->tree().node(s.root).pos, cycle);
+    if (end < 0) return;
+    for (int q = 0; q < nba_.num_states(); ++q)
+      if (const int n = s.grower->tree().node_at(end, q); n >= 0) try_close(s, n);
+  }
+
+  // ---- grow_prefix (TL-RRT* phase 1): the prefix tree alone, `iterations` times. Accepting
+  // nodes get a provisional suffix search (its stay-put cycle, if any, is a first plan).
+  void grow_prefix() {
+    const double until = options_.time_limit ? options_.prefix_time_share * *options_.time_limit
+                                             : std::numeric_limits<double>::infinity();
+    for (; prefix_it_ < budget() && !stop_() && elapsed() < until; ++prefix_it_, ++it_) {
+      prefix_step();
+      if (prefix_it_ % 32 == 0) offer_best_accepting();  // rewiring lowers their costs
+      report();
+    }
+  }
+
+  void prefix_step() {
+    for (int n : prefix_->iterate())
+      if (product_.accepting(prefix_tree().node(n).q)) offer_root(n);
+    check_feasible();
+  }
+
+  void offer_best_accepting() {
+    for (int q = 0; q < nba_.num_states(); ++q) {
+      if (!product_.accepting(q) || prefix_tree().nodes_in(q).empty()) continue;
+      int best_node = -1;
+      for (int m : prefix_tree().frontier(q))
+        if (best_node < 0 || objective_.less(prefix_tree().node(m).cost, prefix_tree().node(best_node).cost)) best_node = m;
+      if (best_node >= 0) offer_root(best_node);
+    }
+  }
+
+  // ---- seed_suffixes (phase 2): fresh suffix trees from the best accepting prefix nodes, so
+  // that each gets the full budget from a root of least violation; the best lasso so far stays.
+  void seed_suffixes() {
+    std::vector<int> roots;
+    for (int q = 0; q < nba_.num_states(); ++q)
+      if (product_.accepting(q))
+        for (int m : prefix_tree().nodes_in(q)) roots.push_back(m);
+    std::sort(roots.begin(), roots.end(), [&](int a, int b) {
+      return objective_.less(prefix_tree().node(a).cost, prefix_tree().node(b).cost);
+    });
+    std::vector<SuffixSearch> kept;
+    if (const SuffixSearch* best_now = best_suffix())
+      for (auto& sf : suffixes_)
+        if (&sf == best_now) kept.push_back(std::move(sf));
+    suffixes_ = std::move(kept);
+    for (std::size_t k = 0; k < roots.size() && suffixes_.size() < static_cast<std::size_t>(options_.suffix_trees); ++k) {
+      bool dup = false;
+      for (const auto& sf : suffixes_) dup = dup || sf.prefix_node == roots[k];
+      if (!dup) start_suffix(roots[k]);
+    }
+  }
+
+  // ---- grow_suffixes: round robin, `iterations` each; the prefix tree gets one iteration per
+  // round while it has budget left, at refine_goal_bias (it only shortens paths now).
+  void grow_suffixes() {
+    prefix_->goal_bias_ = std::min(options_.goal_bias, options_.refine_goal_bias);
+    round_robin(budget(), false);
+  }
+
+  // ---- grow_to_bound: while the best plan is above the certificate's lower bound, both
+  // phases go on (biased again, new accepting prefix nodes offered as roots).
+  void grow_to_bound() {
+    if (!above_bound()) return;
+    prefix_->goal_bias_ = options_.goal_bias;
+    const std::int64_t extra = options_.bound_iterations.value_or(options_.iterations);
+    round_robin(budget() + extra, true);
+    prefix_->goal_bias_ = std::min(options_.goal_bias, options_.refine_goal_bias);
+  }
+
+  void round_robin(std::int64_t per_tree, bool until_bound) {
+    const std::int64_t prefix_limit = until_bound ? per_tree : budget();
+    for (bool any = true; any && !stop_() && (!until_bound || above_bound());) {
+      any = false;
+      if (prefix_it_ < prefix_limit) {
+        if (until_bound) {
+          prefix_step();
+          if (prefix_it_ % 32 == 0) offer_best_accepting();
+          any = true;
+        } else {
+          prefix_->iterate();
+        }
+        ++prefix_it_;
+        ++it_;
+      }
+      for (std::size_t k = 0; k < suffixes_.size() && !stop_(); ++k) {
+        SuffixSearch& sf = suffixes_[k];
+        if (sf.grown >= per_tree || (sf.trivial && sf.cycle.violation == 0)) continue;
+        any = true;
+        ++sf.grown;
+        ++suffix_it_;
+        ++it_;
+        for (int n : sf.grower->iterate()) try_close(sf, n);
+        check_feasible();
+        report();
+      }
+    }
+  }
+
+  // ---- refine (anytime): time left under a time limit goes to the prefix tree (rewiring
+  // shortens the roots' prefixes; stay-put cycles of new accepting nodes count below).
+  void refine() {
+    if (!options_.time_limit) return;
+    for (; prefix_it_ < budget() && !stop_(); ++prefix_it_, ++it_) {
+      prefix_->iterate();
+      report();
+    }
+  }
+
+  // Any accepting prefix node whose stay-put cycle beats the best lasso becomes the answer
+  // (co-safe tasks: the best accepting node of the prefix tree, whenever it was found).
+  void adopt_stay_put() {
+    int best_trivial = -1;
+    Cost best_cost;
+    for (int q = 0; q < nba_.num_states(); ++q) {
+      if (!product_.accepting(q)) continue;
+      for (int n : prefix_tree().nodes_in(q)) {
+        const int v = product_.violation(prefix_tree().position(prefix_tree().node(n).pos).label, q, q);
+        if (v < 0 || (!options_.relax && v > 0)) continue;
+        const Cost c = prefix_tree().node(n).cost + Cost{v, 0.0};
+        if (best_trivial < 0 || objective_.less(c, best_cost)) { best_trivial = n; best_cost = c; }
+      }
+    }
+    const SuffixSearch* current = best_suffix();
+    if (best_trivial >= 0 && (!current || objective_.less(best_cost, lasso_cost(*current)))) {
+      bool present = false;
+      for (const auto& sf : suffixes_) present = present || sf.prefix_node == best_trivial;
+      if (!present) start_suffix(best_trivial);
+    }
+  }
+
+  // ---- extract_lasso: the best lasso of the trees, or the witness when that is better.
+  void extract_lasso() {
+    const SuffixSearch* best = best_suffix();
+    const bool use_witness = witness_.found() && (!best || objective_.less(witness_.cost, lasso_cost(*best)));
+    if (!best && !use_witness) return;
+    plan_.found = true;
+    if (use_witness) {
+      plan_.prefix = witness_.prefix;
+      plan_.suffix = witness_.suffix;
+    } else {
+      auto to_node = [](const Tree& t, int n) {
+        const Node& nd = t.node(n);
+        return PathNode{t.position(nd.pos).x, nd.q, t.position(nd.pos).label};
+      };
+      for (int n : prefix_tree().path_to(best->prefix_node)) plan_.prefix.push_back(to_node(prefix_tree(), n));
+      const Tree& st = best->grower->tree();
+      if (best->trivial) {
+        plan_.suffix.push_back(to_node(st, best->root));
+      } else {
+        for (int n : st.path_to(best->best_node)) plan_.suffix.push_back(to_node(st, n));
+        plan_.suffix.push_back(to_node(st, best->root));
+      }
+    }
+    account(plan_.prefix, "prefix", plan_.violation_prefix, plan_.prefix_length);
+    account(plan_.suffix, "suffix", plan_.violation_suffix, plan_.suffix_length);
+    plan_.feasible = plan_.violation_total() == 0;
+    plan_.objective = objective_.scalar(
+        Cost{plan_.violation_total(), plan_.prefix_length + options_.suffix_weight * plan_.suffix_length});
+    decompose(plan_, nba_);
+  }
+
+  // ---- account: violation and length recomputed along the extracted path (exact traces).
+  void account(const std::vector<PathNode>& path, const std::string& part, int& violation, double& length) {
+    violation = 0;
+    length = 0;
+    auto step = [&](int edge, int q, int q2, std::uint64_t label) {
+      const int v = product_.violation(label, q, q2);
+      if (v > 0) plan_.violation_steps.push_back({part, edge, q, q2, product_.guard(q, q2).to_string(plan_.aps), label, v});
+      violation += std::max(v, 0);
+    };
+    if (path.size() == 1 && part == "suffix") {  // trivial cycle: one self-loop read
+      step(0, path[0].q, path[0].q, path[0].label);
+      return;
+    }
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      const SegmentInfo seg = world_.segment(path[i].x, path[i + 1].x);
+      length += seg.length;
+      const int q = path[i].q, q2 = path[i + 1].q;
+      step(static_cast<int>(i), q, q2, seg.labels.front());
+      for (std::size_t j = 1; j + 1 < seg.labels.size(); ++j) step(static_cast<int>(i), q2, q2, seg.labels[j]);
+    }
+  }
+
+  Plan finish() {
+    plan_.stats.iterations = it_;
+    plan_.stats.prefix_iterations = prefix_it_;
+    plan_.stats.suffix_iterations = suffix_it_;
+    plan_.stats.nodes = prefix_tree().num_nodes();
+    for (const auto& s : suffixes_) plan_.stats.nodes += s.grower->tree().num_nodes();
+    plan_.stats.time_s = elapsed();
+    if (progress_) progress_(it_, it_, plan_.found);
+    return std::move(plan_);
+  }
+
+  // ---- the pool of suffix searches.
+  Cost lasso_cost(const SuffixSearch& s) const {
+    const Cost pre = prefix_->tree().node(s.prefix_node).cost;
+    return Cost{pre.violation + s.cycle.violation, pre.length + options_.suffix_weight * s.cycle.length};
+  }
+
+  const SuffixSearch* best_suffix() const {
     const SuffixSearch* best = nullptr;
-    for (const auto& s : suffixes)
-      if (s.closed && (!best || objective.less(lasso_cost(s), lasso_cost(*best)))) best = &s;
+    for (const auto& s : suffixes_)
+      if (s.closed && (!best || objective_.less(lasso_cost(s), lasso_cost(*best)))) best = &s;
     return best;
-  };
-  auto note_solution = [&](const SuffixSearch& s) {
-    if (!plan.stats.first_solution_s) {
-      plan.stats.first_solution_s = elapsed();
-      plan.stats.first_solution_iteration = it;
+  }
+
+  void note_solution(const SuffixSearch& s) {
+    if (!plan_.stats.first_solution_s) {
+      plan_.stats.first_solution_s = elapsed();
+      plan_.stats.first_solution_iteration = it_;
     }
-    if (!plan.stats.first_feasible_s && lasso_cost(s).violation == 0) {
-      plan.stats.first_feasible_s = elapsed();
-      plan.stats.first_feasible_iteration = it;
+    if (!plan_.stats.first_feasible_s && lasso_cost(s).violation == 0) {
+      plan_.stats.first_feasible_s = elapsed();
+      plan_.stats.first_feasible_iteration = it_;
     }
-  };
+  }
+
+  void check_feasible() {  // prefix rewiring can make a lasso feasible
+    if (!plan_.stats.first_feasible_s && !suffixes_.empty())
+      if (const SuffixSearch* b = best_suffix(); b && lasso_cost(*b).violation == 0) note_solution(*b);
+  }
+
   // Closing check of a suffix node back to the root (the edge is checked like every other).
-  auto try_close = [&](SuffixSearch& s, int n) {
+  void try_close(SuffixSearch& s, int n) {
     Tree& t = s.grower->tree();
     const Node& nd = t.node(n);
     const Point& x = t.position(nd.pos).x;
     const Point& root_x = t.position(t.node(s.root).pos).x;
     if (n == s.root || (x - root_x).norm() > s.grower->step() + 1e-9) return;
     const int q_root = t.node(s.root).q;
-    if (!product.has_transition(nd.q, q_root)) return;
-    const SegmentInfo seg = world.segment(x, root_x);
+    if (!product_.has_transition(nd.q, q_root)) return;
+    const SegmentInfo seg = world_.segment(x, root_x);
     if (!seg.free || seg.length <= 1e-12) return;
-    const auto viol = product.edge_violation(seg.labels, nd.q, q_root);
+    const auto viol = product_.edge_violation(seg.labels, nd.q, q_root);
     if (!viol) return;
     const Cost c = nd.cost + Cost{*viol, seg.length};
-    if (!s.closed || objective.less(c, s.cycle)) {
+    if (!s.closed || objective_.less(c, s.cycle)) {
       s.closed = true;
       s.trivial = false;
       s.best_node = n;
       s.cycle = c;
       note_solution(s);
     }
-  };
-  auto start_suffix = [&](int prefix_node) {
-    const Node& pn = prefix.tree().node(prefix_node);
-    const Point x = prefix.tree().position(pn.pos).x;
+  }
+
+  void start_suffix(int prefix_node) {
+    const Node& pn = prefix_tree().node(prefix_node);
+    const Point x = prefix_tree().position(pn.pos).x;
     SuffixSearch s;
     s.prefix_node = prefix_node;
-    std::vector<bool> target(static_cast<std::size_t>(nba.num_states()), false);
+    std::vector<bool> target(static_cast<std::size_t>(nba_.num_states()), false);
     target[static_cast<std::size_t>(pn.q)] = true;
-    std::vector<int> dist = guiding_distances(product, target, feasible);
     // The root itself must leave and come back: distance 0 only after at least one move.
-    s.grower = std::make_unique<Grower>(world, product, objective, options, rng, dist, feasible);
+    s.grower = std::make_unique<Grower>(world_, product_, objective_, options_, rng_,
+                                        detail::guiding_distances(product_, target, feasible_), feasible_);
     s.grower->goal_point_ = x;
     s.root = s.grower->root(x, pn.q);
     // Trivial suffix: staying put, reading L(x) on a self-loop of the accepting state.
-    const int v = product.violation(prefix.tree().position(pn.pos).label, pn.q, pn.q);
-    if (v >= 0 && (options.relax || v == 0)) {
+    const int v = product_.violation(prefix_tree().position(pn.pos).label, pn.q, pn.q);
+    if (v >= 0 && (options_.relax || v == 0)) {
       s.closed = true;
       s.trivial = true;
       s.cycle = Cost{v, 0.0};
       note_solution(s);
     }
-    suffixes.push_back(std::move(s));
-  };
+    suffixes_.push_back(std::move(s));
+  }
 
   // A new accepting prefix node becomes a suffix root while the pool has room; when full it
   // replaces the root of most violation (never the one holding the best lasso) if it has less.
-  auto offer_root = [&](int n) {
-    for (const auto& s : suffixes)
+  void offer_root(int n) {
+    for (const auto& s : suffixes_)
       if (s.prefix_node == n) return;
-    if (suffixes.size() < kMaxSuffixTrees) {
+    if (suffixes_.size() < static_cast<std::size_t>(options_.suffix_trees)) {
       start_suffix(n);
       return;
     }
     const SuffixSearch* keep = best_suffix();
-    std::size_t worst = suffixes.size();
-    for (std::size_t k = 0; k < suffixes.size(); ++k) {
-      if (&suffixes[k] == keep) continue;
-      if (worst == suffixes.size() || objective.less(prefix.tree().node(suffixes[worst].prefix_node).cost,
-                                                    prefix.tree().node(suffixes[k].prefix_node).cost))
+    std::size_t worst = suffixes_.size();
+    for (std::size_t k = 0; k < suffixes_.size(); ++k) {
+      if (&suffixes_[k] == keep) continue;
+      if (worst == suffixes_.size() || objective_.less(prefix_tree().node(suffixes_[worst].prefix_node).cost,
+                                                      prefix_tree().node(suffixes_[k].prefix_node).cost))
         worst = k;
     }
-    if (worst < suffixes.size() &&
-        prefix.tree().node(n).cost.violation < prefix.tree().node(suffixes[worst].prefix_node).cost.violation) {
-      suffixes.erase(suffixes.begin() + static_cast<long>(worst));
+    if (worst < suffixes_.size() &&
+        prefix_tree().node(n).cost.violation < prefix_tree().node(suffixes_[worst].prefix_node).cost.violation) {
+      suffixes_.erase(suffixes_.begin() + static_cast<long>(worst));
       start_suffix(n);
     }
-  };
-  const std::int64_t budget = options.iterations;
-  // Phase 1 (TL-RRT*): the prefix tree alone, `iterations` times. Accepting nodes get a
-  // provisional root (its stay-put cycle, if any, is a first plan), not yet a suffix tree.
-  const double phase1_time = options.time_limit ? *options.time_limit / 3.0 : std::numeric_limits<double>::infinity();
-  auto check_feasible = [&] {
-    if (!plan.stats.first_feasible_s && !suffixes.empty())  // prefix rewiring can make a lasso feasible
-      if (const SuffixSearch* b = best_suffix(); b && lasso_cost(*b).violation == 0) note_solution(*b);
-  };
-  for (; prefix_it < budget && !stop() && elapsed() < phase1_time; ++prefix_it, ++it) {
-    for (int n : prefix.iterate())
-      if (product.accepting(prefix.tree().node(n).q)) offer_root(n);
-    if (prefix_it % 32 == 0)  // rewiring lowers the cost of existing accepting nodes
-      for (int q = 0; q < nba.num_states(); ++q)
-        if (product.accepting(q) && !prefix.tree().nodes_in(q).empty()) {
-          int best_node = -1;
-          for (int m : prefix.tree().frontier(q))
-            if (best_node < 0 || objective.less(prefix.tree().node(m).cost, prefix.tree().node(best_node).cost)) best_node = m;
-          if (best_node >= 0) offer_root(best_node);
-        }
-    check_feasible();
-    if (progress && it % 256 == 0) progress(it, 3 * budget, best_suffix() != nullptr);
   }
-  // Phase 2: suffix trees from the best accepting prefix nodes (fresh, so that each gets the
-  // full budget from a root of least violation), `iterations` each, round robin.
-  {
-    std::vector<int> roots;
-    for (int q = 0; q < nba.num_states(); ++q)
-      if (product.accepting(q))
-        for (int m : prefix.tree().nodes_in(q)) roots.push_back(m);
-    std::sort(roots.begin(), roots.end(), [&](int a, int b) { return objective.less(prefix.tree().node(a).cost, prefix.tree().node(b).cost); });
-    const SuffixSearch* best_now = best_suffix();
-    std::vector<SuffixSearch> kept;
-    if (best_now) {  // keep the provisional lasso in case the suffix trees find nothing better
-      for (auto& sf : suffixes)
-        if (&sf == best_now) kept.push_back(std::move(sf));
-    }
-    suffixes = std::move(kept);
-    for (std::size_t k = 0; k < roots.size() && suffixes.size() < kMaxSuffixTrees; ++k) {
-      bool dup = false;
-      for (const auto& sf : suffixes) dup = dup || sf.prefix_node == roots[k];
-      if (!dup) start_suffix(roots[k]);
-    }
-  }
-  // From here on the prefix tree only refines (uniform samples shorten paths best; the
-  // biased ones served to find the accepting states). It gets one iteration per round.
-  prefix.goal_bias_ = std::min(options.goal_bias, 0.1);
-  std::vector<std::int64_t> grown(suffixes.size(), 0);
-  for (bool any = true; any && !stop();) {
-    any = false;
-    if (prefix_it < budget) {
-      prefix.iterate();
-      ++prefix_it;
-      ++it;
-    }
-    for (std::size_t k = 0; k < suffixes.size() && !stop(); ++k) {
-      SuffixSearch& sf = suffixes[k];
-      if (grown[k] >= budget || (sf.trivial && sf.cycle.violation == 0)) continue;
-      any = true;
-      ++grown[k];
-      ++suffix_it;
-      ++it;
-      for (int n : sf.grower->iterate()) try_close(sf, n);
-      check_feasible();
-      if (progress && it % 256 == 0) progress(it, 3 * budget, best_suffix() != nullptr);
-    }
-  }
-  // Phase 3 (anytime): time left under a time limit goes to the prefix tree (rewiring shortens
-  // the roots' prefixes; stay-put cycles of new accepting nodes are considered below).
-  if (options.time_limit)
-    for (; prefix_it < budget && !stop(); ++prefix_it, ++it) {
-      prefix.iterate();
-      if (progress && it % 256 == 0) progress(it, 3 * budget, best_suffix() != nullptr);
-    }
-  // Any accepting prefix node whose stay-put cycle beats the best lasso becomes the answer
-  // (co-safe tasks: the best accepting node of the prefix tree, whenever it was found).
-  {
-    int best_trivial = -1;
-    Cost best_cost;
-    for (int q = 0; q < nba.num_states(); ++q) {
-      if (!product.accepting(q)) continue;
-      for (int n : prefix.tree().nodes_in(q)) {
-        const int v = product.violation(prefix.tree().position(prefix.tree().node(n).pos).label, q, q);
-        if (v < 0 || (!options.relax && v > 0)) continue;
-        const Cost c = prefix.tree().node(n).cost + Cost{v, 0.0};
-        if (best_trivial < 0 || objective.less(c, best_cost)) { best_trivial = n; best_cost = c; }
-      }
-    }
-    const SuffixSearch* current = best_suffix();
-    if (best_trivial >= 0 && (!current || objective.less(best_cost, lasso_cost(*current)))) {
-      bool present = false;
-      for (const auto& sf : suffixes) present = present || sf.prefix_node == best_trivial;
-      if (!present) start_suffix(best_trivial);
-    }
-  }
-  plan.stats.iterations = it;
-  plan.stats.prefix_iterations = prefix_it;
-  plan.stats.suffix_iterations = suffix_it;
-  plan.stats.nodes = prefix.tree().num_nodes();
-  for (const auto& s : suffixes) plan.stats.nodes += s.grower->tree().num_nodes();
 
-  const SuffixSearch* best = best_suffix();
-  if (best) {
-    plan.found = true;
-    auto to_node = [&](const Tree& t, int n) {
-      const Node& nd = t.node(n);
-      return PathNode{t.position(nd.pos).x, nd.q, t.position(nd.pos).label};
-    };
-    for (int n : prefix.tree().path_to(best->prefix_node)) plan.prefix.push_back(to_node(prefix.tree(), n));
-    const Tree& st = best->grower->tree();
-    if (best->trivial) {
-      plan.suffix.push_back(to_node(st, best->root));
-    } else {
-      for (int n : st.path_to(best->best_node)) plan.suffix.push_back(to_node(st, n));
-      plan.suffix.push_back(to_node(st, best->root));
-    }
-    // Costs and violation steps, recomputed along the extracted path.
-    auto account = [&](const std::vector<PathNode>& path, const std::string& part, int& violation, double& length) {
-      violation = 0;
-      length = 0;
-      if (path.size() == 1 && part == "suffix") {  // trivial cycle: one self-loop read
-        const int v = product.violation(path[0].label, path[0].q, path[0].q);
-        if (v > 0) plan.violation_steps.push_back({part, 0, path[0].q, path[0].q, product.guard(path[0].q, path[0].q).to_string(plan.aps), path[0].label, v});
-        violation = std::max(v, 0);
-        return;
-      }
-      for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-        const SegmentInfo seg = world.segment(path[i].x, path[i + 1].x);
-        length += seg.length;
-        const int q = path[i].q, q2 = path[i + 1].q;
-        const int first = product.violation(seg.labels.front(), q, q2);
-        if (first > 0) plan.violation_steps.push_back({part, static_cast<int>(i), q, q2, product.guard(q, q2).to_string(plan.aps), seg.labels.front(), first});
-        violation += std::max(first, 0);
-        for (std::size_t j = 1; j + 1 < seg.labels.size(); ++j) {
-          const int d = product.violation(seg.labels[j], q2, q2);
-          if (d > 0) plan.violation_steps.push_back({part, static_cast<int>(i), q2, q2, product.guard(q2, q2).to_string(plan.aps), seg.labels[j], d});
-          violation += std::max(d, 0);
-        }
-      }
-    };
-    account(plan.prefix, "prefix", plan.violation_prefix, plan.prefix_length);
-    account(plan.suffix, "suffix", plan.violation_suffix, plan.suffix_length);
-    plan.feasible = plan.violation_total() == 0;
-    plan.objective = objective.scalar(Cost{plan.violation_total(), plan.prefix_length + options.suffix_weight * plan.suffix_length});
-    decompose(plan, nba);
-  }
-  plan.stats.time_s = elapsed();
-  if (progress) progress(it, it, plan.found);
-  return plan;
+  const std::chrono::steady_clock::time_point t0_;
+  const spec::Spec& spec_;
+  const spec::PlannerOptions& options_;
+  const automata::Buchi nba_;
+  const RelaxedProduct product_;
+  const Objective objective_;
+  const World world_;
+  const Termination stop_;
+  const Progress& progress_;
+  std::mt19937_64 rng_;
+  const std::function<bool(int, int)> feasible_;  // transitions some point of the workspace can enable
+  std::unique_ptr<Grower> prefix_;
+  std::vector<SuffixSearch> suffixes_;
+  ViolationBound bound_;
+  WitnessPath witness_;
+  Plan plan_;
+  std::int64_t it_ = 0, prefix_it_ = 0, suffix_it_ = 0;
+};
+
+}  // namespace
+
+Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba, const spec::PlannerOptions& options,
+                const geometry::CollisionChecker& checker, const Termination& stop, const Progress& progress) {
+  validate(options);
+  return TlRrtPlanner(spec, nba, options, checker, stop, progress).solve();
 }
 
-automata::Buchi task_automaton(spec::Spec& spec, const std::optional<std::string>& task,
-                               const std::optional<std::string>& nba_hoa) {
-  if (task && nba_hoa) throw std::invalid_argument("a task formula and an automaton exclude each other");
-  if (nba_hoa) {
-    automata::Buchi nba = automata::from_hoa(*nba_hoa);
-    spec::check_task_aps(spec, nba.aps());
-    spec.task = nba.name();  // the formula the automaton came from, if its HOA names it
-    spec.task_line = spec.task_column = 0;
-    return nba;
-  }
-  if (task) {
-    spec.task = *task;
-    spec.task_line = spec.task_column = 0;
-  }
-  const ltl::Formula f = ltl::parse(spec.task);
-  spec::check_task_aps(spec, ltl::atomic_propositions(f));
-  return automata::translate(f);
-}
-
-Plan plan_spec(const spec::Spec& spec_in, const Termination& stop, const Progress& progress) {
-  spec::Spec spec = spec_in;
-  const automata::Buchi nba = task_automaton(spec);
-  return plan_tlrrt(spec, nba, spec.planner, stop, progress);
+Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba, const spec::PlannerOptions& options,
+                const Termination& stop, const Progress& progress) {
+  const geometry::FclCollisionChecker checker(spec.workspace);
+  return plan_tlrrt(spec, nba, options, checker, stop, progress);
 }
 
 }  // namespace mvltl::planning

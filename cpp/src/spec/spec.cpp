@@ -325,7 +325,8 @@ PlannerOptions Parser::planner(const YAML::Node& n, const std::string& path) con
   PlannerOptions o;
   if (n.IsNull()) return o;
   check_map(n, path,
-            {"step", "iterations", "seed", "beta", "time_limit", "goal_bias", "rewire_factor", "suffix_weight", "relax"},
+            {"step", "iterations", "seed", "beta", "time_limit", "goal_bias", "rewire_factor", "suffix_weight", "relax",
+             "certify", "bound_resolution", "bound_iterations", "suffix_trees", "prefix_time_share", "refine_goal_bias"},
             "planner settings");
   for (auto it = n.begin(); it != n.end(); ++it) {
     const std::string key = it->first.Scalar();
@@ -361,6 +362,23 @@ PlannerOptions Parser::planner(const YAML::Node& n, const std::string& path) con
       o.suffix_weight = w;
     } else if (key == "relax") {
       o.relax = boolean(v, p);
+    } else if (key == "certify") {
+      o.certify = boolean(v, p);
+    } else if (key == "bound_resolution") {
+      if (!v.IsNull()) o.bound_resolution = positive(v, p);
+    } else if (key == "bound_iterations") {
+      if (v.IsNull()) continue;
+      const long long i = integer(v, p);
+      if (i < 0) fail(v, p, "must be >= 0, got " + std::to_string(i));
+      o.bound_iterations = i;
+    } else if (key == "suffix_trees") {
+      const long long i = integer(v, p);
+      if (i < 1 || i > 64) fail(v, p, "must be in [1, 64], got " + std::to_string(i));
+      o.suffix_trees = static_cast<int>(i);
+    } else if (key == "prefix_time_share" || key == "refine_goal_bias") {
+      const double x = number(v, p);
+      if (x < 0.0 || x > 1.0) fail(v, p, "must be in [0, 1], got " + num(x));
+      (key == "prefix_time_share" ? o.prefix_time_share : o.refine_goal_bias) = x;
     }
   }
   return o;
@@ -545,7 +563,9 @@ bool operator==(const Spec& a, const Spec& b) {
          a.start_region == b.start_region && same_start_label && a.task == b.task && p.step == q.step &&
          p.iterations == q.iterations && p.seed == q.seed && p.beta == q.beta && p.time_limit == q.time_limit &&
          p.goal_bias == q.goal_bias && p.rewire_factor == q.rewire_factor && p.suffix_weight == q.suffix_weight &&
-         p.relax == q.relax;
+         p.relax == q.relax && p.certify == q.certify && p.bound_resolution == q.bound_resolution &&
+         p.bound_iterations == q.bound_iterations && p.suffix_trees == q.suffix_trees &&
+         p.prefix_time_share == q.prefix_time_share && p.refine_goal_bias == q.refine_goal_bias;
 }
 
 Spec parse_spec(const std::string& text, const std::string& source_name) { return Parser(source_name).parse(text); }

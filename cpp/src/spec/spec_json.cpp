@@ -82,6 +82,12 @@ std::string spec_to_json(const Spec& spec, int indent) {
   planner["rewire_factor"] = p.rewire_factor;
   planner["suffix_weight"] = p.suffix_weight;
   planner["relax"] = p.relax;
+  planner["certify"] = p.certify;
+  planner["bound_resolution"] = p.bound_resolution ? json(*p.bound_resolution) : json(nullptr);
+  planner["bound_iterations"] = p.bound_iterations ? json(*p.bound_iterations) : json(nullptr);
+  planner["suffix_trees"] = p.suffix_trees;
+  planner["prefix_time_share"] = p.prefix_time_share;
+  planner["refine_goal_bias"] = p.refine_goal_bias;
   j["planner"] = planner;
   return j.dump(indent);
 }

@@ -29,7 +29,7 @@ double seg_dist2d(const V2& p, const V2& a, const V2& b) {
 
 // Signed Euclidean distance from p to the shape (negative inside: minus the depth),
 // written independently of the library.
-double distance(const Shape& s, const Point& p) {
+double signed_distance(const Shape& s, const Point& p) {
   const int dim = s.dimension;
   switch (s.kind) {
     case ShapeKind::box: {
@@ -75,7 +75,7 @@ double distance(const Shape& s, const Point& p) {
 
 double clearance(const Workspace& ws, const Point& p) {
   double d = INFINITY;
-  for (const auto& o : ws.obstacles) d = std::min(d, distance(o, p));
+  for (const auto& o : ws.obstacles) d = std::min(d, signed_distance(o, p));
   return d - ws.robot_radius;
 }
 

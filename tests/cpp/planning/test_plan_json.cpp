@@ -47,8 +47,12 @@ TEST_CASE("plan_to_json: fields, order and values", "[plan_json]") {
   std::vector<std::string> keys;
   const nlohmann::ordered_json o = nlohmann::ordered_json::parse(plan_to_json(small_plan(), 2));
   for (const auto& item : o.items()) keys.push_back(item.key());
-  CHECK(keys == std::vector<std::string>{"formula", "found", "feasible", "dimension", "aps", "violation", "cost", "prefix",
-                                         "suffix", "segments", "stats", "automaton"});
+  CHECK(keys == std::vector<std::string>{"formula", "found", "feasible", "dimension", "aps", "violation", "certificate",
+                                         "cost", "prefix", "suffix", "segments", "stats", "automaton"});
+  // No certificate computed: no bound, no claim.
+  CHECK(j["violation"]["lower_bound"].is_null());
+  CHECK(j["violation"]["minimal"].is_null());
+  CHECK(j["certificate"]["computed"] == false);
   CHECK(j["formula"] == "G !o & F g1");
   CHECK(j["violation"]["total"] == 1);
   CHECK(j["violation"]["steps"][0]["label"] == json::array({"o"}));
@@ -66,6 +70,29 @@ TEST_CASE("plan_to_json: fields, order and values", "[plan_json]") {
   const json j3 = json::parse(plan_to_json(small_plan(), 3));
   CHECK(j3["prefix"][0]["x"] == json::array({0.0, 0.0, 9.0}));
   CHECK_THROWS_AS(plan_to_json(small_plan(), 4), std::invalid_argument);
+}
+
+TEST_CASE("plan_to_json: the certificate", "[plan_json]") {
+  Plan p = small_plan();
+  p.certificate.computed = true;
+  p.certificate.lower_bound = 1;
+  p.certificate.witness = 2;
+  p.certificate.cells = 10;
+  json j = json::parse(plan_to_json(p, 2));
+  CHECK(j["violation"]["lower_bound"] == 1);
+  CHECK(j["violation"]["minimal"] == true);  // the small plan's violation is 1
+  CHECK(j["certificate"]["minimal"] == true);
+  CHECK(j["certificate"]["witness_violation"] == 2);
+  CHECK(j["certificate"]["cells"] == 10);
+  p.certificate.lower_bound = 0;
+  j = json::parse(plan_to_json(p, 2));
+  CHECK(j["violation"]["minimal"] == false);
+  p.found = false;
+  p.certificate.lower_bound.reset();  // proven: no plan exists
+  j = json::parse(plan_to_json(p, 2));
+  CHECK(j["certificate"]["computed"] == true);
+  CHECK(j["violation"]["lower_bound"].is_null());
+  CHECK(j["violation"]["minimal"].is_null());
 }
 
 TEST_CASE("plan_to_json: no plan keeps the keys with empty paths and null totals", "[plan_json]") {

@@ -77,6 +77,14 @@ void validate(const Shape& shape);
 /// Exact, closed: true when p is inside or on the boundary.
 bool contains(const Shape& shape, const Point& p);
 
+/// The point of the closed shape nearest to p (p itself inside); in 2D its z is p's.
+Point closest_point(const Shape& shape, const Point& p);
+
+/// Exact Euclidean distance from p to the closed shape (0 inside or on the boundary). The
+/// distance to a convex set is a convex function of p: its maximum over a box is at a
+/// corner (what the cell decomposition of planning/free_space.hpp relies on).
+double distance(const Shape& shape, const Point& p);
+
 /// The closed sub-interval of [0, 1] on which a + t (b - a) is inside the shape, or
 /// nothing. Exact up to rounding (slab clipping for boxes and cylinder/prism caps, the
 /// quadratic for spheres and cylinder walls, half-plane clipping for polygon edges).

@@ -60,6 +60,20 @@ struct PlanStats {
   std::optional<std::int64_t> first_feasible_iteration;
 };
 
+/// Evidence that the plan's violation is minimal (certificate.hpp, docs/planner.md).
+struct Certificate {
+  bool computed = false;            ///< false: certify off, or the start lies in no passable cell
+  std::optional<int> lower_bound;   ///< no plan can violate less; nullopt (computed): no plan exists
+  /// Violation of the roadmap witness plan; nullopt: not needed (the trees met the bound
+  /// alone) or none found.
+  std::optional<int> witness;
+  double resolution = 0.0;          ///< smallest cell side of the decompositions
+  std::size_t cells = 0;            ///< leaf cells of the lower bound's decomposition
+  std::size_t zones = 0;            ///< same-label zones of the abstraction
+  std::size_t witness_cells = 0;    ///< leaf cells of the witness's decomposition (0: none made)
+  double time_s = 0.0;              ///< decompositions and searches
+};
+
 struct Plan {
   bool found = false;                ///< false: no plan (e.g. --no-relax on an infeasible task)
   std::string formula;
@@ -74,7 +88,12 @@ struct Plan {
   std::vector<Segment> segments;
   PlanStats stats;
   std::string automaton_hoa;         ///< the state-based NBA the q indices refer to
+  Certificate certificate;
   int violation_total() const { return violation_prefix + violation_suffix; }
+  /// Found, and its violation equals the certificate's lower bound: provably minimal.
+  bool minimal() const {
+    return found && certificate.lower_bound && violation_total() == *certificate.lower_bound;
+  }
 };
 
 }  // namespace mvltl::planning

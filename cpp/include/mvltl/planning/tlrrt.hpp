@@ -5,9 +5,11 @@
 /// trees that return to them. Edge weight: length + beta * violation (Def. 5), or
 /// lexicographic (violation first) when beta is absent.
 ///
-/// Lifecycle: construct with the workspace, automaton and options; solve() runs until the
-/// termination condition or the iteration budget; the returned Plan is the best lasso found.
-/// Deterministic for a given seed (and no time limit).
+/// Before the trees, the violation certificate (certificate.hpp) bounds the violation from
+/// below and seeds the trees with a roadmap witness; the plan carries both (Plan::certificate).
+/// The search runs until the termination condition or the iteration budget (extended while
+/// the plan is above its bound); the returned Plan is the best lasso found, never worse than
+/// the witness. Deterministic for a given seed (and no time limit).
 #include <chrono>
 #include <functional>
 #include <memory>
@@ -15,6 +17,7 @@
 #include <string>
 
 #include "mvltl/automata/buchi.hpp"
+#include "mvltl/geometry/collision_checker.hpp"
 #include "mvltl/planning/plan.hpp"
 #include "mvltl/spec/spec.hpp"
 
@@ -39,19 +42,13 @@ using Progress = std::function<void(std::int64_t done, std::int64_t budget, bool
 
 /// Plans for `spec` with the automaton `nba` (converted to state-based acceptance
 /// internally; plan q indices refer to that automaton, written to Plan::automaton_hoa).
-/// Throws std::invalid_argument on bad options (step <= 0, NaN, ...) and when the start
-/// is not collision-free.
+/// Collisions are decided by `checker` (FCL's, geometry/fcl_collision_checker.hpp, in the
+/// overload without it). Throws std::invalid_argument on bad options (step <= 0, NaN, ...)
+/// and when the start is not collision-free.
+Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba, const spec::PlannerOptions& options,
+                const geometry::CollisionChecker& checker, const Termination& stop = Termination::never(),
+                const Progress& progress = {});
 Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba, const spec::PlannerOptions& options,
                 const Termination& stop = Termination::never(), const Progress& progress = {});
-
-/// The automaton to plan with: the HOA automaton `nba_hoa` (text) when given, else the
-/// formula `task` when given, else spec.task. `task` (or the HOA's name) replaces spec.task.
-/// Checks that the spec defines every AP the automaton reads. Throws automata::HoaError,
-/// ltl::ParseError, spec::SpecError, std::invalid_argument (both given, > 64 APs).
-automata::Buchi task_automaton(spec::Spec& spec, const std::optional<std::string>& task = std::nullopt,
-                               const std::optional<std::string>& nba_hoa = std::nullopt);
-
-/// Translates spec.task and plans with spec.planner.
-Plan plan_spec(const spec::Spec& spec, const Termination& stop = Termination::never(), const Progress& progress = {});
 
 }  // namespace mvltl::planning

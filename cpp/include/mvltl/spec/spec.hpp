@@ -59,6 +59,22 @@ struct PlannerOptions {
   double suffix_weight = 1.0;
   /// false: the standard, feasible-only product (what `--no-relax` selects).
   bool relax = true;
+
+  // The violation certificate and the search's schedule (docs/planner.md).
+  /// Compute the violation lower bound and the roadmap witness before growing the trees.
+  bool certify = true;
+  /// Side of the smallest cells of the certificate's decomposition; absent: the longest side
+  /// of the bounds / 1024.
+  std::optional<double> bound_resolution;
+  /// Iterations spent beyond `iterations` while the best plan is above its lower bound;
+  /// absent: as many as `iterations`.
+  std::optional<std::int64_t> bound_iterations;
+  /// Suffix trees grown at once, from the best accepting prefix nodes.
+  int suffix_trees = 2;
+  /// Share of a time limit that the prefix tree gets before the suffix trees start.
+  double prefix_time_share = 1.0 / 3.0;
+  /// goal_bias of the prefix tree once the suffix trees grow (it then only shortens paths).
+  double refine_goal_bias = 0.1;
 };
 
 /// See PlannerOptions::step.
