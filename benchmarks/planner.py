@@ -26,7 +26,15 @@ on the default (biased) planner; the unbiased lines are for comparison. Prints a
 table with the TLRRT_star figures of ``../shared/reference/anchors.md`` and the ratios,
 then PASS/FAIL lines.
 
+Narrow passages (issue 12): the generated worlds of ``mvltl.worlds.narrow_passage_world`` (doors
+and a bent corridor 5 cm wider than the robot, one room sealed or not; 2D and 3D, 3 variants)
+with both phi2 tasks over ``--narrow-seeds`` seeds: the share of plans at their constructed
+minimum and meeting their certified lower bound, the planning time, and the time of the bound
+alone and of the whole certificate (bound + witness); plus the bound's time on the paper's
+cluttered worlds (car_phi1.yaml 2D, drone_phi2.yaml 3D).
+
     .venv/bin/python benchmarks/planner.py                  # full run (< 5 min)
+    .venv/bin/python benchmarks/planner.py --narrow-only    # the narrow-passage section alone
     .venv/bin/python benchmarks/planner.py --quick          # 3 seeds, budgets 1k/10k, shorter caps
     .venv/bin/python benchmarks/planner.py --json out/planner.json
 """
@@ -200,6 +208,8 @@ def main() -> int:
     ap.add_argument("--cap", type=float, default=40.0, help="time cap (s) of one TL-RRT* rate run")
     ap.add_argument("--quick", action="store_true", help="3 seeds, budgets 1k/10k, cap 20 s")
     ap.add_argument("--json", type=Path, metavar="OUT")
+    ap.add_argument("--narrow-seeds", type=int, default=3, help="seeds of the narrow-passage section")
+    ap.add_argument("--narrow-only", action="store_true", help="run the narrow-passage section alone")
     args = ap.parse_args()
     if args.quick:
         args.seeds, args.budgets, args.cap = min(args.seeds, 3), "1000,10000", min(args.cap, 20.0)
@@ -209,6 +219,12 @@ def main() -> int:
     import mvltl as _mvltl
 
     mvltl = _mvltl
+    if args.narrow_only:
+        narrow = narrow_section(args.narrow_seeds)
+        if args.json:
+            args.json.parent.mkdir(parents=True, exist_ok=True)
+            args.json.write_text(json.dumps(narrow, indent=2) + "\n")
+        return 0 if narrow["pass"] else 1
     if not args.bench.exists():
         sys.exit(f"{args.bench} not found: build it (cmake --build build --target bench_ompl_rrtstar)")
     t_start = time.perf_counter()
@@ -235,12 +251,67 @@ def main() -> int:
     results["load_end"] = os.getloadavg()
 
     verdicts = report(results, budgets, args.cost_time)
+    results["narrow"] = narrow_section(args.narrow_seeds)
+    verdicts.append({"target": "narrow passages: every plan at its certified minimum", "pass": results["narrow"]["pass"]})
     results["targets"] = verdicts
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(results, indent=2) + "\n")
         print(f"\nwrote {args.json}")
     return 0 if all(v["pass"] for v in verdicts) else 1
+
+
+def narrow_section(seeds: int) -> dict:
+    """Plans on the generated narrow-passage worlds; prints a markdown table and returns the rows."""
+    import tempfile
+
+    from mvltl.worlds import PHI_FIN, PHI_INF, narrow_passage_world
+
+    rows, ok = [], True
+    with tempfile.TemporaryDirectory() as tmp:
+        for dim in (2, 3):
+            for sealed in (True, False):
+                for task_name, task in (("phi2,fin", PHI_FIN), ("phi2,inf", PHI_INF)):
+                    minimum = 0 if not sealed else (1 if task == PHI_FIN else 2)
+                    runs = []
+                    for variant in range(3):
+                        path = Path(tmp) / f"w{dim}{variant}{sealed}.json"
+                        path.write_text(json.dumps(narrow_passage_world(dim, variant, sealed)))
+                        spec = mvltl.load_spec(path)
+                        for seed in range(seeds):
+                            t0 = time.perf_counter()
+                            plan = mvltl.plan(spec, task=task, seed=seed)
+                            runs.append({"wall_s": time.perf_counter() - t0, "violation": plan.violation["total"],
+                                         "minimal": plan.minimal, "lower_bound": plan.lower_bound,
+                                         "bound_s": plan.certificate["bound_time_s"],
+                                         "certificate_s": plan.certificate["time_s"],
+                                         "witness": plan.certificate["witness_violation"]})
+                    at_min = sum(r["violation"] == minimum for r in runs)
+                    certified = sum(bool(r["minimal"]) and r["lower_bound"] == minimum for r in runs)
+                    ok = ok and at_min == certified == len(runs)
+                    rows.append({"dimension": dim, "world": "sealed" if sealed else "feasible twin", "task": task_name,
+                                 "minimum": minimum, "runs": len(runs), "at_minimum": at_min, "certified": certified,
+                                 "plan_s": med([r["wall_s"] for r in runs]), "bound_s": med([r["bound_s"] for r in runs]),
+                                 "certificate_s": med([r["certificate_s"] for r in runs]),
+                                 "witness_used": sum(r["witness"] is not None for r in runs)})
+    paper = {}
+    for name, task in (("car_phi1.yaml", "G !o & G F (g1 & F (g2 & F (g3 & F ginit)))"),
+                       ("drone_phi2.yaml", "G !o & G F g1 & G F g2 & G F g3")):
+        spec = mvltl.load_spec(REPO / "examples" / name)
+        times = [mvltl.plan(spec, task=task, seed=s, iterations=200).certificate["bound_time_s"] for s in range(3)]
+        paper[name] = med(times)
+    print("\n### Narrow passages (doors and corridor 5 cm wider than the robot)\n")
+    print("| dim | world | task | minimum | plans at minimum | certified minimal | witness used | plan (median) "
+          "| bound (median) | certificate (median) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['dimension']}D | {r['world']} | {r['task']} | {r['minimum']} | {r['at_minimum']}/{r['runs']} "
+              f"| {r['certified']}/{r['runs']} | {r['witness_used']}/{r['runs']} | {r['plan_s']:.2f} s "
+              f"| {r['bound_s'] * 1000:.1f} ms | {r['certificate_s'] * 1000:.0f} ms |")
+    print("\nLower bound alone on the paper's worlds (median of 3): "
+          + ", ".join(f"{name} {t * 1000:.1f} ms" for name, t in paper.items()))
+    print(f"{'PASS' if ok else 'FAIL'}  narrow passages: every plan at its certified minimum")
+    return {"rows": rows, "paper_bound_s": paper, "pass": ok}
 
 
 def machine() -> dict:

@@ -21,13 +21,10 @@ import numpy as np
 import pytest
 
 import mvltl
+from mvltl.worlds import PHI_FIN, PHI_INF, narrow_passage_world
 from test_planning import EXAMPLES, check_plan, mvplan
 
-R = 0.25            # robot radius of the generated worlds
-DOOR = 2 * R + 0.05  # a door 5 cm wider than the robot
-WALL = 0.1
-PHI_FIN = "G !o & F g1 & F g2 & F g3"
-PHI_INF = "G !o & G F g1 & G F g2 & G F g3"
+R = 0.25  # robot radius of the generated worlds (doors, corridor: 2 R + 0.05)
 
 
 # ---------------------------------------------------------------- independent geometry (vectorised)
@@ -154,66 +151,8 @@ def minimum_with(plan: mvltl.Plan, reachable: set[str]) -> int:
 
 # ---------------------------------------------------------------- generated narrow-passage worlds
 
-def room(x0, y0, size, door: str | None, height=None):
-    """Walls of a square room with a door (of width DOOR) in the wall `door` ('s', 'n', 'w', 'e'), or none."""
-    x1, y1 = x0 + size, y0 + size
-    zs = ([0.0], [height]) if height else ([], [])
-    def box(lo, hi):
-        return {"type": "box", "min": lo + zs[0], "max": hi + zs[1]}
-    walls = []
-    mid_x, mid_y = x0 + size / 2, y0 + size / 2
-    for side, (lo, hi) in {
-        "s": ([x0, y0], [x1, y0 + WALL]), "n": ([x0, y1 - WALL], [x1, y1]),
-        "w": ([x0, y0], [x0 + WALL, y1]), "e": ([x1 - WALL, y0], [x1, y1]),
-    }.items():
-        if side != door:
-            walls.append(box(lo, hi))
-        elif side in "sn":  # two pieces leaving a gap of DOOR around the middle
-            walls += [box([lo[0], lo[1]], [mid_x - DOOR / 2, hi[1]]), box([mid_x + DOOR / 2, lo[1]], [hi[0], hi[1]])]
-        else:
-            walls += [box([lo[0], lo[1]], [hi[0], mid_y - DOOR / 2]), box([lo[0], mid_y + DOOR / 2], [hi[0], hi[1]])]
-    return walls
-
-
-def bent_corridor(x0, y0, height=None):
-    """An L-shaped corridor of width DOOR from (x0, y0) going east 2 m then north 2 m, walled on both sides."""
-    zs = ([0.0], [height]) if height else ([], [])
-    def box(lo, hi):
-        return {"type": "box", "min": lo + zs[0], "max": hi + zs[1]}
-    w = DOOR
-    return [
-        box([x0, y0 - WALL], [x0 + 2 + w + WALL, y0]),                 # south wall of the east leg
-        box([x0, y0 + w], [x0 + 2, y0 + w + WALL]),                    # north wall of the east leg
-        box([x0 + 2 + w, y0 - WALL], [x0 + 2 + w + WALL, y0 + 2 + w]),  # east wall of the north leg
-        box([x0 + 2 - WALL, y0 + w], [x0 + 2, y0 + 2 + w]),            # west wall of the north leg
-    ]
-
-
 def narrow_world(dimension: int, variant: int, sealed: bool) -> dict:
-    """Three goal rooms: g1 behind a door of 2r + 0.05, g2 in a room that is sealed (or has such a
-    door: the feasible twin), g3 at the end of a bent corridor of that width. Variants move the
-    doors to other walls."""
-    height = 2.0 if dimension == 3 else None
-    doors = ["snwe"[(variant + k) % 4] for k in range(2)]
-    obstacles = room(1.0, 5.5, 2.5, doors[0], height) + room(6.0, 6.0, 2.5, None if sealed else doors[1], height)
-    obstacles += bent_corridor(4.0, 1.0, height)
-    if dimension == 3:  # lids on the rooms (a 3D cage), and a floating ball in the open
-        obstacles += [{"type": "box", "min": [1.0, 5.5, 1.9], "max": [3.5, 8.0, 2.0]},
-                      {"type": "box", "min": [6.0, 6.0, 1.9], "max": [8.5, 8.5, 2.0]},
-                      {"type": "sphere", "center": [5.0, 5.0, 1.0], "radius": 0.4}]
-    z = [1.0] if dimension == 3 else []
-    ball = lambda c: {"type": "sphere", "center": c + z, "radius": 0.3}
-    return {
-        "dimension": dimension,
-        "bounds": [[0, 10], [0, 10], [0, 2]][:dimension],
-        "robot": {"radius": R},
-        "start": [1.0, 1.0] + z,
-        "obstacles": obstacles,
-        "regions": {"g1": ball([2.25, 6.75]), "g2": ball([7.25, 7.25]),
-                    "g3": ball([4.0 + 2 + DOOR / 2, 1.0 + 2 + DOOR / 2 - 0.4])},
-        "task": PHI_INF,
-        "planner": {"step": 0.5, "iterations": 2000},
-    }
+    return narrow_passage_world(dimension, variant, sealed, robot_radius=R, margin=0.05)
 
 
 def load_world(doc: dict, tmp_path: Path, name: str) -> mvltl.Spec:
@@ -285,7 +224,7 @@ def test_certificate_keys_and_the_uncertified_plan(tmp_path):
     plan = mvltl.plan(spec, seed=0, iterations=500)
     c = plan.certificate
     assert set(c) == {"computed", "lower_bound", "minimal", "witness_violation", "resolution", "cells", "zones",
-                      "witness_cells", "time_s"}
+                      "witness_cells", "bound_time_s", "time_s"}
     assert c["computed"] and c["lower_bound"] == plan.violation["lower_bound"] == plan.lower_bound
     assert c["minimal"] == plan.violation["minimal"] == plan.minimal
     off = mvltl.plan(spec, seed=0, iterations=500, certify=False)
@@ -320,7 +259,7 @@ def test_plans_do_not_depend_on_earlier_translations(tmp_path):
             "        mvltl.translate(f); mvltl.plan(spec, task='G !o & F g1', iterations=300)\n"
             "d = json.loads(mvltl.plan(spec, task=sys.argv[3], seed=3, iterations=800).to_json())\n"
             "for k in ('time_s', 'first_solution_s', 'first_feasible_s'): d['stats'].pop(k)\n"
-            "d['certificate'].pop('time_s')\n"
+            "for k in ('time_s', 'bound_time_s'): d['certificate'].pop(k)\n"
             "print(json.dumps(d, sort_keys=True))\n")
     spec_path = EXAMPLES / "car_phi1.yaml"
     task = "G !o & G F (g1 & F (g2 & F (g3 & F ginit)))"

@@ -263,6 +263,8 @@ def strip_times(d: dict) -> dict:
     d = json.loads(json.dumps(d))
     for key in ("time_s", "first_solution_s", "first_feasible_s"):
         d["stats"].pop(key, None)
+    for key in ("time_s", "bound_time_s"):
+        d.get("certificate", {}).pop(key, None)
     return d
 
 
@@ -329,7 +331,11 @@ def test_no_relax_on_the_sealed_goal_finds_no_plan():
     assert not plan.found and not plan.feasible
     assert plan.prefix == [] and plan.suffix == [] and plan.segments == ()
     assert plan.violation["total"] is None and plan.violation["steps"] == []
-    assert plan.stats["iterations"] > 0
+    # The certificate proves that no plan exists (g2 is sealed), so no tree is grown.
+    assert plan.certificate["computed"] and plan.lower_bound is None
+    assert plan.stats["iterations"] == 0
+    unproven, _ = planned("car_phi1.yaml", relax=False, certify=False)
+    assert not unproven.found and unproven.stats["iterations"] > 0
 
 
 def test_same_seed_same_plan():

@@ -3,7 +3,7 @@
 //   violation {prefix, suffix, total, lower_bound, minimal,
 //              steps: [{segment, part, edge, required, label, cost, q, q_next}]},
 //   certificate {computed, lower_bound, minimal, witness_violation, resolution, cells, zones,
-//                witness_cells, time_s},
+//                witness_cells, bound_time_s, time_s},
 //   cost {prefix_length, suffix_length, objective},
 //   prefix / suffix: [{x, q, label}], segments: [{index, part, q, q_next, goal, goal_label,
 //   waypoints, cost_to_go, violation}],
@@ -107,6 +107,7 @@ std::string plan_to_json(const Plan& plan, int dimension, int indent) {
   certificate["cells"] = cert.cells;
   certificate["zones"] = cert.zones;
   certificate["witness_cells"] = cert.witness_cells;
+  certificate["bound_time_s"] = number(cert.bound_time_s);
   certificate["time_s"] = number(cert.time_s);
   j["certificate"] = std::move(certificate);
 

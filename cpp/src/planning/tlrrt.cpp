@@ -131,7 +131,7 @@ class TlRrtPlanner {
     c.resolution = space.resolution();
     c.cells = space.cells().size();
     c.zones = bound_.zones;
-    c.time_s = elapsed() - t;
+    c.bound_time_s = c.time_s = elapsed() - t;
   }
 
   FreeSpaceOptions decomposition(bool resolve_passages) const {

@@ -71,7 +71,8 @@ struct Certificate {
   std::size_t cells = 0;            ///< leaf cells of the lower bound's decomposition
   std::size_t zones = 0;            ///< same-label zones of the abstraction
   std::size_t witness_cells = 0;    ///< leaf cells of the witness's decomposition (0: none made)
-  double time_s = 0.0;              ///< decompositions and searches
+  double bound_time_s = 0.0;        ///< the lower bound alone (its decomposition and search)
+  double time_s = 0.0;              ///< decompositions and searches, the witness's included
 };
 
 struct Plan {
