@@ -39,6 +39,8 @@ void bind_planning(py::module_& m) {
         if (relax) opt.relax = *relax;
         if (beta) opt.beta = std::isinf(*beta) && *beta > 0 ? std::nullopt : std::optional<double>(*beta);
         if (step) opt.step = *step;
+        sp::check_planner_options(spec);
+        const std::string task_from = nba_hoa ? "automaton" : task ? "task" : "spec";
 
         std::string json;
         std::exception_ptr callback_error;
@@ -57,7 +59,8 @@ void bind_planning(py::module_& m) {
             py::gil_scoped_acquire gil;
             try {
               if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-              if (progress) (*progress)(done, budget, solved);
+              // A true result asks to stop: the plan found so far is returned (mvltl plan's Ctrl-C).
+              if (progress && py::bool_((*progress)(done, budget, solved))) stop_flag.store(true);
             } catch (...) {
               callback_error = std::current_exception();
               stop_flag.store(true);
@@ -65,7 +68,8 @@ void bind_planning(py::module_& m) {
           };
           // plan_tlrrt adds options.time_limit itself.
           pl::Termination stop([&] { return stop_flag.load(std::memory_order_relaxed); });
-          const pl::Plan plan = pl::plan_tlrrt(spec, nba, opt, stop, on_progress);
+          pl::Plan plan = pl::plan_tlrrt(spec, nba, opt, stop, on_progress);
+          plan.provenance = pl::provenance_for(spec, task_from);
           if (!callback_error) json = pl::plan_to_json(plan, spec.workspace.dimension);
         }
         if (callback_error) std::rethrow_exception(callback_error);
@@ -77,6 +81,7 @@ void bind_planning(py::module_& m) {
       py::arg("progress") = py::none(),
       "Minimum-violation TL-RRT* on `spec`; returns the plan JSON text (docs/formats.md). Keyword options "
       "override the spec's planner keys (beta=inf: lexicographic); task / nba_hoa (HOA text) replace its task. "
-      "progress(done, budget, solved) is called about 10 times a second. The GIL is released while planning. "
+      "progress(done, budget, solved) is called about 10 times a second; when it returns true, planning stops and "
+      "the best plan so far is returned. The GIL is released while planning. "
       "Raises SpecError / LtlSyntaxError / ValueError on bad input.");
 }

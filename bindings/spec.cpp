@@ -59,6 +59,9 @@ void bind_spec(py::module_& m) {
                              },
                              "[(min, max)] per axis.")
       .def_property_readonly("robot_radius", [](const Spec& s) { return s.workspace.robot_radius; })
+      .def_property_readonly("fingerprint", &world_fingerprint,
+                             "world_fingerprint: 16 hex digits of the world (bounds, obstacles, regions, start, start "
+                             "label); plans record it in provenance.world.")
       .def_property_readonly("obstacle_label", [](const Spec& s) { return s.workspace.obstacle_label; })
       .def("__eq__", [](const Spec& a, const Spec& b) { return a == b; }, py::arg("other"),
            "Content equality (ignores the file name).")
@@ -76,6 +79,16 @@ void bind_spec(py::module_& m) {
 
   m.def("load_spec", &load_spec, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
         "Read and validate a spec file (YAML or JSON). Raises SpecError (a ValueError) naming the file, key and problem.");
+  m.def("read_input_file", &read_input_file, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
+        "The UTF-8 text of an input file; SpecError for a missing file, a directory, more than "
+        "MAX_INPUT_BYTES or bytes that are not UTF-8.");
+  m.def("formula_error_text", &formula_error_text, py::arg("formula"), py::arg("column"), py::arg("message"),
+        "'malformed formula at column C: MESSAGE' (with a hint for a non-ASCII operator), the formula and a caret.");
+  m.def("check_planner_options",
+        &check_planner_options, py::arg("spec"),
+        "Raises ValueError naming the first planner option of `spec` out of its documented range.");
+  m.attr("MAX_MAGNITUDE") = kMaxMagnitude;
+  m.attr("MAX_INPUT_BYTES") = kMaxInputBytes;
   m.def("parse_spec", &parse_spec, py::arg("text"), py::arg("source_name") = "<string>",
         py::call_guard<py::gil_scoped_release>(), "Same as load_spec for text; source_name is used in messages.");
 }

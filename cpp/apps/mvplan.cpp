@@ -1,5 +1,7 @@
 // mvplan: the standalone command-line front end of the C++ engine (JSON/HOA out).
 // Subcommands: ltl2nba (translate a formula), plan (TL-RRT* on a spec file; see --help).
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -8,9 +10,9 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <iostream>
 #include <limits>
+#include <new>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -66,14 +68,17 @@ constexpr const char* kPlanUsage =
     "  --iterations N    iteration budget of the prefix and suffix trees\n"
     "  --time-limit S    stop after S seconds (wall clock) even if iterations remain\n"
     "  --no-relax        standard product (feasible plans only): an infeasible task gives no plan\n"
-    "  --beta B          weighted objective length + B * violation (inf: lexicographic, violation\n"
+    "  --beta B          weighted objective length + B * violation, B > 0 (inf: lexicographic, violation\n"
     "                    first; the default unless the spec sets beta)\n"
     "  --step S          steering step eta (workspace units)\n"
     "  --quiet           no progress and no summary on stderr\n"
     "\n"
     "Ctrl-C stops planning early and writes the best plan found so far.\n"
+    "The plan file is replaced atomically (a temporary file, then a rename): an interrupted run\n"
+    "leaves the previous file intact.\n"
     "exit status: 0 a plan was found, 3 no plan was found (the JSON has found = false),\n"
-    "             2 bad input (spec, formula, automaton or option), 1 internal error\n";
+    "             2 bad input (spec, formula, automaton or option; a limit of docs/spec_format.md)\n"
+    "             or out of memory, 1 internal error\n";
 
 int usage_error(const std::string& msg, const char* usage) {
   std::cerr << "mvplan: error: " << msg << "\n\n" << usage;
@@ -115,8 +120,7 @@ int cmd_ltl2nba(const std::vector<std::string>& args) {
     else if (format == "json") std::cout << mvltl::automata::to_json(nba);
     else std::cout << mvltl::automata::to_never(nba);
   } catch (const mvltl::ltl::ParseError& e) {
-    std::cerr << "mvplan: error: malformed formula at column " << e.column() << ": " << e.message() << "\n  "
-              << formula << "\n  " << std::string(e.column() > 0 ? e.column() - 1 : 0, ' ') << "^\n";
+    std::cerr << "mvplan: error: " << mvltl::spec::formula_error_text(formula, e.column(), e.message()) << "\n";
     return 2;
   } catch (const std::invalid_argument& e) {
     std::cerr << "mvplan: error: " << e.what() << "\n";
@@ -153,20 +157,37 @@ std::optional<T> parse_number(const std::string& text) {
   }
 }
 
-// "FILE: task: malformed formula at column C: MESSAGE" plus the formula and a caret.
-std::string formula_error(const std::string& where, const std::string& formula, const mvltl::ltl::ParseError& e) {
-  std::ostringstream out;
-  out << where << "malformed formula at column " << e.column() << ": " << e.message() << "\n  " << formula << "\n  "
-      << std::string(e.column() > 0 ? e.column() - 1 : 0, ' ') << "^";
-  return out.str();
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot read the file (" + std::strerror(errno) + ")");
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  return buf.str();
+// Writes `text` to `path` atomically (issue 16): a temporary file in the same folder, synced,
+// then renamed over the target, so a kill or a full disk leaves the previous file intact.
+// Returns an error message, empty on success.
+std::string write_atomically(const std::string& path, const std::string& text) {
+  const auto slash = path.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
+  const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  std::string tmp = dir + (slash == std::string::npos ? "/." : ".") + name + ".XXXXXX";
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) return std::string("cannot create a temporary file in ") + dir + " (" + std::strerror(errno) + ")";
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  ::fchmod(fd, 0666 & ~mask);  // as a plain open() would: mkstemp makes it 0600
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  const int write_errno = errno;
+  const bool ok = done == text.size() && ::fsync(fd) == 0;
+  ::close(fd);
+  if (!ok || ::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = !ok ? write_errno : errno;
+    ::unlink(tmp.c_str());
+    return std::string("cannot write the plan (") + std::strerror(err) + "); the previous file, if any, is unchanged";
+  }
+  return {};
 }
 
 struct PlanArgs {
@@ -225,7 +246,7 @@ int parse_plan_args(const std::vector<std::string>& args, PlanArgs& p) {
     } else if (a == "--beta") {
       if (!take()) return missing();
       p.beta = parse_number<double>(value);
-      if (!p.beta || std::isnan(*p.beta) || *p.beta < 0) return bad("a non-negative number or inf");
+      if (!p.beta || std::isnan(*p.beta) || !(*p.beta > 0)) return bad("a number > 0 or inf");
     } else if (a == "--step") {
       if (!take()) return missing();
       p.step = parse_number<double>(value);
@@ -251,8 +272,8 @@ std::optional<mvltl::automata::Buchi> task_automaton(mvltl::spec::Spec& spec, co
   if (p.have_task) task = p.task;
   if (p.have_nba) {
     try {
-      hoa = read_file(p.nba_path);
-    } catch (const std::runtime_error& e) {
+      hoa = sp::read_input_file(p.nba_path);
+    } catch (const sp::SpecError& e) {
       std::cerr << "mvplan: error: " << e.what() << "\n";
       return std::nullopt;
     }
@@ -263,7 +284,7 @@ std::optional<mvltl::automata::Buchi> task_automaton(mvltl::spec::Spec& spec, co
   } catch (const mvltl::automata::HoaError& e) {
     std::cerr << "mvplan: error: " << p.nba_path << ": " << e.what() << "\n";
   } catch (const mvltl::ltl::ParseError& e) {
-    std::cerr << "mvplan: error: " << formula_error(where, spec.task, e) << "\n";
+    std::cerr << "mvplan: error: " << where << sp::formula_error_text(spec.task, e.column(), e.message()) << "\n";
   } catch (const sp::SpecError& e) {
     if (p.have_nba)
       std::cerr << "mvplan: error: " << p.nba_path << ": the automaton's " << e.problem() << " (in " << spec.source << ")\n";
@@ -298,6 +319,12 @@ int cmd_plan(const std::vector<std::string>& args) {
   if (p.no_relax) opt.relax = false;
   if (p.beta) opt.beta = std::isinf(*p.beta) ? std::nullopt : std::optional<double>(*p.beta);
   if (p.step) opt.step = *p.step;
+  try {
+    sp::check_planner_options(spec);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "mvplan: error: " << e.what() << "\n";
+    return 2;
+  }
 
   // Progress: a percentage line redrawn with \r, only on a terminal.
   const bool tty = !p.quiet && isatty(STDERR_FILENO);
@@ -330,18 +357,14 @@ int cmd_plan(const std::vector<std::string>& args) {
   }
   std::signal(SIGINT, previous);
   if (drew) std::fputs("\n", stderr);
+  plan.provenance = pl::provenance_for(spec, p.have_nba ? "automaton" : p.have_task ? "task" : "spec");
 
   const std::string text = pl::plan_to_json(plan, spec.workspace.dimension);
   if (p.out_path.empty() || p.out_path == "-") {
     std::cout << text << std::flush;
-  } else {
-    std::ofstream out(p.out_path, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.close();
-    if (!out) {
-      std::cerr << "mvplan: error: " << p.out_path << ": cannot write the plan (" << std::strerror(errno) << ")\n";
-      return 2;
-    }
+  } else if (const std::string err = write_atomically(p.out_path, text); !err.empty()) {
+    std::cerr << "mvplan: error: " << p.out_path << ": " << err << "\n";
+    return 2;
   }
   if (g_interrupted.load() && !p.quiet) std::cerr << "mvplan: interrupted; wrote the best plan found so far\n";
   if (!plan.found) {
@@ -371,9 +394,16 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   if (cmd == "-h" || cmd == "--help" || cmd == "help") { std::cout << kUsage; return 0; }
   if (cmd == "--version") { std::cout << "mvplan 0.1.0\n"; return 0; }
+  // A file-size limit (ulimit -f) makes writes fail with EFBIG, reported, instead of killing.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     if (cmd == "ltl2nba") return cmd_ltl2nba(args);
     if (cmd == "plan") return cmd_plan(args);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "mvplan: error: out of memory (std::bad_alloc) in 'mvplan " << cmd
+              << "': the input is too large for the memory available (a smaller automaton or formula, fewer "
+                 "--iterations, or more memory)\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "mvplan: error: " << e.what() << "\n";
     return 1;

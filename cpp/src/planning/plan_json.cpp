@@ -5,7 +5,9 @@
 //   prefix / suffix: [{x, q, label}], segments: [{index, part, q, q_next, goal, goal_label,
 //   waypoints, cost_to_go, violation}],
 //   stats {iterations, prefix_iterations, suffix_iterations, nodes, time_s, first_solution_s,
-//   first_solution_iteration, first_feasible_s, first_feasible_iteration}, automaton {hoa}.
+//   first_solution_iteration, first_feasible_s, first_feasible_iteration}, automaton {hoa},
+//   and, when Plan::provenance is set, provenance {spec, world, task, task_from, robot_radius}
+//   (issue 16: what the plan was made for; consumers compare it with their spec).
 // Labels are lists of AP names (in `aps` order). Points have `dimension` coordinates.
 // No plan (found == false): the same keys; prefix, suffix, segments and violation.steps are
 // empty, feasible is false, and violation.{prefix, suffix, total} and the three costs are
@@ -137,8 +139,25 @@ std::string plan_to_json(const Plan& plan, int dimension, int indent) {
   automaton["hoa"] = plan.automaton_hoa;
   j["automaton"] = std::move(automaton);
 
+  if (plan.provenance) {
+    const Provenance& p = *plan.provenance;
+    json prov = json::object();
+    prov["spec"] = p.spec;
+    prov["world"] = p.world;
+    prov["task"] = p.task;
+    prov["task_from"] = p.task_from;
+    prov["robot_radius"] = number(p.robot_radius);
+    j["provenance"] = std::move(prov);
+  }
+
   // Replace invalid UTF-8 (an AP name from a hostile HOA file) instead of throwing.
   return j.dump(indent, ' ', false, json::error_handler_t::replace) + (indent >= 0 ? "\n" : "");
+}
+
+Provenance provenance_for(const spec::Spec& spec, const std::string& task_from) {
+  if (task_from != "spec" && task_from != "task" && task_from != "automaton")
+    throw std::invalid_argument("provenance_for: task_from must be spec, task or automaton, got " + task_from);
+  return Provenance{spec.source, spec::world_fingerprint(spec), spec.task, task_from, spec.workspace.robot_radius};
 }
 
 }  // namespace mvltl::planning

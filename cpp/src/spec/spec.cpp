@@ -4,6 +4,8 @@
 
 #include "mvltl/geometry/fcl_collision_checker.hpp"
 
+#include <nlohmann/json.hpp>
+#include <sys/stat.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -38,7 +40,14 @@ std::string num(double v) {
   return os.str();
 }
 
-std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+std::string in_quotes(const std::string& s) { return "\"" + s + "\""; }
+
+// A limit in messages: 1e+09, not 1000000000.
+std::string limit_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 std::string join(const std::vector<std::string>& items, const std::string& sep = ", ") {
   std::string out;
@@ -74,6 +83,30 @@ bool valid_ap_name(const std::string& s) {
   return std::regex_match(s, re) && reserved.count(s) == 0;
 }
 
+// Proper crossing of segments ab and cd (interiors meet at one point; touching and collinear
+// overlap are left to the convexity check of Shape::polygon).
+bool segments_cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                    const Eigen::Vector2d& d) {
+  auto orient = [](const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r) {
+    const double v = (q - p).x() * (r - p).y() - (q - p).y() * (r - p).x();
+    return (v > 0) - (v < 0);
+  };
+  const int o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+  return o1 * o2 < 0 && o3 * o4 < 0;
+}
+
+// The first pair (i, j) of non-adjacent polygon edges (edge i: vertex i -> i+1) that cross.
+// O(n^2) in the vertices, bounded by kMaxPolygonVertices.
+std::optional<std::pair<std::size_t, std::size_t>> crossing_edges(const std::vector<Eigen::Vector2d>& v) {
+  const std::size_t n = v.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 2; j < n; ++j) {
+      if (i == 0 && j == n - 1) continue;  // adjacent through the closing edge
+      if (segments_cross(v[i], v[(i + 1) % n], v[j], v[(j + 1) % n])) return std::make_pair(i, j);
+    }
+  return std::nullopt;
+}
+
 const char* const kApRule =
     "an atomic proposition name starts with a lowercase letter or _, continues with letters, digits or _, "
     "and is not true/false";
@@ -104,7 +137,7 @@ class Parser {
     if (!n.IsDefined() || n.IsNull()) return "nothing (null)";
     if (n.IsSequence()) return "a list";
     if (n.IsMap()) return "a mapping";
-    if (n.Tag() == "!") return "the string " + quoted(n.Scalar());
+    if (n.Tag() == "!") return "the string " + in_quotes(n.Scalar());
     return n.Scalar();
   }
 
@@ -132,10 +165,10 @@ class Parser {
             hint = a;
             break;
           }
-      if (!hint.empty()) hint = "did you mean " + quoted(hint) + "? ";
+      if (!hint.empty()) hint = "did you mean " + in_quotes(hint) + "? ";
       std::vector<std::string> q;
       for (const auto& a : allowed) q.push_back(a);
-      fail(it->first, child(path, key), "unknown key " + quoted(key) + " (" + hint + "expected one of: " + join(q) + ")");
+      fail(it->first, child(path, key), "unknown key " + in_quotes(key) + " (" + hint + "expected one of: " + join(q) + ")");
     }
   }
 
@@ -155,6 +188,9 @@ class Parser {
       fail(n, path, "expected a number, got " + describe(n));
     }
     if (!std::isfinite(v)) fail(n, path, "must be a finite number, got " + n.Scalar());
+    if (std::abs(v) > kMaxMagnitude)
+      fail(n, path, "magnitude " + n.Scalar() + " exceeds the limit " + limit_text(kMaxMagnitude) +
+                        " of numbers in a spec (rescale the workspace, e.g. to metres)");
     return v;
   }
 
@@ -201,7 +237,7 @@ class Parser {
 
   std::string ap_name(const YAML::Node& n, const std::string& path) const {
     const std::string s = string(n, path);
-    if (!valid_ap_name(s)) fail(n, path, quoted(s) + " is not a valid name (" + kApRule + ")");
+    if (!valid_ap_name(s)) fail(n, path, in_quotes(s) + " is not a valid name (" + kApRule + ")");
     return s;
   }
 
@@ -293,8 +329,15 @@ Shape Parser::shape(const YAML::Node& n, const std::string& path) const {
     const std::string vpath = child(path, "vertices");
     if (!vn.IsSequence()) fail(vn, vpath, "expected a list of [x, y] points, got " + describe(vn));
     if (vn.size() < 3) fail(vn, vpath, "a polygon needs at least 3 vertices, got " + std::to_string(vn.size()));
+    if (vn.size() > kMaxPolygonVertices)
+      fail(vn, vpath, std::to_string(vn.size()) + " vertices exceed the limit of " + std::to_string(kMaxPolygonVertices) +
+                          " per polygon");
     std::vector<Eigen::Vector2d> vs;
     for (std::size_t i = 0; i < vn.size(); ++i) vs.push_back(vector(vn[i], item(vpath, i), 2, "[x, y]").head<2>());
+    if (const auto crossing = crossing_edges(vs))
+      fail(vn, vpath, "edges " + std::to_string(crossing->first) + " and " + std::to_string(crossing->second) +
+                          " cross (a self-intersecting polygon, e.g. a bow-tie): list the vertices in order around "
+                          "the boundary");
     if (dim_ == 2) return guarded([&] { return Shape::polygon(vs); });
     const YAML::Node hn = n["height"];
     if (!hn.IsDefined())
@@ -302,7 +345,7 @@ Shape Parser::shape(const YAML::Node& n, const std::string& path) const {
     const auto h = range(hn, child(path, "height"), "[zmin, zmax]");
     return guarded([&] { return Shape::prism(vs, h.first, h.second); });
   }
-  fail(type_node, tpath, "unknown shape type " + quoted(type) + " (expected box, sphere, cylinder, polygon)");
+  fail(type_node, tpath, "unknown shape type " + in_quotes(type) + " (expected box, sphere, cylinder, polygon)");
 }
 
 geometry::Aabb Parser::bounds(const YAML::Node& n, const std::string& path) const {
@@ -315,6 +358,11 @@ geometry::Aabb Parser::bounds(const YAML::Node& n, const std::string& path) cons
   geometry::Aabb b;
   for (int i = 0; i < dim_; ++i) {
     const auto r = range(n[i], item(path, i), "[min, max]");
+    const double least = std::max(kMinExtent, kMinRelativeExtent * std::max(std::abs(r.first), std::abs(r.second)));
+    if (r.second - r.first < least)
+      fail(n[i], item(path, i),
+           "side " + num(r.second - r.first) + " is too short for its coordinates (at least " + num(least) +
+               ": 1e-9 of their magnitude, and 1e-9)");
     b.min[i] = r.first;
     b.max[i] = r.second;
   }
@@ -374,7 +422,40 @@ bool inside_bounds(const geometry::Aabb& box, const geometry::Aabb& bounds, int 
   return true;
 }
 
+// Deepest nesting of flow collections ([ and {) outside quotes and comments, counted without
+// parsing: yaml-cpp recurses once per level and reports a deep document only as "bad file".
+int flow_depth(const std::string& text) {
+  int depth = 0, deepest = 0;
+  bool in_single = false, in_double = false, comment = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') comment = false;
+    if (comment) continue;
+    if (in_single) {
+      in_single = c != '\'';
+    } else if (in_double) {
+      if (c == '\\') ++i;
+      else in_double = c != '"';
+    } else if (c == '#') {
+      comment = true;
+    } else if (c == '\'') {
+      in_single = true;
+    } else if (c == '"') {
+      in_double = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
 Spec Parser::parse(const std::string& text) {
+  check_utf8(text, file_);
+  if (const int depth = flow_depth(text); depth > kMaxYamlDepth)
+    throw SpecError(file_, "", "lists and mappings nested " + std::to_string(depth) + " deep exceed the limit of " +
+                                   std::to_string(kMaxYamlDepth) + " levels");
   std::vector<YAML::Node> docs;
   try {
     docs = YAML::LoadAll(text);
@@ -431,10 +512,10 @@ Spec Parser::parse(const std::string& text) {
     for (auto it = regs.begin(); it != regs.end(); ++it) {
       const std::string name = it->first.IsScalar() ? it->first.Scalar() : std::string();
       const std::string p = child("regions", name);
-      if (!valid_ap_name(name)) fail(it->first, p, "region name " + quoted(name) + " is not valid (" + kApRule + ")");
+      if (!valid_ap_name(name)) fail(it->first, p, "region name " + in_quotes(name) + " is not valid (" + kApRule + ")");
       if (!seen.insert(name).second) fail(it->first, p, "duplicate region name");
       if (name == ws.obstacle_label)
-        fail(it->first, p, "region name " + quoted(name) + " is the obstacle label (rename one, or set obstacle_label)");
+        fail(it->first, p, "region name " + in_quotes(name) + " is the obstacle label (rename one, or set obstacle_label)");
       Shape s = shape(it->second, p);
       const geometry::Aabb box = geometry::bounding_box(s);
       if (!inside_bounds(box, ws.bounds, dim_))
@@ -466,7 +547,7 @@ Spec Parser::parse(const std::string& text) {
         std::vector<std::string> names;
         for (const auto& reg : ws.regions) names.push_back(reg.name);
         fail(n, "start",
-             "unknown region " + quoted(name) + " (defined regions: " + (names.empty() ? "none" : join(names)) + ")");
+             "unknown region " + in_quotes(name) + " (defined regions: " + (names.empty() ? "none" : join(names)) + ")");
       }
       spec.start = geometry::centre(r->shape);
       spec.start_region = name;
@@ -475,7 +556,7 @@ Spec Parser::parse(const std::string& text) {
                            " or a region name, got " + describe(n));
     }
     const std::string what = spec.start_region ? "start (the centre " + point_text(spec.start, dim_) + " of region " +
-                                                     quoted(*spec.start_region) + ")"
+                                                     in_quotes(*spec.start_region) + ")"
                                                : "start " + point_text(spec.start, dim_);
     if (!ws.in_bounds(spec.start))
       fail(n, "start", what + " is outside the bounds " + point_text(ws.bounds.min, dim_) + " - " +
@@ -506,8 +587,8 @@ Spec Parser::parse(const std::string& text) {
     }
     sl.name = ap_name(name_node, npath);
     if (ws.find_region(sl.name))
-      fail(name_node, npath, quoted(sl.name) + " is already a region; start_label defines a new AP around the start");
-    if (sl.name == ws.obstacle_label) fail(name_node, npath, quoted(sl.name) + " is the obstacle label");
+      fail(name_node, npath, in_quotes(sl.name) + " is already a region; start_label defines a new AP around the start");
+    if (sl.name == ws.obstacle_label) fail(name_node, npath, in_quotes(sl.name) + " is the obstacle label");
     ws.regions.push_back(geometry::Region{sl.name, Shape::sphere(dim_, spec.start, sl.radius)});
     spec.start_label = sl;
   }
@@ -521,7 +602,12 @@ Spec Parser::parse(const std::string& text) {
   if (!task.Mark().is_null()) spec.task_line = task.Mark().line + 1, spec.task_column = task.Mark().column + 1;
 
   if (const YAML::Node p = root["planner"]; p.IsDefined()) spec.planner = planner(p, "planner");
-  if (!spec.planner.step) spec.planner.step = kAutoStepFraction * (ws.bounds.max - ws.bounds.min).head(dim_).maxCoeff();
+  const double longest = (ws.bounds.max - ws.bounds.min).head(dim_).maxCoeff();
+  if (!spec.planner.step) spec.planner.step = kAutoStepFraction * longest;
+  if (*spec.planner.step < kMinStepFraction * longest)
+    fail(root["planner"]["step"], "planner.step",
+         num(*spec.planner.step) + " is below the limit " + num(kMinStepFraction * longest) +
+             " (1e-6 of the longest side of the bounds)");
   return spec;
 }
 
@@ -550,12 +636,101 @@ bool operator==(const Spec& a, const Spec& b) {
 
 Spec parse_spec(const std::string& text, const std::string& source_name) { return Parser(source_name).parse(text); }
 
-Spec load_spec(const std::string& path) {
+Spec load_spec(const std::string& path) { return parse_spec(read_input_file(path), path); }
+
+std::string read_input_file(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw SpecError(path, "", std::string("cannot read the file (") + std::strerror(errno) + ")");
+  if (S_ISDIR(st.st_mode)) throw SpecError(path, "", "is a directory, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SpecError(path, "", std::string("cannot read the file (") + std::strerror(errno) + ")");
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  return parse_spec(buf.str(), path);
+  // Read at most one byte more than the limit: a device such as /dev/zero never ends.
+  std::string text;
+  char buf[1 << 16];
+  while (in && text.size() <= kMaxInputBytes) {
+    in.read(buf, sizeof buf);
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+  }
+  if (text.size() > kMaxInputBytes)
+    throw SpecError(path, "", "larger than the limit of " + std::to_string(kMaxInputBytes >> 20) + " MiB of an input file");
+  if (in.bad()) throw SpecError(path, "", std::string("cannot read the file (") + std::strerror(errno) + ")");
+  check_utf8(text, path);
+  return text;
+}
+
+void check_utf8(const std::string& text, const std::string& source) {
+  int line = 1, column = 1;
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    std::size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    bool ok = len > 0 && i + len <= text.size();
+    for (std::size_t k = 1; ok && k < len; ++k) ok = (static_cast<unsigned char>(text[i + k]) >> 6) == 0x2;
+    if (ok && len > 1) {  // overlong forms, surrogates, > U+10FFFF
+      std::uint32_t cp = c & (0x7F >> len);
+      for (std::size_t k = 1; k < len; ++k) cp = cp << 6 | (static_cast<unsigned char>(text[i + k]) & 0x3F);
+      ok = cp >= (len == 2 ? 0x80u : len == 3 ? 0x800u : 0x10000u) && cp <= 0x10FFFF && !(cp >= 0xD800 && cp <= 0xDFFF);
+    }
+    if (!ok) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", c);
+      throw SpecError(source, "", std::string("not UTF-8 text: invalid byte ") + hex + " (save the file as UTF-8)", line,
+                      column);
+    }
+    if (c == '\n') ++line, column = 1;
+    else ++column;
+    i += len;
+  }
+}
+
+std::string formula_error_text(const std::string& formula, std::size_t column, const std::string& message) {
+  // Unicode logic symbols people paste from papers, and the ASCII operator to write.
+  static const std::vector<std::pair<std::string, std::string>> kAscii{
+      {"\u2227", "&"},  {"\u2228", "|"},  {"\u00AC", "!"},   {"\u2192", "->"}, {"\u21D2", "->"},
+      {"\u2194", "<->"}, {"\u21D4", "<->"}, {"\u25A1", "G"}, {"\u25FB", "G"},  {"\u25C7", "F"},
+      {"\u25CA", "F"},  {"\u25CB", "X"},  {"\u25EF", "X"},   {"\u22A4", "true"}, {"\u22A5", "false"}};
+  std::string text = "malformed formula at column " + std::to_string(column) + ": " + message;
+  const std::size_t at = column > 0 ? column - 1 : 0;
+  if (at < formula.size() && static_cast<unsigned char>(formula[at]) >= 0x80) {
+    std::string hint = "; the formula must be ASCII (Spot or SPIN syntax: & | ! -> <-> G F X U R)";
+    for (const auto& [symbol, ascii] : kAscii)
+      if (formula.compare(at, symbol.size(), symbol) == 0) {
+        hint = "; write " + ascii + " for " + symbol + " (the formula must be ASCII: & | ! -> <-> G F X U R)";
+        break;
+      }
+    text += hint;
+  }
+  return text + "\n  " + formula + "\n  " + std::string(at, ' ') + "^";
+}
+
+std::string world_fingerprint(const Spec& spec) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(spec_to_json(spec, -1));
+  for (const char* key : {"description", "robot", "task", "planner"}) j.erase(key);
+  const std::string canonical = j.dump();
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64
+  for (const unsigned char c : canonical) h = (h ^ c) * 1099511628211ull;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+void check_planner_options(const Spec& spec) {
+  const PlannerOptions& o = spec.planner;
+  auto bad = [](const std::string& m) { throw std::invalid_argument("planner option " + m); };
+  const std::string limit = limit_text(kMaxMagnitude);
+  auto in_range = [&](double v) { return std::isfinite(v) && std::abs(v) <= kMaxMagnitude; };
+  if (o.step && !(*o.step > 0 && in_range(*o.step))) bad("step must be a number > 0 and at most " + limit + ", got " + num(*o.step));
+  if (o.iterations < 1) bad("iterations must be at least 1, got " + std::to_string(o.iterations));
+  if (o.beta && !(*o.beta > 0 && in_range(*o.beta)))
+    bad("beta must be a number > 0 and at most " + limit + " (or inf / null: lexicographic), got " + num(*o.beta));
+  if (o.time_limit && !(*o.time_limit > 0 && in_range(*o.time_limit)))
+    bad("time_limit must be a number of seconds > 0 and at most " + limit + ", got " + num(*o.time_limit));
+  if (!(o.goal_bias >= 0 && o.goal_bias <= 1)) bad("goal_bias must be in [0, 1], got " + num(o.goal_bias));
+  if (!(o.rewire_factor > 0 && in_range(o.rewire_factor))) bad("rewire_factor must be > 0 and at most " + limit + ", got " + num(o.rewire_factor));
+  if (!(o.suffix_weight >= 0 && in_range(o.suffix_weight))) bad("suffix_weight must be >= 0 and at most " + limit + ", got " + num(o.suffix_weight));
+  const int d = spec.workspace.dimension;
+  const double least = kMinStepFraction * (spec.workspace.bounds.max - spec.workspace.bounds.min).head(d).maxCoeff();
+  if (o.step && *o.step < least)
+    bad("step " + num(*o.step) + " is below the limit " + num(least) + " (1e-6 of the longest side of the bounds)");
 }
 
 void check_task_aps(const Spec& spec, const std::vector<std::string>& aps_used) {
@@ -567,7 +742,7 @@ void check_task_aps(const Spec& spec, const std::vector<std::string>& aps_used) 
       unknown.push_back(ap);
   if (unknown.empty()) return;
   std::vector<std::string> q;
-  for (const auto& u : unknown) q.push_back(quoted(u));
+  for (const auto& u : unknown) q.push_back(in_quotes(u));
   const std::string problem = (unknown.size() == 1 ? "atomic proposition " : "atomic propositions ") + join(q) +
                               (unknown.size() == 1 ? " is" : " are") +
                               " used in the task but not defined (defined: " + join(defined) +

@@ -82,3 +82,23 @@ TEST_CASE("plan_to_json: no plan keeps the keys with empty paths and null totals
   CHECK(j["cost"]["prefix_length"].is_null());
   CHECK(j["stats"]["iterations"] == 10);
 }
+
+TEST_CASE("plan_to_json: the provenance block, last, only when set", "[plan_json]") {
+  Plan p = small_plan();
+  const mvltl::spec::Spec spec = mvltl::spec::parse_spec(
+      "dimension: 2\nbounds: [[0, 4], [0, 4]]\nrobot: {radius: 0.25}\nstart: [1, 1]\n"
+      "regions: {g1: {type: box, min: [3, 3], max: [4, 4]}}\ntask: G !o & F g1\n",
+      "w.yaml");
+  p.provenance = mvltl::planning::provenance_for(spec, "spec");
+  const nlohmann::ordered_json o = nlohmann::ordered_json::parse(plan_to_json(p, 2));
+  CHECK(o.items().begin().key() == "formula");
+  CHECK((--o.end()).key() == "provenance");
+  const auto& prov = o["provenance"];
+  CHECK(prov["spec"] == "w.yaml");
+  CHECK(prov["world"] == mvltl::spec::world_fingerprint(spec));
+  CHECK(prov["task"] == "G !o & F g1");
+  CHECK(prov["task_from"] == "spec");
+  CHECK(prov["robot_radius"] == 0.25);
+  CHECK_THROWS_AS(mvltl::planning::provenance_for(spec, "elsewhere"), std::invalid_argument);
+  CHECK(!json::parse(plan_to_json(small_plan(), 2)).contains("provenance"));
+}

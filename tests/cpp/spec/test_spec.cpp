@@ -210,6 +210,21 @@ TEST_CASE("every spec error names the key path and the problem", "[spec]") {
        "must be positive"},
       {"planner suffix_weight negative", with("planner", "planner: {suffix_weight: -1}"), "planner.suffix_weight",
        ">= 0"},
+      // Limits (issue 16): numbers whose squares the planner cannot hold, precision, sizes.
+      {"huge coordinate (the 1e155 SIGSEGV)", with("start", "start: [1e155, 0.5]"), "start[0]",
+       "exceeds the limit 1e+09"},
+      {"huge bounds", with("bounds", "bounds: [[-1.7e308, 1.7e308], [0, 10]]"), "bounds[0][0]", "exceeds the limit"},
+      {"huge radius", with("robot", "robot: {radius: 1e300}"), "robot.radius", "exceeds the limit"},
+      {"huge planner number", with("planner", "planner: {beta: 1e300}"), "planner.beta", "exceeds the limit"},
+      {"bounds too thin for their coordinates", with("bounds", "bounds: [[1e8, 100000000.00001], [0, 10]]"),
+       "bounds[0]", "too short for its coordinates"},
+      {"step below its limit", with("planner", "planner: {step: 1e-300}"), "planner.step", "below the limit"},
+      {"bow-tie polygon", with("obstacles", "obstacles:\n  - {type: polygon, vertices: [[4, 4], [6, 6], [6, 4], [4, 6]]}"),
+       "obstacles[0].vertices", "edges 0 and 2 cross (a self-intersecting polygon"},
+      {"deep YAML", with("obstacles", "obstacles: " + std::string(200, '[') + std::string(200, ']')), "",
+       "nested 200 deep exceed the limit of 64 levels"},
+      {"non-UTF-8 byte", with("task", "task: \"F g1 \xff\""), "", "not UTF-8 text: invalid byte 0xFF"},
+      {"overlong UTF-8", with("task", "task: \"F g1 \xc0\xaf\""), "", "not UTF-8 text: invalid byte 0xC0"},
   };
   for (const auto& row : rows) {
     INFO(row.what << "\n--- spec ---\n" << row.text);
@@ -400,4 +415,75 @@ TEST_CASE("load_spec reads files and reports unreadable ones", "[spec]") {
     CHECK(e.file() == "no/such/spec.yaml");
     CHECK(e.problem().find("cannot read") != std::string::npos);
   }
+}
+
+TEST_CASE("a non-UTF-8 byte is reported with its line and column", "[spec]") {
+  try {
+    (void)parse_spec(with("task", "task: \"F g1 \xff\""), "bad.yaml");
+    FAIL("no error");
+  } catch (const SpecError& e) {
+    CHECK(e.line() == 11);
+    CHECK(e.column() == 13);
+  }
+}
+
+TEST_CASE("read_input_file: directories, devices that never end, missing files", "[spec]") {
+  using mvltl::spec::read_input_file;
+  auto problem = [](const std::string& path) {
+    try {
+      (void)read_input_file(path);
+    } catch (const SpecError& e) {
+      CHECK(e.file() == path);
+      return e.problem();
+    }
+    return std::string("no error");
+  };
+  CHECK(problem("/tmp") == "is a directory, not a file");
+  CHECK(problem("/dev/zero").find("larger than the limit of 16 MiB") != std::string::npos);  // and no hang
+  CHECK(problem("/nonexistent/x.yaml").find("cannot read the file") == 0);
+  CHECK_THROWS_WITH(load_spec("/tmp"), Catch::Contains("/tmp: is a directory, not a file"));
+}
+
+TEST_CASE("formula_error_text: position, caret and a hint for Unicode operators", "[spec]") {
+  using mvltl::spec::formula_error_text;
+  CHECK(formula_error_text("F (a &", 7, "expected a formula") ==
+        "malformed formula at column 7: expected a formula\n  F (a &\n        ^");
+  const std::string unicode = "F a \u2227 G b";  // F a AND G b
+  const std::string text = formula_error_text(unicode, 5, "unexpected character byte 226");
+  CHECK(text.find("write & for \u2227") != std::string::npos);
+  CHECK(formula_error_text("F a \u00e9", 5, "x").find("the formula must be ASCII") != std::string::npos);
+}
+
+TEST_CASE("check_planner_options holds overrides to the documented ranges", "[spec]") {
+  using mvltl::spec::check_planner_options;
+  Spec s = parse_spec(kBase2D, "base.yaml");
+  CHECK_NOTHROW(check_planner_options(s));
+  auto message = [&](auto change) {
+    Spec t = s;
+    change(t.planner);
+    try {
+      check_planner_options(t);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK(message([](auto& o) { o.beta = 0.0; }).rfind("planner option beta must be a number > 0", 0) == 0);
+  CHECK(message([](auto& o) { o.time_limit = 0.0; }).rfind("planner option time_limit must be", 0) == 0);
+  CHECK(message([](auto& o) { o.step = 1e-300; }).find("below the limit") != std::string::npos);
+  CHECK(message([](auto& o) { o.step = 1e300; }).find("at most 1e+09") != std::string::npos);
+  CHECK(message([](auto& o) { o.iterations = 0; }).find("iterations must be at least 1") != std::string::npos);
+}
+
+TEST_CASE("world_fingerprint: the world, not the task, robot or planner", "[spec]") {
+  using mvltl::spec::world_fingerprint;
+  const std::string base = world_fingerprint(parse_spec(kBase2D, "a.yaml"));
+  CHECK(base.size() == 16);
+  CHECK(world_fingerprint(parse_spec(kBase2D, "other-name.yaml")) == base);
+  CHECK(world_fingerprint(parse_spec(with("task", "task: \"F g2\""))) == base);
+  CHECK(world_fingerprint(parse_spec(with("robot", "robot: {radius: 0.3}"))) == base);
+  CHECK(world_fingerprint(parse_spec(with("planner", "planner: {seed: 4}"))) == base);
+  CHECK(world_fingerprint(parse_spec(with("start", "start: [0.6, 0.5]"))) != base);
+  CHECK(world_fingerprint(parse_spec(with("bounds", "bounds: [[0, 11], [0, 10]]"))) != base);
+  CHECK(world_fingerprint(parse_spec(spec_to_json(parse_spec(kBase2D)))) == base);  // stable through JSON
 }

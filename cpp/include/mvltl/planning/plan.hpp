@@ -60,6 +60,19 @@ struct PlanStats {
   std::optional<std::int64_t> first_feasible_iteration;
 };
 
+// ---- Provenance (issue 16; kept apart from the planner's output fields below) --------------
+/// What a plan was made for: filled by the front ends that plan from a spec (mvplan, the
+/// Python binding) with provenance_for (plan_json.hpp), written as the plan JSON's
+/// "provenance" object, and compared by the consumers of a plan (mvltl train / run / plot)
+/// with the spec they are given (docs/formats.md, "provenance").
+struct Provenance {
+  std::string spec;             ///< the spec's source name (file path as given)
+  std::string world;            ///< spec::world_fingerprint of the spec planned in
+  std::string task;             ///< the formula planned for (after --task / --nba)
+  std::string task_from;        ///< "spec" (its task:), "task" (an override) or "automaton" (a HOA file)
+  double robot_radius = 0.0;    ///< the robot radius planned for (the spec's, plus any clearance)
+};
+
 struct Plan {
   bool found = false;                ///< false: no plan (e.g. --no-relax on an infeasible task)
   std::string formula;
@@ -74,6 +87,8 @@ struct Plan {
   std::vector<Segment> segments;
   PlanStats stats;
   std::string automaton_hoa;         ///< the state-based NBA the q indices refer to
+  /// Provenance group (not set by plan_tlrrt; see Provenance): absent in the JSON when unset.
+  std::optional<Provenance> provenance;
   int violation_total() const { return violation_prefix + violation_suffix; }
 };
 

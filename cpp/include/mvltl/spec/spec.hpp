@@ -11,6 +11,7 @@
 
 #include "mvltl/geometry/workspace.hpp"
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -64,6 +65,28 @@ struct PlannerOptions {
 /// See PlannerOptions::step.
 inline constexpr double kAutoStepFraction = 0.1;
 
+// ---- Input limits (docs/spec_format.md, "Limits"): hostile input ends in a SpecError
+// naming the limit, never in a crash, a hang or runaway memory.
+
+/// Largest magnitude of any number of a spec (coordinates, radii, heights, planner
+/// numbers): the planner squares and multiplies them, and 1e9 keeps every such product
+/// far from overflow (issue 16: coordinates around 1e155 crashed the planner).
+inline constexpr double kMaxMagnitude = 1e9;
+/// Each side of the bounds must be at least this fraction of the magnitude of its
+/// coordinates (and at least kMinExtent): below that, double precision cannot tell the
+/// points of the workspace apart.
+inline constexpr double kMinRelativeExtent = 1e-9;
+inline constexpr double kMinExtent = 1e-9;
+/// planner.step must be at least this fraction of the longest side of the bounds.
+inline constexpr double kMinStepFraction = 1e-6;
+/// Most vertices of one polygon (the loader checks that no two edges cross, O(n^2)).
+inline constexpr std::size_t kMaxPolygonVertices = 10000;
+/// Largest spec, HOA or plan file read (bytes): more is not a spec (`/dev/zero`).
+inline constexpr std::size_t kMaxInputBytes = std::size_t{16} << 20;
+/// Deepest nesting of YAML lists and mappings (a spec needs 4).
+inline constexpr int kMaxYamlDepth = 64;
+
+
 /// `start_label` binds an AP to a ball (disc in 2D) around the start point.
 struct StartLabel {
   std::string name;
@@ -95,6 +118,33 @@ struct Spec {
 /// Content equality (ignores source and task position).
 bool operator==(const Spec& a, const Spec& b);
 inline bool operator!=(const Spec& a, const Spec& b) { return !(a == b); }
+
+/// The text of an input file (spec, HOA automaton, plan): throws SpecError(path, "", problem)
+/// for a missing or unreadable file, a directory, more than kMaxInputBytes (read stops
+/// there: `/dev/zero` does not hang) and text that is not UTF-8 (naming the line and column
+/// of the first bad byte).
+std::string read_input_file(const std::string& path);
+
+/// Throws SpecError(source, "", ...) naming the line and column of the first byte of `text`
+/// that is not UTF-8.
+void check_utf8(const std::string& text, const std::string& source);
+
+/// "malformed formula at column C: MESSAGE" and, when the formula has a non-ASCII character
+/// there, a hint for the ASCII operator (e.g. \u2227 -> &), then the formula and a caret line:
+/// what both CLIs print after "FILE: task: " or "--task: ".
+std::string formula_error_text(const std::string& formula, std::size_t column, const std::string& message);
+
+/// A fingerprint of the world the spec describes: dimension, bounds, obstacles, regions,
+/// obstacle label, start and start label (not the task, the robot radius, the planner
+/// settings or the description). 16 hex digits (FNV-1a 64 of the canonical JSON of those
+/// keys); plans record it (docs/formats.md, "provenance") and consumers compare it.
+std::string world_fingerprint(const Spec& spec);
+
+/// Throws std::invalid_argument naming the option ("planner option beta must be > 0 ...")
+/// when spec.planner breaks a documented range of docs/spec_format.md (`planner:` table) or a
+/// limit above (step against the bounds). parse_spec checks every key it reads; callers that
+/// override options (`mvplan plan --beta`, mvltl.plan(beta=...)) call this on the result.
+void check_planner_options(const Spec& spec);
 
 /// Reads and validates a spec file (YAML, or JSON: a JSON document is valid YAML and the
 /// same schema applies). Throws SpecError, also for an unreadable file.
