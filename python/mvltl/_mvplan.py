@@ -58,9 +58,13 @@ def find_mvplan() -> Path:
 
 
 def main() -> None:
-    """Entry point of the ``mvplan`` console script: exec the binary with our arguments."""
+    """Entry point of the ``mvplan`` console script: exec the binary with our arguments.
+    A Ctrl-C before the exec (the first milliseconds) exits 130 as the binary would, without a
+    traceback; ``import mvltl`` is cheap (lazy names) so that window is short."""
     try:
         exe = find_mvplan()
+    except KeyboardInterrupt:
+        raise SystemExit(130) from None
     except FileNotFoundError as e:
         print(f"mvplan: error: {e}", file=sys.stderr)
         raise SystemExit(127) from None

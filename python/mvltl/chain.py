@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .monitor import TraceMonitor, plan_violation_for_laps
-from .training.manifest import MANIFEST
+from .training.manifest import MANIFEST, read_manifest
 from .training.tasks import SegmentJob, job_step_limit, make_eval_env, segment_reward
 
 __all__ = ["ChainedPolicy", "Episode", "evaluate_chain", "model_path", "summary_line"]
@@ -70,10 +70,9 @@ class Episode:
 
 
 def model_path(train_dir: str | Path, job: SegmentJob) -> Path:
-    """Where ``job``'s ``model.zip`` is: in its ``out_dir``, or next to ``train.json`` when the
-    folder was moved since training."""
-    model_file = Path(job.out_dir) / "model.zip"
-    return model_file if model_file.exists() else Path(train_dir) / Path(job.out_dir).name / "model.zip"
+    """Where ``job``'s ``model.zip`` is: in the job's sub-folder of ``train_dir`` (a training
+    folder is self-contained: a copy runs its own models, never the original's)."""
+    return Path(train_dir).resolve() / Path(job.out_dir).name / "model.zip"
 
 
 class ChainedPolicy:
@@ -109,11 +108,17 @@ class ChainedPolicy:
         if not manifest_file.exists():
             raise FileNotFoundError(f"{manifest_file}: not found (is {train_dir} a folder written by mvltl train?)")
         try:
-            manifest = json.loads(manifest_file.read_text())
+            manifest = read_manifest(train_dir)
             jobs = [SegmentJob(**entry["job"]) for entry in manifest["jobs"]]
             trained_laps = int(manifest.get("laps", 1))
         except (json.JSONDecodeError, KeyError, TypeError, ValueError) as e:
             raise ValueError(f"{manifest_file}: malformed ({type(e).__name__}: {e}); rerun mvltl train") from None
+        if not jobs:
+            raise ValueError(f"{manifest_file}: malformed (no jobs); rerun mvltl train")
+        if not manifest.get("plan_check_skipped"):   # trained with --force: the user's choice
+            from .planning import check_plan_matches
+
+            check_plan_matches(jobs[0].plan, jobs[0].spec, plan_name=f"{manifest_file} (its plan)")
         models = []
         for job in jobs:
             model_file = model_path(train_dir, job)

@@ -2,11 +2,13 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 from pathlib import Path
 
 from . import LtlSyntaxError, SpecError, translate
+from .locking import FolderLockedError
 
 # The paper's task formulas (Sec. V) and the anchor formulas of the benchmarks.
 DEMO_FORMULAS = {
@@ -88,21 +90,31 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from .planning import load_spec, plan
 
     spec = load_spec(args.spec)
-    nba = Path(args.nba).read_text() if args.nba else None
+    nba = _read_automaton(args.nba) if args.nba else None
     bar = tqdm(total=1, unit="it", desc="planning", disable=True if args.quiet else None, leave=False)
+    # Ctrl-C stops planning and keeps the best plan so far, as `mvplan plan` does; a second
+    # Ctrl-C interrupts at once (KeyboardInterrupt).
+    interrupted = []
 
-    def progress(done: int, budget: int, solved: bool) -> None:
+    def on_sigint(_signum, _frame) -> None:
+        interrupted.append(True)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+    def progress(done: int, budget: int, solved: bool) -> bool:
         if bar.total != budget:
             bar.reset(total=budget)
         bar.n = done
         bar.set_postfix_str("plan found" if solved else "searching", refresh=False)
         bar.refresh()
+        return bool(interrupted)
 
+    previous = signal.signal(signal.SIGINT, on_sigint)
     try:
         result = plan(spec, task=args.task, nba=nba, seed=args.seed, iterations=args.iterations,
                       time_limit=args.time_limit, relax=False if args.no_relax else None, beta=args.beta,
                       step=args.step, clearance=args.clearance, progress=progress)
     finally:
+        signal.signal(signal.SIGINT, previous)
         bar.close()
     to_stdout = args.out == "-"
     if to_stdout:
@@ -110,6 +122,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     elif args.out:
         result.save(args.out)
     summary = sys.stderr if to_stdout else sys.stdout
+    if interrupted:
+        print("mvltl: interrupted; " + ("wrote the best plan found so far" if args.out else
+                                        "the best plan found so far:"), file=sys.stderr)
     print(_plan_summary(result) + (f" -> {args.out}" if args.out and not to_stdout else ""), file=summary)
     if args.png:
         from .plotting import plot_plan
@@ -123,13 +138,27 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _read_automaton(path: str):
+    """The automaton of ``--nba FILE`` (checked text: size, UTF-8), its errors naming the file."""
+    from . import _core
+
+    text = _core.read_input_file(path)
+    try:
+        return _core.Buchi.from_hoa(text)
+    except ValueError as e:
+        raise ValueError(f"{path}: {e}") from None
+
+
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from .planning import Plan
+    from .planning import Plan, check_plan_matches, load_spec
     from .plotting import plot_plan
 
     plan = Plan.load(args.plan)
+    spec = load_spec(args.spec)
+    if not args.force:
+        check_plan_matches(plan, spec, plan_name=args.plan)
     out = Path(args.out) if args.out else Path(args.plan).with_suffix(".png")
-    plot_plan(plan, args.spec, out, trees=args.trees)
+    plot_plan(plan, spec, out, trees=args.trees)
     print(f"wrote {out}")
     return 0
 
@@ -188,6 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--spec", required=True, metavar="SPEC", help="the spec the plan was made for")
     pp.add_argument("--out", metavar="PNG", help="output file (default: PLAN.png)")
     pp.add_argument("--trees", action="store_true", help="also draw the planner's trees (when the plan has them)")
+    pp.add_argument("--force", action="store_true", help="draw a plan that was not made for SPEC")
     pp.set_defaults(func=_cmd_plot)
 
     names = sorted(p.stem for p in BENCHMARKS.glob("*.py")) if BENCHMARKS.exists() else []
@@ -205,22 +235,36 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Commands whose Ctrl-C leaves checkpoints that ``--resume`` continues from.
+RESUMABLE = ("train", "demo", "experiment")
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Exit status: the command's (0 done, 3 no plan, 1 a training job failed), 2 bad input
+    (the message names the file, key, option or limit), 130 interrupted. Never a traceback for
+    bad input, a locked folder or memory exhaustion."""
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
     except LtlSyntaxError as err:
-        print(f"mvltl: error: malformed formula: {err}", file=sys.stderr)
+        text = str(err)
+        print(f"mvltl: error: {text if 'malformed formula' in text else 'malformed formula: ' + text}",
+              file=sys.stderr)
         return 2
-    except SpecError as err:
+    except (ValueError, OSError, FolderLockedError) as err:  # SpecError is a ValueError
         print(f"mvltl: error: {err}", file=sys.stderr)
         return 2
-    except (ValueError, OSError) as err:
-        print(f"mvltl: error: {err}", file=sys.stderr)
+    except MemoryError:
+        print(f"mvltl: error: out of memory in 'mvltl {args.command}': the input is too large for the memory "
+              f"available (a smaller automaton or formula, fewer iterations, or more memory)", file=sys.stderr)
+        return 2
+    except RecursionError:
+        print(f"mvltl: error: 'mvltl {args.command}': the input is nested too deeply", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("mvltl: interrupted (mvltl train: rerun with --resume to continue from the checkpoints)",
-              file=sys.stderr)
+        hint = (f" (rerun mvltl {args.command} with --resume to continue from the checkpoints)"
+                if args.command in RESUMABLE else "")
+        print(f"mvltl: interrupted{hint}", file=sys.stderr)
         return 130
 
 

@@ -24,28 +24,37 @@ DEMO_BUDGET = 30_000
 
 def train_plan(plan, spec, robot: str, reward: str, config, out_dir, *, workers: int = 2,
                backend: str = "process", address: str | None = None, resume: bool = False,
-               laps: int = 1, seed: int = 0, segments: list[int] | None = None, progress: bool = True) -> dict:
+               laps: int = 1, seed: int = 0, segments: list[int] | None = None, progress: bool = True,
+               force: bool = False) -> dict:
     """Train the policies of ``plan`` (one per segment, or one for the lasso) into ``out_dir``;
-    writes ``train.json`` and returns it as a dict (``results``: one record per job)."""
-    from .planning import load_spec
+    writes ``train.json`` and returns it as a dict (``results``: one record per job).
+
+    Refuses (``PlanMismatchError``) a plan not made for ``spec`` unless ``force``
+    (``check_plan_matches``; train.json then records ``plan_check_skipped``), and
+    (``FolderLockedError``) an ``out_dir`` another process is writing (``locking``)."""
+    from .locking import folder_lock
+    from .planning import check_plan_matches, load_spec
     from .training.manifest import MANIFEST, write_manifest
     from .training.pool import train_jobs
     from .training.tasks import jobs_for_plan
 
     if isinstance(spec, (str, Path)):
         spec = load_spec(spec)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    plan.save(out / "plan.json")
-    jobs = jobs_for_plan(plan, spec, robot, reward, config, str(out.resolve()), seed=seed, laps=laps,
-                         segments=segments)
-    t0 = time.monotonic()
-    results = train_jobs(jobs, workers=workers, backend=backend, address=address, resume=resume, progress=progress)
-    entries = [dict(job=asdict(j)) for j in jobs]
-    if segments is not None:
-        entries, results = _merge_with_earlier(out / MANIFEST, plan, entries, results)
-    return write_manifest(out, entries, results, robot=robot, reward=reward, laps=laps, backend=backend,
-                          workers=workers, wall_s=time.monotonic() - t0, config=config.to_dict())
+    if not force:
+        check_plan_matches(plan, spec)
+    with folder_lock(out_dir, "mvltl train") as out:
+        plan.save(out / "plan.json")
+        jobs = jobs_for_plan(plan, spec, robot, reward, config, str(out.resolve()), seed=seed, laps=laps,
+                             segments=segments)
+        t0 = time.monotonic()
+        results = train_jobs(jobs, workers=workers, backend=backend, address=address, resume=resume,
+                             progress=progress)
+        entries = [dict(job=asdict(j)) for j in jobs]
+        if segments is not None:
+            entries, results = _merge_with_earlier(out / MANIFEST, plan, entries, results)
+        extra = dict(plan_check_skipped=True) if force else {}
+        return write_manifest(out, entries, results, robot=robot, reward=reward, laps=laps, backend=backend,
+                              workers=workers, wall_s=time.monotonic() - t0, config=config.to_dict(), **extra)
 
 
 def _merge_with_earlier(manifest_file: Path, plan, entries: list[dict], results: list[dict]):
@@ -88,15 +97,20 @@ def _config(args):
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    from .planning import Plan, load_spec
+    from .planning import Plan, check_plan_matches, load_spec
 
     plan = Plan.load(args.plan)
     spec = load_spec(args.spec)
+    if not args.force:
+        check_plan_matches(plan, spec, plan_name=args.plan)
     cfg = _config(args)
-    segments = [int(s) for s in args.segments.split(",")] if args.segments else None
+    try:
+        segments = [int(s) for s in args.segments.split(",")] if args.segments else None
+    except ValueError:
+        raise ValueError(f"--segments: expected segment indices such as 0,2, got {args.segments!r}") from None
     manifest = train_plan(plan, spec, args.robot, args.reward, cfg, args.out, workers=args.workers,
                           backend=args.backend, address=args.address, resume=args.resume, laps=args.laps,
-                          seed=args.seed, segments=segments, progress=not args.quiet)
+                          seed=args.seed, segments=segments, progress=not args.quiet, force=args.force)
     failed = _print_results(manifest)
     print(f"wrote {args.out}/train.json ({manifest['wall_s']:.1f} s)")
     if failed:
@@ -107,10 +121,13 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 
 def _cmd_finetune(args: argparse.Namespace) -> int:
+    from .locking import folder_lock
     from .training.handovers import HANDOVERS, finetune
 
-    manifest = finetune(args.train_dir, args.out, episodes=args.episodes, steps=args.budget, workers=args.workers,
-                        backend=args.backend, address=args.address, seed=args.seed, progress=not args.quiet)
+    with folder_lock(args.out, "mvltl finetune"):
+        manifest = finetune(args.train_dir, args.out, episodes=args.episodes, steps=args.budget,
+                            workers=args.workers, backend=args.backend, address=args.address, seed=args.seed,
+                            progress=not args.quiet)
     done = json.loads((Path(args.out) / HANDOVERS).read_text())["pieces"]
     print(f"{'piece':<12} {'hand-overs':>10} {'failed':>7}  action")
     for p in done:
@@ -170,6 +187,13 @@ def _cmd_eval(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
+    from .locking import folder_lock
+
+    with folder_lock(args.out, "mvltl demo"):
+        return _demo(args)
+
+
+def _demo(args: argparse.Namespace) -> int:
     from .chain import ChainedPolicy, evaluate_chain, summary_line
     from .planning import load_spec, plan
     from .plotting import plot_learning_curve, plot_plan
@@ -238,12 +262,15 @@ def _finetune_rounds(out: Path, args) -> tuple[Path, list]:
 
     if args.finetune_rounds < 0:
         raise ValueError(f"--finetune-rounds must be >= 0, got {args.finetune_rounds}")
+    from .locking import folder_lock
+
     final, rounds = out, []
     for k in range(1, args.finetune_rounds + 1):
         folder = out / f"finetune_{k}"
         print(f"      hand-over round {k}: recording {args.finetune_episodes} chain runs")
-        manifest = finetune(final, folder, episodes=args.finetune_episodes, steps=args.finetune_budget,
-                            workers=args.workers, seed=10_000 * k, progress=not args.quiet)
+        with folder_lock(folder, "mvltl demo"):
+            manifest = finetune(final, folder, episodes=args.finetune_episodes, steps=args.finetune_budget,
+                                workers=args.workers, seed=10_000 * k, progress=not args.quiet)
         pieces = json.loads((folder / HANDOVERS).read_text())["pieces"]
         names = [p["name"] for p in pieces if p["finetuned"]]
         rounds.append((folder, names, manifest["wall_s"]))
@@ -282,6 +309,9 @@ def add_parsers(sub) -> None:
     tr.add_argument("--address", help="Ray cluster address (ray backend), e.g. auto or ray://host:10001")
     tr.add_argument("--resume", action="store_true", help="continue each job from its last checkpoint")
     tr.add_argument("--segments", metavar="I,J", help="train only these segment indices")
+    tr.add_argument("--force", action="store_true",
+                    help="train a plan that was not made for SPEC (its world fingerprint, task, APs, start or "
+                         "waypoints differ)")
     _add_training_options(tr, None)
     tr.set_defaults(func=_cmd_train)
 

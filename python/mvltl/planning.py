@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 import os
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -18,7 +19,8 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["Plan", "Segment", "Spec", "SpecError", "inflate_robot", "load_spec", "parse_spec", "plan"]
+__all__ = ["Plan", "PlanMismatchError", "Segment", "Spec", "SpecError", "check_plan_matches", "inflate_robot",
+           "load_spec", "parse_spec", "plan"]
 
 Spec = _core.Spec
 SpecError = _core.SpecError
@@ -31,6 +33,24 @@ def load_spec(path: str | os.PathLike[str]) -> Spec:
     Raises ``SpecError`` (a ``ValueError``) whose message names the file, the key and the problem.
     """
     return _core.load_spec(os.fspath(path))
+
+
+#: Top-level keys every plan JSON has, and their JSON types.
+_PLAN_KEYS = {"found": bool, "aps": list, "prefix": list, "suffix": list, "segments": list, "violation": dict,
+              "stats": dict}
+
+#: seed: unsigned 64 bits; iterations: signed 64 bits, at least 1 (the C++ types).
+_INT_RANGES = {"seed": (0, 2**64 - 1), "iterations": (1, 2**63 - 1)}
+
+
+def _check_int(name: str, value) -> None:
+    if value is None:
+        return
+    lo, hi = _INT_RANGES[name]
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    if not lo <= value <= hi:
+        raise ValueError(f"{name} must be in [{lo}, {hi}], got {value}")
 
 
 @dataclass(frozen=True)
@@ -86,14 +106,35 @@ class Plan:
     segments: tuple[Segment, ...] = field(repr=False)
 
     @classmethod
-    def from_json(cls, text: str) -> "Plan":
-        data = json.loads(text)
-        return cls(data=data, segments=tuple(Segment.from_dict(s) for s in data.get("segments", [])))
+    def from_json(cls, text: str, source: str = "<string>") -> "Plan":
+        """The plan of a plan JSON text. Raises ValueError naming ``source`` and the problem
+        when the text is not JSON or not a plan (docs/formats.md)."""
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{source}: not a plan: invalid JSON at line {e.lineno}, column {e.colno} ({e.msg}); "
+                             f"a truncated file? write it again with mvltl plan / mvplan plan") from None
+        if not isinstance(data, dict):
+            raise ValueError(f"{source}: not a plan: expected a JSON object (docs/formats.md), "
+                             f"got a {type(data).__name__}")
+        for key, kind in _PLAN_KEYS.items():
+            if not isinstance(data.get(key), kind):
+                raise ValueError(f"{source}: not a plan: key {key!r} " +
+                                 ("is missing" if key not in data else f"must be a {kind.__name__}"))
+        segments = []
+        for i, seg in enumerate(data["segments"]):
+            try:
+                segments.append(Segment.from_dict(seg))
+            except (KeyError, TypeError, ValueError) as e:
+                raise ValueError(f"{source}: not a plan: segments[{i}]: malformed ({type(e).__name__}: {e})") from None
+        return cls(data=data, segments=tuple(segments))
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> "Plan":
-        """Read a plan JSON file (written by ``save``, ``mvplan plan`` or ``mvltl plan``)."""
-        return cls.from_json(Path(path).read_text())
+        """Read a plan JSON file (written by ``save``, ``mvplan plan`` or ``mvltl plan``).
+        Raises SpecError for an unreadable file (missing, a directory, too large, not UTF-8) and
+        ValueError for one that is not a plan, both naming the file."""
+        return cls.from_json(_core.read_input_file(os.fspath(path)), os.fspath(path))
 
     def to_json(self, indent: int | None = 2) -> str:
         return json.dumps(self.data, indent=indent) + ("\n" if indent is not None else "")
@@ -155,6 +196,13 @@ class Plan:
         """{iterations, nodes, time_s, first_solution_s, ...}."""
         return self.data["stats"]
 
+    @property
+    def provenance(self) -> dict | None:
+        """What the plan was made for: {spec, world, task, task_from, robot_radius}
+        (docs/formats.md); None for a plan written before plans carried it."""
+        p = self.data.get("provenance")
+        return p if isinstance(p, dict) else None
+
     @cached_property
     def automaton(self) -> _core.Buchi:
         """The state-based automaton the q indices refer to (read from the plan's HOA once)."""
@@ -197,35 +245,86 @@ def plan(
     text) replaces its automaton. ``progress(done, budget, solved)`` is called about ten times a
     second from the planning thread. ``clearance`` (> 0) plans for a robot that much larger than
     the spec's (a safety margin for controllers that track the path with some error, e.g. the
-    learned policies); the plan JSON records it as ``"clearance"``. Returns a ``Plan`` (``plan.found`` is False when there is
-    none, e.g. ``relax=False`` on an infeasible task). Ctrl-C stops planning (KeyboardInterrupt).
+    learned policies); the plan JSON records it as ``"clearance"``. Returns a ``Plan`` (``plan.found``
+    is False when there is none, e.g. ``relax=False`` on an infeasible task). When ``progress``
+    returns true, planning stops and the best plan so far is returned; Ctrl-C stops planning
+    (KeyboardInterrupt). Bad input raises ValueError naming the option or key: ``SpecError``,
+    ``LtlSyntaxError`` (naming the spec file and ``task:``), a bad option or automaton.
     """
     if not isinstance(spec, _core.Spec):
         spec = load_spec(spec)
     if task is not None and nba is not None:
         raise ValueError("task and nba exclude each other")
+    _check_int("seed", seed)
+    _check_int("iterations", iterations)
+    for name, value in (("time_limit", time_limit), ("beta", beta), ("step", step)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, numbers.Real) or math.isnan(value)):
+            raise ValueError(f"planner option {name} must be a number, got {value!r}")
     nba_hoa = nba.to_hoa() if isinstance(nba, _core.Buchi) else nba
+    source = spec.source
     if clearance is not None:
         spec = inflate_robot(spec, clearance)
-    if beta is not None and math.isnan(beta):
-        raise ValueError("beta must be a number (math.inf: lexicographic), got nan")
-    text = _core.plan(
-        spec,
-        task=task,
-        nba_hoa=nba_hoa,
-        seed=seed,
-        iterations=iterations,
-        time_limit=time_limit,
-        relax=relax,
-        beta=beta,
-        step=step,
-        progress=progress,
-    )
+    try:
+        text = _core.plan(spec, task=task, nba_hoa=nba_hoa, seed=seed, iterations=iterations,
+                          time_limit=time_limit, relax=relax, beta=beta, step=step, progress=progress)
+    except _core.LtlSyntaxError as e:
+        formula = spec.task if task is None else task
+        where = f"{source}: task: " if task is None else "task: "
+        err = _core.LtlSyntaxError(where + _core.formula_error_text(formula, e.column, e.message))
+        err.column, err.message = e.column, e.message
+        raise err from None
     if clearance is not None:
         data = json.loads(text)
         data["clearance"] = float(clearance)
+        if isinstance(data.get("provenance"), dict):
+            data["provenance"]["spec"] = source     # not the inflated spec's "(robot radius + ...)" name
         text = json.dumps(data)
     return Plan.from_json(text)
+
+
+class PlanMismatchError(ValueError):
+    """A plan used with a spec it was not made for (``check_plan_matches``)."""
+
+
+def check_plan_matches(plan: Plan, spec: Spec, *, plan_name: str = "the plan") -> None:
+    """Raise ``PlanMismatchError`` when ``plan`` was not made for ``spec``'s world and task:
+    a different world fingerprint or task (``plan.provenance``, when the plan has it), a
+    robot radius larger than the one planned for, another dimension, an AP the spec does not
+    define, a start other than the spec's, or a waypoint outside the bounds. ``plan_name``
+    names the plan in the message (e.g. its file). The CLIs skip it with ``--force``."""
+    def mismatch(problem: str) -> PlanMismatchError:
+        return PlanMismatchError(f"{plan_name} was not made for {spec.source}: {problem} (plan again for this "
+                                 f"spec, or pass --force to use it anyway)")
+
+    prov = plan.provenance
+    if prov is not None:
+        if prov.get("world") != spec.fingerprint:
+            raise mismatch(f"its world fingerprint {prov.get('world')} (planned in {prov.get('spec')}) differs "
+                           f"from the spec's {spec.fingerprint}: the bounds, obstacles, regions or start differ")
+        if prov.get("task_from") == "spec" and prov.get("task") != spec.task:
+            raise mismatch(f"it was planned for the task {prov.get('task')!r}, the spec's task is {spec.task!r}")
+        radius = prov.get("robot_radius")
+        if isinstance(radius, (int, float)) and radius < spec.robot_radius - 1e-12:
+            raise mismatch(f"it was planned for a robot of radius {radius:g}, smaller than the spec's "
+                           f"{spec.robot_radius:g}")
+    if plan.dimension != spec.dimension:
+        raise mismatch(f"it is {plan.dimension}D, the spec is {spec.dimension}D")
+    unknown = sorted(set(plan.aps) - set(spec.aps))
+    if unknown:
+        raise mismatch(f"its APs {', '.join(unknown)} are not defined by the spec (defined: {', '.join(spec.aps)})")
+    if not plan.found:
+        return
+    start = plan.points("prefix")[0]
+    if not np.allclose(start, spec.start, rtol=0, atol=1e-9 * (1 + float(np.abs(spec.start).max()))):
+        raise mismatch(f"it starts at {start.tolist()}, the spec's start is {list(spec.start)}")
+    lo, hi = np.array(spec.bounds, dtype=float).T
+    tol = 1e-9 * (hi - lo)
+    for name, points in [("prefix", plan.points("prefix")), ("suffix", plan.points("suffix"))] + [
+            (f"segments[{s.index}]", s.waypoints) for s in plan.segments]:
+        pts = np.asarray(points, dtype=float).reshape(-1, spec.dimension)
+        outside = np.flatnonzero(((pts < lo - tol) | (pts > hi + tol)).any(axis=1))
+        if outside.size:
+            raise mismatch(f"{name} point {pts[outside[0]].tolist()} is outside the bounds {spec.bounds}")
 
 
 def inflate_robot(spec: Spec, clearance: float) -> Spec:

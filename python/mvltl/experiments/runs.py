@@ -146,6 +146,14 @@ def train_runs(runs: Sequence[Run], root: Path, workers: int = 2, progress: bool
     """Train every run not finished yet, all their jobs in one pool (``workers`` at a time);
     returns each run's manifest (``train.json`` content), in order. A failed job fails the
     experiment with its error (rerunning the command resumes the unfinished jobs)."""
+    from mvltl.locking import folder_lock
+
+    # The cache is shared by the experiments: one process at a time trains into it (issue 16).
+    with folder_lock(root, "mvltl experiment (training runs)"):
+        return _train_runs(runs, root, workers, progress)
+
+
+def _train_runs(runs: Sequence[Run], root: Path, workers: int, progress: bool) -> list[dict]:
     from mvltl.training.manifest import write_manifest
     from mvltl.training.pool import train_jobs
 
@@ -212,9 +220,9 @@ def _evaluate_one(folder: str, episodes: int) -> list[dict]:
     from mvltl.training.tasks import SegmentJob
 
     torch.set_num_threads(1)
-    from mvltl.training.manifest import MANIFEST
+    from mvltl.training.manifest import read_manifest
 
-    manifest = json.loads((Path(folder) / MANIFEST).read_text())
+    manifest = read_manifest(folder)
     jobs = [SegmentJob(**e["job"]) for e in manifest["jobs"]]
     points = []
     for k, steps in enumerate(snapshot_steps(manifest), start=1):

@@ -1,24 +1,96 @@
 """``train.json``: what a training folder holds, written by ``mvltl train`` (and the experiments'
 runs) and read by ``ChainedPolicy.load``: the jobs (``SegmentJob`` fields), their results, the
-config and how they were trained."""
+config and how they were trained.
+
+A training folder is self-contained and relocatable (issue 16): the paths in ``train.json`` that
+point into the folder (each job's ``out_dir``, each result's ``out_dir``, ``model``, ``log`` and
+``curve``) are written relative to it, and ``read_manifest`` resolves them against the folder it
+reads, so a copied or moved folder runs its own models. Paths outside the folder (a fine-tuned
+job's ``init_model``) stay absolute. Folders written before relative paths hold absolute ones;
+``read_manifest`` maps those into the folder it reads as well."""
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
-__all__ = ["MANIFEST", "write_manifest"]
+__all__ = ["MANIFEST", "read_manifest", "write_manifest"]
 
 MANIFEST = "train.json"
+
+#: result keys that name files or folders of a job
+_RESULT_PATHS = ("out_dir", "model", "log", "curve")
 
 
 def write_manifest(out_dir: str | Path, entries: list[dict], results: list[dict], *, robot: str, reward: str,
                    laps: int, backend: str, workers: int, wall_s: float, config: dict, **extra) -> dict:
-    """Write ``<out_dir>/train.json`` atomically and return its content. ``entries``: one
-    ``{"job": asdict(job)}`` per job, ``results`` their result records (same order); ``extra``
-    keys are added at the end."""
+    """Write ``<out_dir>/train.json`` atomically and return its content as ``read_manifest``
+    would (paths resolved). ``entries``: one ``{"job": asdict(job)}`` per job, ``results`` their
+    result records (same order); ``extra`` keys are added at the end."""
     from mvltl.atomic import atomic_write_text
 
+    folder = Path(out_dir).resolve()
+    entries = [dict(e, job=_map_paths(e["job"], ("out_dir", "init_model"), lambda p: _relative(p, folder)))
+               for e in entries]
+    results = [_map_paths(r, _RESULT_PATHS, lambda p: _relative(p, folder)) if isinstance(r, dict) else r
+               for r in results]
     manifest = dict(robot=robot, reward=reward, laps=laps, backend=backend, workers=workers,
                     wall_s=round(float(wall_s), 3), config=config, jobs=entries, results=results, **extra)
-    atomic_write_text(Path(out_dir) / MANIFEST, json.dumps(manifest, indent=1) + "\n")
-    return manifest
+    atomic_write_text(folder / MANIFEST, json.dumps(manifest, indent=1) + "\n")
+    return resolve_manifest(manifest, folder)
+
+
+def read_manifest(folder: str | Path) -> dict:
+    """``<folder>/train.json`` with its paths resolved against ``folder`` (the folder's own
+    files, wherever it was trained). Raises OSError / ``json.JSONDecodeError`` as reading does,
+    ValueError when it is not a JSON object."""
+    folder = Path(folder)
+    manifest = json.loads((folder / MANIFEST).read_text())
+    if not isinstance(manifest, dict):
+        raise ValueError(f"{folder / MANIFEST}: expected a JSON object, got {type(manifest).__name__}")
+    return resolve_manifest(manifest, folder.resolve())
+
+
+def resolve_manifest(manifest: dict, folder: Path) -> dict:
+    """A copy of ``manifest`` whose folder paths are absolute, under ``folder``."""
+    out = dict(manifest)
+    jobs = []
+    for e in manifest.get("jobs", []):
+        if isinstance(e, dict) and isinstance(e.get("job"), dict):
+            e = dict(e, job=_map_paths(e["job"], ("out_dir",), lambda p: _job_dir(p, folder)))
+            e["job"] = _map_paths(e["job"], ("init_model",), lambda p: str(folder / p))
+        jobs.append(e)
+    out["jobs"] = jobs
+    out["results"] = [_map_paths(r, _RESULT_PATHS, lambda p: _result_path(p, folder)) if isinstance(r, dict) else r
+                      for r in manifest.get("results", [])]
+    return out
+
+
+def _map_paths(record: dict, keys, change) -> dict:
+    out = dict(record)
+    for key in keys:
+        if isinstance(out.get(key), str) and out[key]:
+            out[key] = change(out[key])
+    return out
+
+
+def _relative(path: str, folder: Path) -> str:
+    p = Path(path)
+    if not p.is_absolute() or not p.resolve().is_relative_to(folder):
+        return path
+    return Path(os.path.relpath(p.resolve(), folder)).as_posix()
+
+
+def _job_dir(path: str, folder: Path) -> str:
+    # A job's folder is always a child of the training folder: an absolute one (an older
+    # train.json) is the child of that name in the folder read.
+    p = Path(path)
+    return str(folder / (p.name if p.is_absolute() else p))
+
+
+def _result_path(path: str, folder: Path) -> str:
+    p = Path(path)
+    if not p.is_absolute():
+        return str(folder / p)
+    # older train.json: <training folder>/<job>/<file> or <training folder>/<job>
+    return str(folder / p.parent.name / p.name) if p.suffix else str(folder / p.name)

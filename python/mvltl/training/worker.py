@@ -179,9 +179,11 @@ def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earl
     def wall() -> float:
         return wall_before + time.monotonic() - clock0
 
-    def progress(steps: int, success: float | None) -> None:
+    def progress(steps: int, success: float | str | None) -> None:
+        # (a resumed run's rows come from log.csv as text: the file holds numbers either way)
         atomic_write_text(out / "progress.json", json.dumps(
-            dict(steps=steps, total=cfg.steps, success=success, wall_s=wall())) + "\n")
+            dict(steps=steps, total=cfg.steps, success=None if success is None else float(success),
+                 wall_s=wall())) + "\n")
 
     state = dict(best=best, stopped=bool(record and record.get("stopped")), saved_at=-1, restart=False)
 

@@ -1,0 +1,477 @@
+"""Reliability and input handling (issue 16): hostile numbers, locked output folders,
+self-contained training folders, plans checked against their spec, atomic plan files, Ctrl-C
+keeping the plan, and errors (exit 2, naming the file, key or limit) instead of tracebacks.
+
+Every test here failed on the code before issue 16 and passes after; tests/python/test_fuzz_inputs.py
+throws generated hostile inputs at both CLIs."""
+from __future__ import annotations
+
+import json
+import os
+import resource
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+import mvltl
+from mvltl._mvplan import find_mvplan
+from mvltl.cli import main
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+SPEC = """
+dimension: 2
+bounds: [[0, 4], [0, 4]]
+robot: {radius: 0.2}
+start: [1, 1]
+regions:
+  a: {type: sphere, center: [3, 1], radius: 0.4}
+  b: {type: sphere, center: [3, 3], radius: 0.4}
+task: "G !o & F a"
+planner: {step: 0.5, iterations: 400, seed: 0}
+"""
+
+#: Training budget that exercises the bookkeeping in seconds, not a useful policy.
+TINY_CONFIG = dict(steps=300, learning_starts=100, eval_every=300, eval_episodes=1, checkpoint_every=300,
+                   batch_size=32, net=[16, 16], target_success=None)
+
+
+def run_cli(*args, timeout=120, **kw) -> subprocess.CompletedProcess:
+    """``python -m mvltl ARGS`` in a fresh process (a crash there is a signal, not a dead pytest)."""
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    return subprocess.run([sys.executable, "-m", "mvltl", *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout, env=env, **kw)
+
+
+def mvplan(*args, timeout=60, **kw) -> subprocess.CompletedProcess:
+    return subprocess.run([str(find_mvplan()), *map(str, args)], capture_output=True, text=True, timeout=timeout,
+                          **kw)
+
+
+@pytest.fixture()
+def spec_file(tmp_path) -> Path:
+    f = tmp_path / "world.yaml"
+    f.write_text(SPEC)
+    return f
+
+
+def spec_text(**changes) -> str:
+    """SPEC with top-level keys replaced (``key=None`` drops the key)."""
+    import yaml
+
+    data = yaml.safe_load(SPEC)
+    for k, v in changes.items():
+        if v is None:
+            data.pop(k, None)
+        else:
+            data[k] = v
+    return json.dumps(data)
+
+
+# ----------------------------------------------------------------------------- 1: the SIGSEGV
+
+def test_huge_coordinates_are_a_spec_error_not_a_crash(tmp_path):
+    bad = tmp_path / "huge.yaml"
+    bad.write_text(spec_text(bounds=[[0, 1e156], [0, 1e156]], start=[1e155, 1e155], regions={}, task="G !o"))
+    with pytest.raises(mvltl.SpecError, match=r"huge.yaml: bounds\[0\]\[1\]: magnitude 1e\+156 exceeds the limit"):
+        mvltl.load_spec(bad)
+    r = mvplan("plan", bad, "--iterations", 50)
+    assert r.returncode == 2 and "exceeds the limit 1e+09" in r.stderr, r.stderr
+    # The Python API in its own process: before, the interpreter died with SIGSEGV.
+    code = f"import mvltl\ntry:\n    mvltl.plan({str(bad)!r}, iterations=50)\nexcept mvltl.SpecError as e:\n    print('SpecError', e)"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and r.stdout.startswith("SpecError"), (r.returncode, r.stderr)
+
+
+# ----------------------------------------------------------------------------- 2: one writer per folder
+
+def test_a_second_train_into_a_busy_folder_is_refused_and_the_first_finishes(spec_file, tmp_path):
+    first_plan, other_plan = tmp_path / "p0.json", tmp_path / "p1.json"
+    mvltl.plan(spec_file, seed=0).save(first_plan)
+    mvltl.plan(spec_file, seed=1, iterations=300).save(other_plan)
+    cfg = tmp_path / "cfg.json"
+    cfg.write_text(json.dumps(dict(TINY_CONFIG, steps=600, eval_every=300, checkpoint_every=300)))
+    out = tmp_path / "train"
+    first = subprocess.Popen([sys.executable, "-m", "mvltl", "train", str(first_plan), str(spec_file), "--robot",
+                              "car", "--config", str(cfg), "--out", str(out), "--quiet", "--workers", "1",
+                              "--segments", "0"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             env=dict(os.environ, OMP_NUM_THREADS="1"))
+    try:
+        lock = out / ".mvltl.lock"
+        deadline = time.time() + 120
+        while time.time() < deadline and first.poll() is None and "mvltl train (pid" not in (
+                lock.read_text() if lock.exists() else ""):
+            time.sleep(0.05)
+        assert first.poll() is None, "the first run ended before the second started"
+        r = run_cli("train", other_plan, spec_file, "--robot", "car", "--config", cfg, "--out", out, "--quiet")
+        assert r.returncode == 2, r.stderr
+        assert f"{out}: another process is writing this folder (mvltl train (pid {first.pid}))" in r.stderr
+        assert "Traceback" not in r.stderr
+        _, err = first.communicate(timeout=300)
+    finally:
+        first.kill()
+    assert first.returncode == 0, err[-2000:]
+    manifest = json.loads((out / "train.json").read_text())
+    assert (out / "plan.json").read_text() == first_plan.read_text()       # not the second plan
+    assert all(e["job"]["plan_json"] == mvltl.Plan.load(first_plan).to_json(None) for e in manifest["jobs"])
+    # The lock went with the process: the folder takes a new run (here: one that fails fast).
+    from mvltl.locking import folder_lock
+
+    with folder_lock(out, "test"):
+        pass
+
+
+def test_the_folder_lock_is_reentrant_and_names_its_holder(tmp_path):
+    from mvltl.locking import FolderLockedError, folder_lock
+
+    code = ("import sys, time\nfrom mvltl.locking import folder_lock\n"
+            f"with folder_lock({str(tmp_path)!r}, 'holder'):\n    print('held', flush=True)\n    time.sleep(60)")
+    holder = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(FolderLockedError, match=rf"another process is writing this folder \(holder \(pid {holder.pid}\)\)"):
+            with folder_lock(tmp_path, "me"):
+                pass
+    finally:
+        holder.kill()
+        holder.wait()
+        holder.stdout.close()
+    with folder_lock(tmp_path, "outer"), folder_lock(tmp_path / ".", "inner"):   # re-entrant in one process
+        pass
+
+
+# ----------------------------------------------------------------------------- 3: self-contained folders
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    from mvltl.cli_learning import train_plan
+    from mvltl.training.config import TrainConfig
+
+    folder = tmp_path_factory.mktemp("rel")
+    (folder / "world.yaml").write_text(SPEC)
+    spec = mvltl.load_spec(folder / "world.yaml")
+    plan = mvltl.plan(spec, seed=0)
+    out = folder / "train"
+    manifest = train_plan(plan, spec, "car", "tube", TrainConfig(**TINY_CONFIG), out, workers=2, progress=False)
+    assert all(r["status"] == "ok" for r in manifest["results"])
+    return out, spec, plan
+
+
+def test_a_copied_training_folder_runs_its_own_models(trained, tmp_path, capsys):
+    from mvltl.chain import ChainedPolicy
+
+    out, _, _ = trained
+    text = (out / "train.json").read_text()
+    assert str(out.resolve()) not in text        # every path inside the folder is relative to it
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    policy = ChainedPolicy.load(copy)
+    assert all(Path(j.out_dir).parent == copy.resolve() for j in policy.jobs)
+    (copy / "segment_00" / "model.zip").unlink()
+    # Before: the copy loaded the original's model.zip through the absolute out_dir.
+    with pytest.raises(FileNotFoundError, match=rf"{copy.resolve()}/segment_00/model.zip: the model"):
+        ChainedPolicy.load(copy)
+    assert main(["run", str(copy)]) == 2
+    assert f"{copy.resolve()}/segment_00/model.zip: the model of segment_00 is missing" in capsys.readouterr().err
+    assert ChainedPolicy.load(out).models           # the original is untouched
+
+
+def test_progress_json_holds_a_number_after_resume(trained, tmp_path):
+    from mvltl.training.manifest import read_manifest
+    from mvltl.training.tasks import SegmentJob
+    from mvltl.training.worker import train_segment
+
+    out, _, _ = trained
+    copy = tmp_path / "again"
+    shutil.copytree(out, copy)
+    job = SegmentJob(**read_manifest(copy)["jobs"][0]["job"])
+    # Resume a finished job: nothing is left to train, progress.json is written from log.csv
+    # (before: its success was the CSV text "1.0").
+    assert train_segment(job, resume=True)["status"] == "ok"
+    progress = json.loads((Path(job.out_dir) / "progress.json").read_text())
+    assert isinstance(progress["success"], float), progress
+
+
+# ----------------------------------------------------------------------------- 4: plans for another world
+
+def test_a_plan_for_another_world_is_refused_unless_forced(spec_file, tmp_path, capsys):
+    plan = mvltl.plan(spec_file, seed=0)
+    assert plan.provenance["world"] == mvltl.load_spec(spec_file).fingerprint
+    assert plan.provenance["task_from"] == "spec" and plan.provenance["spec"] == str(spec_file)
+    plan_file = tmp_path / "plan.json"
+    plan.save(plan_file)
+    other = tmp_path / "other.yaml"       # another world: an obstacle more
+    other.write_text(spec_text(obstacles=[{"type": "box", "min": [1.8, 2], "max": [2.2, 3]}]))
+    assert main(["train", str(plan_file), str(other), "--robot", "car", "--out", str(tmp_path / "t")]) == 2
+    err = capsys.readouterr().err
+    assert f"{plan_file} was not made for {other}: its world fingerprint" in err
+    assert "--force" in err and not (tmp_path / "t").exists()
+    png = tmp_path / "p.png"
+    assert main(["plot", str(plan_file), "--spec", str(other), "--out", str(png)]) == 2
+    assert "was not made for" in capsys.readouterr().err
+    assert main(["plot", str(plan_file), "--spec", str(other), "--out", str(png), "--force"]) == 0 and png.exists()
+    # The same world with another task in the file: a stale plan.
+    retasked = tmp_path / "retasked.yaml"
+    retasked.write_text(spec_text(task="G !o & F b"))
+    assert main(["plot", str(plan_file), "--spec", str(retasked), "--out", str(png)]) == 2
+    assert "it was planned for the task 'G !o & F a'" in capsys.readouterr().err
+    # An explicit --task is the user's: the spec's own task does not have to match.
+    assert main(["plan", str(retasked), "--task", "G !o & F a", "--out", str(tmp_path / "t.json"), "--quiet"]) == 0
+    assert main(["plot", str(tmp_path / "t.json"), "--spec", str(retasked), "--out", str(png)]) == 0
+
+
+def test_a_plan_without_provenance_is_checked_by_its_content(spec_file, tmp_path):
+    """The issue's cases: an AP the spec lacks, a waypoint at (100, 100), another start."""
+    from mvltl.planning import PlanMismatchError, check_plan_matches
+
+    spec = mvltl.load_spec(spec_file)
+    data = json.loads(mvltl.plan(spec, seed=0).to_json())
+    del data["provenance"]                            # as plans written before issue 16
+
+    def check(d):
+        check_plan_matches(mvltl.Plan.from_json(json.dumps(d)), spec, plan_name="old.json")
+
+    check(data)
+    bad = json.loads(json.dumps(data))
+    bad["aps"] = bad["aps"] + ["zz"]
+    with pytest.raises(PlanMismatchError, match=r"old.json was not made for .*world.yaml: its APs zz are not defined"):
+        check(bad)
+    bad = json.loads(json.dumps(data))
+    bad["segments"][0]["waypoints"][-1] = [100.0, 100.0]
+    with pytest.raises(PlanMismatchError, match=r"segments\[0\] point \[100.0, 100.0\] is outside the bounds"):
+        check(bad)
+    bad = json.loads(json.dumps(data))
+    bad["prefix"][0]["x"] = [2.0, 2.0]
+    with pytest.raises(PlanMismatchError, match=r"it starts at \[2.0, 2.0\], the spec's start is \[1.0, 1.0\]"):
+        check(bad)
+
+
+def test_train_records_a_forced_plan_and_run_checks_the_folder(trained, tmp_path):
+    from mvltl.chain import ChainedPolicy
+    from mvltl.planning import PlanMismatchError
+
+    out, _, _ = trained
+    copy = tmp_path / "tampered"
+    shutil.copytree(out, copy)
+    manifest = json.loads((copy / "train.json").read_text())
+    for e in manifest["jobs"]:                       # a train.json edited to another world
+        s = json.loads(e["job"]["spec_json"])
+        s["start"] = [1.5, 1.0]
+        e["job"]["spec_json"] = json.dumps(s)
+    (copy / "train.json").write_text(json.dumps(manifest))
+    with pytest.raises(PlanMismatchError, match="its world fingerprint"):
+        ChainedPolicy.load(copy)
+    manifest["plan_check_skipped"] = True            # what train --force records
+    (copy / "train.json").write_text(json.dumps(manifest))
+    assert ChainedPolicy.load(copy).models
+
+
+# ----------------------------------------------------------------------------- 6: atomic mvplan --out
+
+def test_mvplan_out_is_replaced_atomically(spec_file, tmp_path):
+    out = tmp_path / "plan.json"
+    assert mvplan("plan", spec_file, "--out", out, "--quiet").returncode == 0
+    before = out.read_bytes()
+    assert len(before) > 2048
+
+    def small_file_limit():          # a write of the plan fails half-way (like a full disk)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (2048, 2048))
+
+    r = mvplan("plan", spec_file, "--out", out, "--seed", 5, "--quiet", preexec_fn=small_file_limit)
+    assert r.returncode == 2, (r.returncode, r.stderr)      # before: killed by SIGXFSZ, the file cut to 2 KiB
+    assert "cannot write the plan (File too large); the previous file, if any, is unchanged" in r.stderr
+    assert out.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".plan.json")] == []   # no temporary left
+
+
+# ----------------------------------------------------------------------------- 7: Ctrl-C keeps the plan
+
+def _wait_for_core(proc: subprocess.Popen, timeout: float = 60) -> None:
+    """Until the process has mapped mvltl's C++ module (it is past its imports), plus a margin."""
+    deadline = time.time() + timeout
+    while time.time() < deadline and proc.poll() is None:
+        try:
+            if "_core" in Path(f"/proc/{proc.pid}/maps").read_text():
+                time.sleep(1.5)
+                return
+        except OSError:
+            pass
+        time.sleep(0.05)
+
+
+def test_ctrl_c_on_mvltl_plan_writes_the_best_plan(spec_file, tmp_path):
+    out = tmp_path / "plan.json"
+    proc = subprocess.Popen([sys.executable, "-m", "mvltl", "plan", str(spec_file), "--iterations", "1000000000",
+                             "--time-limit", "120", "--out", str(out), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        _wait_for_core(proc)
+        assert proc.poll() is None
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, stderr          # before: 130 and no file
+    assert "mvltl: interrupted; wrote the best plan found so far" in stderr
+    plan = mvltl.Plan.load(out)
+    assert plan.found and 0 < plan.stats["iterations"] < 1_000_000_000
+    assert "plan found" in stdout
+
+
+# ----------------------------------------------------------------------------- 8: no tracebacks
+
+@pytest.mark.parametrize("args, message", [
+    (["--seed", "-1"], "seed must be in [0, 18446744073709551615], got -1"),
+    (["--seed", str(2**64)], "seed must be in [0, 18446744073709551615]"),
+    (["--iterations", str(2**63)], "iterations must be in [1, 9223372036854775807]"),
+    (["--iterations", "0"], "iterations must be in [1,"),
+    (["--time-limit", "0"], "planner option time_limit must be a number of seconds > 0"),
+    (["--beta", "0"], "planner option beta must be a number > 0"),
+    (["--step", "1e300"], "planner option step must be a number > 0 and at most 1e+09"),
+])
+def test_mvltl_plan_option_errors_exit_2(spec_file, capsys, args, message):
+    assert main(["plan", str(spec_file), "--quiet", *args]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_mvplan_and_mvltl_agree_on_time_limit_0_and_beta_0(spec_file):
+    for option in (["--time-limit", "0"], ["--beta", "0"]):
+        r = mvplan("plan", spec_file, *option)
+        assert r.returncode == 2 and "expected a " in r.stderr and "> 0" in r.stderr, r.stderr
+        assert run_cli("plan", spec_file, *option).returncode == 2
+    # beta: 0 in the file is documented as an error (docs/spec_format.md: beta > 0)
+    with pytest.raises(mvltl.SpecError, match="planner.beta: must be positive"):
+        mvltl.parse_spec(spec_text(planner={"beta": 0}), "b.yaml")
+
+
+def test_plot_and_train_given_a_json_list_as_plan(spec_file, tmp_path, capsys):
+    bad = tmp_path / "list.json"
+    bad.write_text("[1, 2]")
+    assert main(["plot", str(bad), "--spec", str(spec_file)]) == 2
+    assert f"{bad}: not a plan: expected a JSON object (docs/formats.md), got a list" in capsys.readouterr().err
+    assert main(["train", str(bad), str(spec_file), "--robot", "car", "--out", str(tmp_path / "t")]) == 2
+    assert "not a plan" in capsys.readouterr().err
+
+
+def test_truncated_plan_json_names_the_file(spec_file, tmp_path, capsys):
+    f = tmp_path / "cut.json"
+    text = mvltl.plan(spec_file).to_json()
+    f.write_text(text[: len(text) // 2])
+    assert main(["plot", str(f), "--spec", str(spec_file)]) == 2
+    assert f"{f}: not a plan: invalid JSON at line" in capsys.readouterr().err
+
+
+def test_out_of_memory_is_exit_2_with_a_message(spec_file, tmp_path):
+    """A 400,000-state automaton (11 MB of HOA) under an address-space limit that the small spec
+    plans within: std::bad_alloc in mvplan, MemoryError in Python; both exit 2 naming the
+    problem (before: exit 1 with a bare std::bad_alloc, and a Python traceback)."""
+    n = 400_000
+    hoa = tmp_path / "huge.hoa"
+    with hoa.open("w") as f:
+        f.write(f'HOA: v1\nStates: {n}\nStart: 0\nAP: 1 "a"\nacc-name: Buchi\nAcceptance: 1 Inf(0)\n'
+                "properties: trans-labels explicit-labels state-acc\n--BODY--\n")
+        for q in range(n):
+            f.write(f"State: {q} {{0}}\n[0] {(q + 1) % n}\n")
+        f.write("--END--\n")
+    for run, megabytes, message in [(mvplan, 64, "out of memory (std::bad_alloc) in 'mvplan plan'"),
+                                    (run_cli, 176, "out of memory in 'mvltl plan'")]:
+        def limit():
+            resource.setrlimit(resource.RLIMIT_AS, (megabytes << 20, megabytes << 20))
+
+        r = run(*["plan", spec_file, "--iterations", 100, "--quiet"], preexec_fn=limit, timeout=180)
+        assert r.returncode == 0, ("the small spec must plan under the limit", r.stderr[-500:])
+        r = run(*["plan", spec_file, "--nba", hoa, "--iterations", 100, "--quiet"], preexec_fn=limit, timeout=180)
+        assert r.returncode == 2, (r.returncode, r.stderr[-500:])
+        assert message in r.stderr and "Traceback" not in r.stderr, r.stderr[-500:]
+
+
+def test_the_mvplan_shim_is_quick_to_reach_the_binary(monkeypatch):
+    """Ctrl-C in the shim's first moments: ``import mvltl`` no longer loads numpy (a second or
+    more on a loaded machine, when a Ctrl-C gave a traceback), and a KeyboardInterrupt before
+    the exec exits 130 quietly."""
+    code = "import sys, mvltl._mvplan; print(sorted(m for m in ('numpy', 'mvltl.planning', 'mvltl._core') if m in sys.modules))"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.stdout.strip() == "[]", r.stdout + r.stderr
+    from mvltl import _mvplan
+
+    def interrupted():
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(_mvplan, "find_mvplan", interrupted)
+    with pytest.raises(SystemExit) as exit_info:
+        _mvplan.main()
+    assert exit_info.value.code == 130
+
+
+# ----------------------------------------------------------------------------- 9: clear messages
+
+def test_non_utf8_spec_is_a_spec_error_naming_file_and_line(tmp_path, capsys):
+    f = tmp_path / "latin1.yaml"
+    f.write_bytes(SPEC.replace('task: "G !o & F a"', 'task: "G !o & F a" # caf\xe9').encode("latin-1"))
+    with pytest.raises(mvltl.SpecError, match=r"latin1.yaml: not UTF-8 text: invalid byte 0xE9 .*\(line 9, column 25\)"):
+        mvltl.load_spec(f)
+    assert main(["plan", str(f)]) == 2
+    assert "not UTF-8 text" in capsys.readouterr().err
+    r = mvplan("plan", f)
+    assert r.returncode == 2 and "latin1.yaml: not UTF-8 text: invalid byte 0xE9" in r.stderr
+
+
+def test_python_formula_errors_name_the_file_and_the_task_key(tmp_path, capsys):
+    f = tmp_path / "t.yaml"
+    f.write_text(spec_text(task="G !o & F (a &"))
+    with pytest.raises(mvltl.LtlSyntaxError, match=r"t.yaml: task: malformed formula at column \d+"):
+        mvltl.plan(f)
+    assert main(["plan", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert f"mvltl: error: {f}: task: malformed formula at column" in err and "^" in err
+    r = mvplan("plan", f)
+    assert r.returncode == 2 and f"{f}: task: malformed formula at column" in r.stderr
+
+
+def test_unicode_operators_get_a_hint(spec_file, capsys):
+    assert main(["plan", str(spec_file), "--task", "G \u00ac o \u2227 F a"]) == 2
+    assert "write ! for \u00ac" in capsys.readouterr().err
+    r = mvplan("plan", spec_file, "--task", "G !o \u2227 F a")
+    assert r.returncode == 2 and "write & for \u2227" in r.stderr, r.stderr
+    r = mvplan("ltl2nba", "\u25a1 a")
+    assert r.returncode == 2 and "write G for \u25a1" in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("what, content, message", [
+    ("a directory", None, "is a directory, not a file"),
+    ("a bow-tie polygon", spec_text(obstacles=[{"type": "polygon", "vertices": [[2, 2], [3, 3], [3, 2], [2, 3]]}]),
+     "obstacles[0].vertices: edges 0 and 2 cross (a self-intersecting polygon"),
+    ("deep YAML", "dimension: 2\nbounds: " + "[" * 5000 + "]" * 5000 + "\n",
+     "lists and mappings nested 5000 deep exceed the limit of 64 levels"),
+    ("bounds of 1.7e308", spec_text(bounds=[[-1.7e308, 1.7e308], [0, 4]]),
+     "bounds[0][0]: magnitude -1.7e+308 exceeds the limit 1e+09 of numbers in a spec"),
+])
+def test_spec_messages_name_the_file_and_key(tmp_path, capsys, what, content, message):
+    f = tmp_path / "case.yaml"
+    if content is None:
+        f.mkdir()
+    else:
+        f.write_text(content)
+    assert main(["plan", str(f)]) == 2, what
+    assert f"{f}: {message}" in capsys.readouterr().err, what
+    r = mvplan("plan", f)
+    assert r.returncode == 2 and f"{f}: {message}" in r.stderr, (what, r.stderr)
+
+
+def test_dev_zero_as_input_ends_quickly_with_the_size_limit(spec_file):
+    t0 = time.monotonic()
+    r = mvplan("plan", "/dev/zero", timeout=30)
+    assert r.returncode == 2 and "/dev/zero: larger than the limit of 16 MiB of an input file" in r.stderr
+    r = mvplan("plan", spec_file, "--nba", "/dev/zero", timeout=30)
+    assert r.returncode == 2 and "/dev/zero: larger than the limit" in r.stderr
+    r = run_cli("plan", spec_file, "--nba", "/dev/zero", timeout=30)
+    assert r.returncode == 2 and "/dev/zero: larger than the limit" in r.stderr
+    r = run_cli("plot", "/dev/zero", "--spec", spec_file, timeout=30)
+    assert r.returncode == 2 and "/dev/zero: larger than the limit" in r.stderr
+    assert time.monotonic() - t0 < 30
