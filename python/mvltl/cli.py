@@ -58,7 +58,12 @@ def _cmd_formulas(args: argparse.Namespace) -> int:
 
 
 def _cmd_translate(args: argparse.Namespace) -> int:
-    nba = translate(args.formula, state_based=args.state_based)
+    from . import _core
+
+    try:
+        nba = translate(args.formula, state_based=args.state_based)
+    except LtlSyntaxError as e:     # with the caret and the hint for Unicode operators, as mvplan
+        raise LtlSyntaxError(_core.formula_error_text(args.formula, e.column, e.message)) from None
     text = {"hoa": nba.to_hoa, "dot": nba.to_dot, "json": nba.to_json, "never": nba.to_never}[args.format]()
     sys.stdout.write(text)
     if args.png:

@@ -24,17 +24,12 @@ from mvltl.cli import main
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
-SPEC = """
-dimension: 2
-bounds: [[0, 4], [0, 4]]
-robot: {radius: 0.2}
-start: [1, 1]
-regions:
-  a: {type: sphere, center: [3, 1], radius: 0.4}
-  b: {type: sphere, center: [3, 3], radius: 0.4}
-task: "G !o & F a"
-planner: {step: 0.5, iterations: 400, seed: 0}
-"""
+#: A small world: the start, two goals, no obstacle; written as JSON (a JSON document is a valid spec).
+SPEC_DATA = dict(dimension=2, bounds=[[0, 4], [0, 4]], robot=dict(radius=0.2), start=[1, 1],
+                 regions=dict(a=dict(type="sphere", center=[3, 1], radius=0.4),
+                              b=dict(type="sphere", center=[3, 3], radius=0.4)),
+                 task="G !o & F a", planner=dict(step=0.5, iterations=400, seed=0))
+SPEC = json.dumps(SPEC_DATA, indent=1)
 
 #: Training budget that exercises the bookkeeping in seconds, not a useful policy.
 TINY_CONFIG = dict(steps=300, learning_starts=100, eval_every=300, eval_episodes=1, checkpoint_every=300,
@@ -62,9 +57,7 @@ def spec_file(tmp_path) -> Path:
 
 def spec_text(**changes) -> str:
     """SPEC with top-level keys replaced (``key=None`` drops the key)."""
-    import yaml
-
-    data = yaml.safe_load(SPEC)
+    data = json.loads(SPEC)
     for k, v in changes.items():
         if v is None:
             data.pop(k, None)
@@ -413,8 +406,9 @@ def test_the_mvplan_shim_is_quick_to_reach_the_binary(monkeypatch):
 
 def test_non_utf8_spec_is_a_spec_error_naming_file_and_line(tmp_path, capsys):
     f = tmp_path / "latin1.yaml"
-    f.write_bytes(SPEC.replace('task: "G !o & F a"', 'task: "G !o & F a" # caf\xe9').encode("latin-1"))
-    with pytest.raises(mvltl.SpecError, match=r"latin1.yaml: not UTF-8 text: invalid byte 0xE9 .*\(line 9, column 25\)"):
+    f.write_bytes(SPEC.replace('"task": "G !o & F a"', '"task": "G !o & F a caf\xe9"').encode("latin-1"))
+    line = SPEC.splitlines().index(' "task": "G !o & F a",') + 1
+    with pytest.raises(mvltl.SpecError, match=rf"latin1.yaml: not UTF-8 text: invalid byte 0xE9 .*\(line {line}, column 25\)"):
         mvltl.load_spec(f)
     assert main(["plan", str(f)]) == 2
     assert "not UTF-8 text" in capsys.readouterr().err
@@ -441,6 +435,8 @@ def test_unicode_operators_get_a_hint(spec_file, capsys):
     assert r.returncode == 2 and "write & for \u2227" in r.stderr, r.stderr
     r = mvplan("ltl2nba", "\u25a1 a")
     assert r.returncode == 2 and "write G for \u25a1" in r.stderr, r.stderr
+    assert main(["translate", "\u25a1 a"]) == 2
+    assert "malformed formula at column 1: " in (err := capsys.readouterr().err) and "write G for \u25a1" in err
 
 
 @pytest.mark.parametrize("what, content, message", [

@@ -139,16 +139,9 @@ std::string plan_to_json(const Plan& plan, int dimension, int indent) {
   automaton["hoa"] = plan.automaton_hoa;
   j["automaton"] = std::move(automaton);
 
-  if (plan.provenance) {
-    const Provenance& p = *plan.provenance;
-    json prov = json::object();
-    prov["spec"] = p.spec;
-    prov["world"] = p.world;
-    prov["task"] = p.task;
-    prov["task_from"] = p.task_from;
-    prov["robot_radius"] = number(p.robot_radius);
-    j["provenance"] = std::move(prov);
-  }
+  if (const auto& p = plan.provenance)
+    j["provenance"] = {{"spec", p->spec}, {"world", p->world}, {"task", p->task}, {"task_from", p->task_from},
+                       {"robot_radius", number(p->robot_radius)}};
 
   // Replace invalid UTF-8 (an AP name from a hostile HOA file) instead of throwing.
   return j.dump(indent, ' ', false, json::error_handler_t::replace) + (indent >= 0 ? "\n" : "");
