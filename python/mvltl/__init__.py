@@ -12,7 +12,8 @@ second that users of one part should not pay for the others.
 from __future__ import annotations
 
 import importlib
-from typing import TYPE_CHECKING
+
+TYPE_CHECKING = False   # typing.TYPE_CHECKING without importing typing (50 ms of the shim's start)
 
 __version__ = "0.1.0"
 
