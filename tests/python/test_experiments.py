@@ -147,6 +147,9 @@ def test_infeasibility_tiny(tmp_path):
                                   progress=False, results_md=tmp_path / "r.md", figure=tmp_path / "f.png")
     assert len(r["trials"]) == 2 and (tmp_path / "f.png").exists()
     assert all(r["summary"][f"{t}/relaxed"]["success"] == 1.0 for t in r["config"]["tasks"])
+    # The planner's certificate agrees with the study's independent flood fill, in both modes.
+    assert all(r["summary"][f"{t}/{m}"]["certificate_agrees"] == 1.0
+               for t in r["config"]["tasks"] for m in ("relaxed", "no_relax"))
 
 
 def test_budget_rejects_unknown_names():

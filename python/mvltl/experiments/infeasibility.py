@@ -217,6 +217,9 @@ def _plan_once(spec_obj, task: str, relax: bool, seed: int, iterations: int, tim
         "nodes": st.get("nodes"),
         "first_solution_s": st.get("first_solution_s"),
         "first_feasible_s": st.get("first_feasible_s"),
+        "lower_bound": p.lower_bound,  # the planner's own certificate (docs/planner.md)
+        "certified_minimal": p.minimal,
+        "no_plan_proven": bool(p.certificate.get("computed")) and p.lower_bound is None,
     }
 
 
@@ -316,6 +319,13 @@ def summarize(result: dict) -> dict:
             cut = [r.get("prefix_iterations") is not None and r["prefix_iterations"] < budget for _, r in rs]
             viol = [r["violation"] for r in found]
             at_bound = [r["violation"] == factor * len(t["unreachable"]) for t, r in rs if r["found"]]
+            # The planner's certificate, cross-checked against the independent flood fill: its
+            # bound must equal the flood fill's where a lasso exists (relaxed), and it must
+            # prove "no plan" exactly on the infeasible trials without relaxation.
+            certified = [r.get("lower_bound") == factor * len(t["unreachable"]) for t, r in rs
+                         if mode == "relaxed" and "lower_bound" in r]
+            proven = [bool(r.get("no_plan_proven")) == (not t["feasible"]) for t, r in rs
+                      if mode == "no_relax" and "no_plan_proven" in r]
             out[f"{name}/{mode}"] = {
                 "trials": len(rs),
                 "success": len(found) / len(rs) if rs else math.nan,
@@ -329,6 +339,9 @@ def summarize(result: dict) -> dict:
                 "max_violation": max(viol) if viol else None,
                 "mean_lower_bound": statistics.mean(factor * len(t["unreachable"]) for t, r in rs if r["found"]) if found else None,
                 "at_lower_bound": sum(at_bound) / len(at_bound) if at_bound else None,
+                "certificate_agrees": (sum(certified) / len(certified) if certified else
+                                       sum(proven) / len(proven) if proven else None),
+                "certified_minimal": (sum(bool(r.get("certified_minimal")) for r in found) / len(found)) if found else None,
                 "zero_violation_on_feasible": (sum(r["found"] and r["violation"] == 0 for _, r in feas_trials) / len(feas_trials))
                 if feas_trials else None,
             }
@@ -347,8 +360,8 @@ def _table(result: dict) -> str:
     lines = [
         "| task | planner | success | success on feasible trials | median / max time per plan | plans < 1 s | "
         "prefix tree stopped by the time limit | mean violation (lower bound) | violation = bound | "
-        "violation 0 on feasible trials |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "violation 0 on feasible trials | certificate = flood fill |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name in cfg["tasks"]:
         for mode, label in (("relaxed", "minimum-violation (relaxed)"), ("no_relax", "`relax=False` (standard TL-RRT*)")):
@@ -358,7 +371,8 @@ def _table(result: dict) -> str:
             lines.append(
                 f"| {name.replace('phi3_', 'φ3,')} | {label} | {pct(d['success'])} ({round(d['success'] * d['trials'])}/{d['trials']}) | "
                 f"{pct(d['success_feasible_trials'])} | {d['median_time_s'] * 1e3:.0f} ms / {d['max_time_s'] * 1e3:.0f} ms | "
-                f"{pct(d['under_1s'])} | {pct(d.get('prefix_cut_by_time_limit'))} | {mv} | {pct(d['at_lower_bound'])} | {pct(d['zero_violation_on_feasible'])} |"
+                f"{pct(d['under_1s'])} | {pct(d.get('prefix_cut_by_time_limit'))} | {mv} | {pct(d['at_lower_bound'])} | {pct(d['zero_violation_on_feasible'])} | "
+                f"{pct(d.get('certificate_agrees'))} |"
             )
     head = (
         f"{n} random trials (seed {cfg['seed']}), {cfg['goals']} goals each; {infeasible} of them infeasible "
@@ -370,7 +384,9 @@ def _table(result: dict) -> str:
         "Lower bound of the violation, per plan: k = the number of goals no free path reaches, for φ3,fin "
         "(each of their transitions is violated at least once); 2k for φ3,inf (the automaton's initial state "
         "is not accepting, so the prefix must read every goal once to reach acceptance, and every cycle again). "
-        "\"violation = bound\" is the share of relaxed plans that are provably minimal."
+        "\"violation = bound\" is the share of relaxed plans that are provably minimal. \"certificate = flood fill\": "
+        "the share of trials where the planner's own certificate (its lower bound, or its proof that no plan "
+        "exists without relaxation) agrees with this independent flood fill."
     )
     return head + "\n\n" + "\n".join(lines)
 
