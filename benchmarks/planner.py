@@ -97,11 +97,15 @@ def med(values):
 
 
 def first_feasible_run(spec, task: str, seed: int, max_budget: int) -> dict:
-    """Doubling budgets until a plan of violation 0; the stats of that run."""
+    """Doubling budgets until a plan of violation 0; the stats of that run. The tree search alone
+    (``certify=False``: with it, a budget too small for the trees ends in the witness search); the
+    same seed with the certificate and the default budget gives ``certified_s``, the time to the
+    first feasible lasso that a user sees (the lower bound computed first)."""
+    certified = mvltl.plan(spec, task=task, seed=seed).stats.get("first_feasible_s")
     budget = 16
     while True:
         t0 = time.process_time()
-        p = mvltl.plan(spec, task=task, seed=seed, iterations=budget)
+        p = mvltl.plan(spec, task=task, seed=seed, iterations=budget, certify=False)
         cpu = time.process_time() - t0
         st = p.stats
         if p.found and p.violation["total"] == 0:
@@ -110,6 +114,7 @@ def first_feasible_run(spec, task: str, seed: int, max_budget: int) -> dict:
                 "seed": seed,
                 "budget": budget,
                 "time_s": st["first_feasible_s"] if exact else st["time_s"],
+                "certified_s": certified,
                 "iterations": st["first_feasible_iteration"] if exact else st["iterations"],
                 "exact": exact,
                 "run_time_s": st["time_s"],
@@ -410,6 +415,9 @@ def report(res: dict, budgets, cost_time: float) -> list:
                 f"(TLRRT_star {REFERENCE[(tid, 'biased')]['cpu_s'][0]:g} s)")
         v = s["first_solution_s"]
         verdict(f"first lasso of any violation < 3 ms, task {tid}", v is not None and v < FIRST_PLAN_TARGET_S, f"median {fmt_s(v)}")
+        v = med([r.get("certified_s") for r in res["variants"]["biased"][tid]["first_feasible"]])
+        verdict(f"first feasible plan with the certificate < 3 ms, task {tid}", v is not None and v < FIRST_PLAN_TARGET_S,
+                f"median {fmt_s(v)} (the lower bound first, then the trees)")
     for tid, bar in COST_TARGETS.items():
         s = summary[(tid, "biased")]
         ok = s["prefix_after"] is not None and s["prefix_after"] < bar and s["violation_after"] == 0
