@@ -34,7 +34,7 @@ struct AccCond {
 struct Term {
   Guard guard;
   Formula next;
-  std::vector<AccCond> acc;  // sorted by ev->id; only conditions smaller than `guard`
+  std::vector<AccCond> acc;  // sorted by ltl::precedes on ev; only conditions smaller than `guard`
 };
 using Terms = std::vector<Term>;
 
@@ -48,7 +48,7 @@ std::vector<Formula> evs_of(const Term& a, const Term& b) {
   std::vector<Formula> evs;
   for (const AccCond& c : a.acc) evs.push_back(c.ev);
   for (const AccCond& c : b.acc) evs.push_back(c.ev);
-  std::sort(evs.begin(), evs.end(), [](Formula x, Formula y) { return x->id < y->id; });
+  std::sort(evs.begin(), evs.end(), ltl::Precedes());
   evs.erase(std::unique(evs.begin(), evs.end()), evs.end());
   return evs;
 }
@@ -120,7 +120,7 @@ class Tableau {
   // acceptance, the union of both, is exactly the best choice per letter).
   static void merge(Terms& ts) {
     if (ts.size() < 2) return;
-    std::stable_sort(ts.begin(), ts.end(), [](const Term& a, const Term& b) { return a.next->id < b.next->id; });
+    std::stable_sort(ts.begin(), ts.end(), [](const Term& a, const Term& b) { return ltl::precedes(a.next, b.next); });
     Terms out;
     for (std::size_t i = 0; i < ts.size();) {
       std::size_t j = i;

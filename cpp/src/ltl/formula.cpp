@@ -96,7 +96,7 @@ Formula intern(Op op, std::vector<Formula> kids, std::string name = {}) {
   return &n;
 }
 
-bool by_id(Formula a, Formula b) { return a->id < b->id; }
+bool by_structure(Formula a, Formula b) { return compare(a, b) < 0; }
 
 // Shared by mk_and / mk_or: `absorbing` is False for And, True for Or.
 Formula mk_nary(Op op, std::vector<Formula> fs) {
@@ -109,11 +109,11 @@ Formula mk_nary(Op op, std::vector<Formula> fs) {
     else if (f->op == absorbing) return f;
     else if (f->op != neutral) flat.push_back(f);
   }
-  std::sort(flat.begin(), flat.end(), by_id);
+  std::sort(flat.begin(), flat.end(), by_structure);
   flat.erase(std::unique(flat.begin(), flat.end()), flat.end());
   // x & !x = false, x | !x = true (only literals: cheap and always valid).
   for (Formula f : flat)
-    if (f->op == Op::Not && std::binary_search(flat.begin(), flat.end(), f->kids[0], by_id))
+    if (f->op == Op::Not && std::binary_search(flat.begin(), flat.end(), f->kids[0], by_structure))
       return absorbing == Op::False ? mk_false() : mk_true();
   if (flat.empty()) return neutral == Op::True ? mk_true() : mk_false();
   if (flat.size() == 1) return flat[0];
@@ -121,6 +121,26 @@ Formula mk_nary(Op op, std::vector<Formula> fs) {
 }
 
 }  // namespace
+
+int compare(Formula a, Formula b) {
+  if (a == b) return 0;
+  // Literals first, by AP name, the positive one before its negation.
+  const bool la = is_literal(a), lb = is_literal(b);
+  if (la != lb) return la ? -1 : 1;
+  if (la) {
+    const std::string& na = a->op == Op::Ap ? a->name : a->kids[0]->name;
+    const std::string& nb = b->op == Op::Ap ? b->name : b->kids[0]->name;
+    if (const int c = na.compare(nb); c != 0) return c;
+    return a->op == Op::Ap ? -1 : 1;  // same name, a != b: one of them is the negation
+  }
+  if (a->op != b->op) return a->op < b->op ? -1 : 1;
+  if (const int c = a->name.compare(b->name); c != 0) return c;
+  const std::size_t n = std::min(a->kids.size(), b->kids.size());
+  for (std::size_t i = 0; i < n; ++i)
+    if (const int c = compare(a->kids[i], b->kids[i]); c != 0) return c;
+  if (a->kids.size() != b->kids.size()) return a->kids.size() < b->kids.size() ? -1 : 1;
+  return 0;  // unreachable for interned nodes: equal structure is the same node
+}
 
 Formula mk_true() { static Formula t = intern(Op::True, {}); return t; }
 Formula mk_false() { static Formula f = intern(Op::False, {}); return f; }
@@ -183,7 +203,7 @@ Formula mk_binary(Op op, Formula a, Formula b) {
       if (b == T) return a;
       if (a == Fa) return mk_not(b);
       if (b == Fa) return mk_not(a);
-      if (b->id < a->id) std::swap(a, b);  // commutative: one representative
+      if (precedes(b, a)) std::swap(a, b);  // commutative: one representative
       break;
     case Op::Xor:
       if (a == b) return Fa;
@@ -191,7 +211,7 @@ Formula mk_binary(Op op, Formula a, Formula b) {
       if (b == Fa) return a;
       if (a == T) return mk_not(b);
       if (b == T) return mk_not(a);
-      if (b->id < a->id) std::swap(a, b);
+      if (precedes(b, a)) std::swap(a, b);
       break;
     default: throw std::invalid_argument("mk_binary: not a binary operator");
   }

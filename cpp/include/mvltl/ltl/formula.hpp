@@ -18,16 +18,17 @@ namespace mvltl::ltl {
 enum class Op : std::uint8_t {
   True, False, Ap, Not, X, F, G,    // nullary and unary
   U, R, W, M, Implies, Equiv, Xor,  // binary (child 0 = left, child 1 = right)
-  And, Or                           // n-ary, children sorted by id, no duplicates
+  And, Or                           // n-ary, children sorted by structure (`precedes`), no duplicates
 };
 
 struct Node;
-/// A formula: a handle to an interned node. Compare with `==`; order by `id()`.
+/// A formula: a handle to an interned node. Compare with `==`; order with `precedes`.
 using Formula = const Node*;
 
 struct Node {
   Op op;
-  std::uint32_t id;              ///< creation order; unique per structure
+  std::uint32_t id;              ///< creation order; unique per structure, but it depends on
+                                 ///< what the process built before: a key, never an order
   std::vector<Formula> kids;
   std::string name;              ///< AP name for Op::Ap
   // Syntactic classes, computed once at construction (Spot's `is_eventual` etc.).
@@ -53,6 +54,17 @@ inline bool is_literal(Formula f) {
   return f->op == Op::Ap || (f->op == Op::Not && f->kids[0]->op == Op::Ap);
 }
 inline bool is_suspendable(Formula f) { return f->eventual && f->universal; }
+
+/// A total order on formulas that depends only on their structure (operator, AP name,
+/// children), never on intern ids or addresses, so that whatever orders formulas (the
+/// children of `&`/`|`, the translator's states and acceptance sets) gives the same result in
+/// every process. Literals order by AP name (`a < !a < b`), then come the other operators.
+/// Returns <0, 0 or >0.
+int compare(Formula a, Formula b);
+inline bool precedes(Formula a, Formula b) { return compare(a, b) < 0; }
+struct Precedes {
+  bool operator()(Formula a, Formula b) const { return compare(a, b) < 0; }
+};
 
 /// Sorted, duplicate-free AP names occurring in `f`.
 std::vector<std::string> atomic_propositions(Formula f);
