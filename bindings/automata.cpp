@@ -93,14 +93,32 @@ void bind_automata(py::module_& m) {
         return "<mvltl.Buchi " + std::to_string(a.num_states()) + " states, " + std::to_string(a.num_edges()) + " edges>";
       });
 
+  static py::exception<TranslationLimit> limit_error(m, "TranslationLimitError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const TranslationLimit& e) {
+      py::object err = py::reinterpret_borrow<py::object>(limit_error.ptr())(py::str(e.what()));
+      err.attr("limit") = e.limit();
+      PyErr_SetObject(limit_error.ptr(), err.ptr());
+    }
+  });
+  const TranslateOptions defaults;
   m.def("translate",
-        [](const std::string& formula, bool state_based, bool simplify) {
+        [](const std::string& formula, bool state_based, bool simplify, int max_states, long max_edges,
+           double time_limit) {
           TranslateOptions o;
           o.state_based = state_based;
           o.simplify = simplify;
+          o.max_states = max_states;
+          o.max_edges = max_edges;
+          o.time_limit = time_limit;
           return translate(formula, o);
         },
         py::arg("formula"), py::kw_only(), py::arg("state_based") = false, py::arg("simplify") = true,
-        py::call_guard<py::gil_scoped_release>(),
-        "Translate an LTL formula to a Buchi automaton (raises LtlSyntaxError on a malformed formula).");
+        py::arg("max_states") = defaults.max_states, py::arg("max_edges") = defaults.max_edges,
+        py::arg("time_limit") = defaults.time_limit, py::call_guard<py::gil_scoped_release>(),
+        "Translate an LTL formula to a Buchi automaton (raises LtlSyntaxError on a malformed formula,\n"
+        "TranslationLimitError, with the option's name in `limit`, when an automaton of the translation\n"
+        "exceeds max_states states or max_edges edges or it runs time_limit seconds; 0: no limit).");
 }

@@ -2,10 +2,12 @@
 // Subcommands: ltl2nba (translate a formula), plan (TL-RRT* on a spec file; see --help).
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -38,6 +40,7 @@ constexpr const char* kUsage =
 
 constexpr const char* kLtl2nbaUsage =
     "usage: mvplan ltl2nba FORMULA [--format hoa|dot|json|never] [--state-based] [--no-simplify]\n"
+    "                      [--max-states N] [--max-edges N] [--time-limit S]\n"
     "\n"
     "Translate an LTL formula (Spot or SPIN syntax) to a Buchi automaton.\n"
     "\n"
@@ -46,7 +49,11 @@ constexpr const char* kLtl2nbaUsage =
     "                  json (docs/formats.md), never (Promela never claim)\n"
     "  --state-based   accepting states instead of accepting transitions\n"
     "  --no-simplify   skip the LTL rewriting before translation\n"
-    "exit status: 0 on success, 2 on a malformed formula or bad option\n";
+    "  --max-states N  stop when an automaton of the translation exceeds N states (default 20000;\n"
+    "                  0: no limit)\n"
+    "  --max-edges N   the same for edges (default 200000; 0: no limit)\n"
+    "  --time-limit S  stop after S seconds (default: none)\n"
+    "exit status: 0 on success, 2 on a malformed formula, a bad option or a limit reached\n";
 
 constexpr const char* kPlanUsage =
     "usage: mvplan plan SPEC [--task LTL | --nba FILE.hoa] [--out PLAN.json] [--seed N]\n"
@@ -80,6 +87,31 @@ int usage_error(const std::string& msg, const char* usage) {
   return 2;
 }
 
+// Strict number parsing: the whole string must be the number.
+template <class T>
+std::optional<T> parse_number(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  try {
+    std::size_t used = 0;
+    T v{};
+    if constexpr (std::is_same_v<T, double>) v = std::stod(text, &used);
+    else if constexpr (std::is_same_v<T, std::uint64_t>) {
+      if (text[0] == '-') return std::nullopt;
+      v = std::stoull(text, &used);
+    } else v = static_cast<T>(std::stoll(text, &used));
+    if (used != text.size()) return std::nullopt;
+    return v;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+// "max_states" -> "max-states": the CLI flag of a TranslateOptions budget.
+std::string dashed(std::string name) {
+  std::replace(name.begin(), name.end(), '_', '-');
+  return name;
+}
+
 int cmd_ltl2nba(const std::vector<std::string>& args) {
   std::string formula, format = "hoa";
   bool have_formula = false;
@@ -96,6 +128,27 @@ int cmd_ltl2nba(const std::vector<std::string>& args) {
       opt.state_based = true;
     } else if (a == "--no-simplify") {
       opt.simplify = false;
+    } else if (a.rfind("--max-states", 0) == 0 || a.rfind("--max-edges", 0) == 0 || a.rfind("--time-limit", 0) == 0) {
+      const auto eq = a.find('=');
+      const std::string name = a.substr(0, eq);
+      std::string value;
+      if (eq != std::string::npos) value = a.substr(eq + 1);
+      else if (i + 1 < args.size()) value = args[++i];
+      else return usage_error(name + " needs a value", kLtl2nbaUsage);
+      if (name == "--time-limit") {
+        const auto v = parse_number<double>(value);
+        if (!v || !(*v > 0) || !std::isfinite(*v))
+          return usage_error(name + ": expected a positive number of seconds, got '" + value + "'", kLtl2nbaUsage);
+        opt.time_limit = *v;
+      } else if (name == "--max-states" || name == "--max-edges") {
+        const auto v = parse_number<std::int64_t>(value);
+        if (!v || *v < 0 || *v > (name == "--max-states" ? std::int64_t{INT32_MAX} : std::int64_t{INT64_MAX}))
+          return usage_error(name + ": expected a non-negative integer, got '" + value + "'", kLtl2nbaUsage);
+        if (name == "--max-states") opt.max_states = static_cast<int>(*v);
+        else opt.max_edges = static_cast<long>(*v);
+      } else {
+        return usage_error("unknown option '" + a + "'", kLtl2nbaUsage);
+      }
     } else if (!have_formula && (a.empty() || a[0] != '-' || a == "-" )) {
       formula = a;
       have_formula = true;
@@ -118,6 +171,9 @@ int cmd_ltl2nba(const std::vector<std::string>& args) {
     std::cerr << "mvplan: error: malformed formula at column " << e.column() << ": " << e.message() << "\n  "
               << formula << "\n  " << std::string(e.column() > 0 ? e.column() - 1 : 0, ' ') << "^\n";
     return 2;
+  } catch (const mvltl::automata::TranslationLimit& e) {
+    std::cerr << "mvplan: error: " << e.what() << " (raise it with --" << dashed(e.limit()) << ")\n";
+    return 2;
   } catch (const std::invalid_argument& e) {
     std::cerr << "mvplan: error: " << e.what() << "\n";
     return 2;
@@ -132,25 +188,6 @@ std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) {
   g_interrupted.store(true);
   std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C kills
-}
-
-// Strict number parsing: the whole string must be the number.
-template <class T>
-std::optional<T> parse_number(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  try {
-    std::size_t used = 0;
-    T v{};
-    if constexpr (std::is_same_v<T, double>) v = std::stod(text, &used);
-    else if constexpr (std::is_same_v<T, std::uint64_t>) {
-      if (text[0] == '-') return std::nullopt;
-      v = std::stoull(text, &used);
-    } else v = static_cast<T>(std::stoll(text, &used));
-    if (used != text.size()) return std::nullopt;
-    return v;
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
 }
 
 // "FILE: task: malformed formula at column C: MESSAGE" plus the formula and a caret.
@@ -271,6 +308,9 @@ std::optional<mvltl::automata::Buchi> task_automaton(mvltl::spec::Spec& spec, co
       std::cerr << "mvplan: error: " << (p.have_task ? "--task: " + e.problem() : std::string(e.what())) << "\n";
   } catch (const std::invalid_argument& e) {  // e.g. more than 64 APs
     std::cerr << "mvplan: error: " << where << e.what() << "\n";
+  } catch (const mvltl::automata::TranslationLimit& e) {
+    std::cerr << "mvplan: error: " << where << e.what() << " (mvplan ltl2nba --" << dashed(e.limit())
+              << " tries other limits; plan with --nba FILE.hoa)\n";
   }
   return std::nullopt;
 }

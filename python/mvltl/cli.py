@@ -6,7 +6,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import LtlSyntaxError, SpecError, translate
+from . import LtlSyntaxError, SpecError, TranslationLimitError, translate
 
 # The paper's task formulas (Sec. V) and the anchor formulas of the benchmarks.
 DEMO_FORMULAS = {
@@ -56,7 +56,9 @@ def _cmd_formulas(args: argparse.Namespace) -> int:
 
 
 def _cmd_translate(args: argparse.Namespace) -> int:
-    nba = translate(args.formula, state_based=args.state_based)
+    limits = {k: v for k, v in (("max_states", args.max_states), ("max_edges", args.max_edges),
+                                ("time_limit", args.time_limit)) if v is not None}
+    nba = translate(args.formula, state_based=args.state_based, **limits)
     text = {"hoa": nba.to_hoa, "dot": nba.to_dot, "json": nba.to_json, "never": nba.to_never}[args.format]()
     sys.stdout.write(text)
     if args.png:
@@ -159,6 +161,10 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--format", choices=["hoa", "dot", "json", "never"], default="hoa")
     tr.add_argument("--state-based", action="store_true", help="accepting states instead of accepting edges")
     tr.add_argument("--png", metavar="FILE", help="also draw the automaton to FILE")
+    tr.add_argument("--max-states", type=int, metavar="N",
+                    help="stop when an automaton of the translation exceeds N states (default 20000; 0: none)")
+    tr.add_argument("--max-edges", type=int, metavar="N", help="the same for edges (default 200000; 0: none)")
+    tr.add_argument("--time-limit", type=float, metavar="S", help="stop after S seconds (default: none)")
     tr.set_defaults(func=_cmd_translate)
 
     pl = sub.add_parser("plan", help="minimum-violation TL-RRT* plan for a spec file (as `mvplan plan`)",
@@ -214,6 +220,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except SpecError as err:
         print(f"mvltl: error: {err}", file=sys.stderr)
+        return 2
+    except TranslationLimitError as err:
+        print(f"mvltl: error: {err} (mvltl translate --{err.limit.replace('_', '-')} sets this limit)", file=sys.stderr)
         return 2
     except (ValueError, OSError) as err:
         print(f"mvltl: error: {err}", file=sys.stderr)

@@ -463,3 +463,55 @@ def test_cli_help():
     assert r.returncode == 0 and "ltl2nba" in r.stdout, (r.returncode, r.stdout, r.stderr)
     r = _run("ltl2nba", "--help")
     assert r.returncode == 0 and "--format" in r.stdout, (r.returncode, r.stdout, r.stderr)
+
+
+# The translation budget (issue 16, item 5): `F a0 & ... & F a13` (2^14 states, 3^14 edges) ran
+# for over a minute in 3.4 GB. Under a 1 GB address-space limit it must end with exit 2 and a
+# message naming the limit, never a signal or MemoryError.
+MANY_F = " & ".join(f"F a{i}" for i in range(14))
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="ulimit -v is Linux-specific here")
+def test_cli_translation_budget_under_ulimit():
+    r = subprocess.run(["bash", "-c", f'ulimit -v 1000000; exec "{_mvplan()}" ltl2nba "{MANY_F}"'],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert "max_edges = 200000" in r.stderr and "--max-edges" in r.stderr, r.stderr
+    r = _run("ltl2nba", "F a & F b & F c", "--max-states", "4")
+    assert r.returncode == 2 and "max_states = 4" in r.stderr, (r.returncode, r.stderr)
+    r = _run("ltl2nba", "F a & F b & F c", "--max-states=8", "--max-edges", "0", "--time-limit", "30")
+    assert r.returncode == 0 and "States: 8" in r.stdout, (r.returncode, r.stderr)
+    r = _run("ltl2nba", "F a", "--max-states", "-1")
+    assert r.returncode == 2 and "non-negative integer" in r.stderr, r.stderr
+
+
+def test_python_translation_budget():
+    with pytest.raises(mvltl.TranslationLimitError) as info:
+        mvltl.translate("F a & F b & F c", max_states=4)
+    assert info.value.limit == "max_states" and "max_states = 4" in str(info.value)
+    with pytest.raises(mvltl.TranslationLimitError) as info:
+        mvltl.translate("F a & F b & F c & F d & F e", time_limit=1e-9)
+    assert info.value.limit == "time_limit"
+    assert mvltl.translate("F a & F b & F c", max_states=8).num_states == 8
+    r = subprocess.run([sys.executable, "-m", "mvltl", "translate", "F a & F b & F c", "--max-edges", "5"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "max_edges = 5" in r.stderr and "--max-edges" in r.stderr, r.stderr
+
+
+# Determinism (issue 12, item 4): the same formula, the same HOA text, in a fresh interpreter and
+# in this one after other translations (the intern table's ids used to leak into the order).
+PHI1_INF = "G !o & G F (g1 & F (g2 & F (g3 & F ginit)))"
+
+
+def test_translation_does_not_depend_on_earlier_translations():
+    formulas = [PHI1_INF, "G !o & F (g1 & F (g2 & F (g3 & F ginit)))", "G((p0 & XFp1) -> XF(p1 & Fp2))",
+                "GF p -> GF q", "(a U b) W (c R !a) & F(b <-> X c)"]
+    code = ("import sys, mvltl\n"
+            "for f in sys.argv[1:]:\n"
+            "    sys.stdout.write(mvltl.translate(f).to_hoa() + '\\0')\n")
+    fresh = subprocess.run([sys.executable, "-c", code, *formulas], capture_output=True, text=True, timeout=120)
+    assert fresh.returncode == 0, fresh.stderr
+    for f in ["G !o & F g1 & F g2 & F g3", "F(ginit & X g3) | G(g2 U g1)", "!(" + PHI1_INF + ")"]:
+        mvltl.translate(f)
+    here = [mvltl.translate(f).to_hoa() for f in reversed(formulas)][::-1]
+    assert fresh.stdout.split("\0")[:-1] == here

@@ -1,24 +1,15 @@
 #include "generalized.hpp"
 
-#include <cstdint>
-
 #include "mvltl/automata/analysis.hpp"
 #include "mvltl/automata/buchi.hpp"
+#include "simulation.hpp"
 
 namespace mvltl::automata::detail {
 namespace {
 
-using Marks = std::uint64_t;
-
-// An edge with its acceptance sets made explicit: the tableau's per-set conditions split
-// the guard into pieces of constant marks.
-struct MarkedEdge {
-  int dst;
-  Guard guard;
-  Marks marks;
-};
-
-std::vector<std::vector<MarkedEdge>> split_marks(const Generalized& g) {
+// The edges with their acceptance sets made explicit: the tableau's per-set conditions split
+// each guard into pieces of constant marks.
+MarkedEdges split_marks(const Generalized& g) {
   const Marks all = g.num_sets == 64 ? ~Marks{0} : (Marks{1} << g.num_sets) - 1;
   std::vector<std::vector<MarkedEdge>> out(g.states.size());
   for (std::size_t s = 0; s < g.states.size(); ++s)
@@ -72,34 +63,10 @@ Generalized reduce_generalized(const Generalized& g, int max_states) {
   const auto N = static_cast<std::size_t>(n);
   auto edges = split_marks(g);
   clear_useless_marks(edges, g.num_sets);
-  // sim[p][q]: q simulates p. From "everything" down to the greatest fixpoint.
-  std::vector<std::vector<char>> sim(N, std::vector<char>(N, 1));
-  auto covered = [&](std::size_t p, std::size_t q) {
-    for (const MarkedEdge& pe : edges[p]) {
-      Guard cover;
-      for (const MarkedEdge& qe : edges[q])
-        if ((pe.marks & ~qe.marks) == 0 && sim[static_cast<std::size_t>(pe.dst)][static_cast<std::size_t>(qe.dst)])
-          cover = cover | qe.guard;
-      if (!pe.guard.implies(cover)) return false;
-    }
-    return true;
-  };
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (std::size_t p = 0; p < N; ++p)
-      for (std::size_t q = 0; q < N; ++q)
-        if (p != q && sim[p][q] && !covered(p, q)) {
-          sim[p][q] = 0;
-          changed = true;
-        }
-  }
-  // Classes of mutual simulation, represented by their smallest state.
+  const auto sim = direct_simulation(edges);
+  const std::vector<int> cls = simulation_classes(sim);
   std::vector<std::size_t> rep(N);
-  for (std::size_t p = 0; p < N; ++p) {
-    rep[p] = p;
-    for (std::size_t q = 0; q < p; ++q)
-      if (sim[p][q] && sim[q][p]) { rep[p] = rep[q]; break; }
-  }
+  for (std::size_t p = 0; p < N; ++p) rep[p] = static_cast<std::size_t>(cls[p]);
   // Quotient, renumbered breadth-first from the initial state's class.
   std::vector<int> id(N, -1);
   std::vector<std::size_t> order{rep[0]};
@@ -110,18 +77,11 @@ Generalized reduce_generalized(const Generalized& g, int max_states) {
     const std::size_t p = order[k];
     r.states.push_back(g.states[p]);
     r.edges.emplace_back();
-    for (const MarkedEdge& e : edges[p]) {
+    for (std::size_t x = 0; x < edges[p].size(); ++x) {
       // Little brothers: letters a sibling offers to a state strictly simulating e.dst, with
       // at least e's marks, are not needed on e.
-      bool dominated = false;
-      for (const MarkedEdge& o : edges[p]) {
-        const auto d = static_cast<std::size_t>(e.dst), od = static_cast<std::size_t>(o.dst);
-        if (&o != &e && sim[d][od] && !sim[od][d] && (e.marks & ~o.marks) == 0 && e.guard.implies(o.guard)) {
-          dominated = true;
-          break;
-        }
-      }
-      if (dominated) continue;
+      if (little_brother(edges[p], x, sim)) continue;
+      const MarkedEdge& e = edges[p][x];
       const std::size_t d = rep[static_cast<std::size_t>(e.dst)];
       if (id[d] < 0) {
         id[d] = static_cast<int>(order.size());

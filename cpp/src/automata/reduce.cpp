@@ -5,6 +5,7 @@
 #include <tuple>
 
 #include "mvltl/automata/analysis.hpp"
+#include "simulation.hpp"
 
 namespace mvltl::automata {
 namespace {
@@ -130,62 +131,21 @@ Buchi reduce_direct_simulation(const Buchi& a, int max_states) {
   const int n = a.num_states();
   if (n > max_states || n < 2) return a;
   const auto N = static_cast<std::size_t>(n);
-  // sim[p][q]: q simulates p. Start from "everything", refine to the greatest fixpoint.
-  std::vector<std::vector<char>> sim(N, std::vector<char>(N, 1));
-  auto covered = [&](State p, State q) {
-    for (int e : a.out(p)) {
-      const Edge& pe = a.edges()[static_cast<std::size_t>(e)];
-      Guard cover;
-      for (int f : a.out(q)) {
-        const Edge& qe = a.edges()[static_cast<std::size_t>(f)];
-        if ((qe.accepting || !pe.accepting) && sim[static_cast<std::size_t>(pe.dst)][static_cast<std::size_t>(qe.dst)])
-          cover = cover | qe.guard;
-      }
-      if (!pe.guard.implies(cover)) return false;
-    }
-    return true;
-  };
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (State p = 0; p < n; ++p)
-      for (State q = 0; q < n; ++q)
-        if (p != q && sim[static_cast<std::size_t>(p)][static_cast<std::size_t>(q)] && !covered(p, q)) {
-          sim[static_cast<std::size_t>(p)][static_cast<std::size_t>(q)] = 0;
-          changed = true;
-        }
-  }
-  // Classes of mutual simulation; the representative is the smallest state.
-  std::vector<State> rep(N);
-  for (State p = 0; p < n; ++p) {
-    rep[static_cast<std::size_t>(p)] = p;
-    for (State q = 0; q < p; ++q)
-      if (sim[static_cast<std::size_t>(p)][static_cast<std::size_t>(q)] && sim[static_cast<std::size_t>(q)][static_cast<std::size_t>(p)]) {
-        rep[static_cast<std::size_t>(p)] = rep[static_cast<std::size_t>(q)];
-        break;
-      }
-  }
+  detail::MarkedEdges edges(N);
+  for (const Edge& e : a.edges())
+    edges[static_cast<std::size_t>(e.src)].push_back({e.dst, e.guard, e.accepting ? detail::Marks{1} : 0});
+  const auto sim = detail::direct_simulation(edges);
+  const std::vector<int> rep = detail::simulation_classes(sim);  // the smallest state of each class
   Buchi r(a.aps(), n, rep[static_cast<std::size_t>(a.initial())]);
   r.set_name(a.name());
   for (State p = 0; p < n; ++p) {
     if (rep[static_cast<std::size_t>(p)] != p) continue;
-    const auto& out = a.out(p);
-    for (int e : out) {
-      const Edge& ed = a.edges()[static_cast<std::size_t>(e)];
-      // Little brothers: drop the letters of ed that a sibling edge offers to a state
-      // strictly simulating ed.dst with at least ed's acceptance.
-      Guard g = ed.guard;
-      for (int f : out) {
-        if (f == e) continue;
-        const Edge& o = a.edges()[static_cast<std::size_t>(f)];
-        const auto d = static_cast<std::size_t>(ed.dst), od = static_cast<std::size_t>(o.dst);
-        const bool strictly = sim[d][od] && !sim[od][d];
-        if (strictly && (o.accepting || !ed.accepting) && g.implies(o.guard)) {
-          g = Guard::falsity();
-          break;
-        }
-      }
-      r.add_edge(p, rep[static_cast<std::size_t>(ed.dst)], g, ed.accepting);
-    }
+    const auto& out = edges[static_cast<std::size_t>(p)];
+    // Little brothers (a sibling offers the letters to a state strictly simulating the target,
+    // at least as accepting) are dropped.
+    for (std::size_t k = 0; k < out.size(); ++k)
+      if (!detail::little_brother(out, k, sim))
+        r.add_edge(p, rep[static_cast<std::size_t>(out[k].dst)], out[k].guard, out[k].marks != 0);
   }
   std::vector<bool> keep(N, false);
   for (State p = 0; p < n; ++p) keep[static_cast<std::size_t>(p)] = rep[static_cast<std::size_t>(p)] == p;

@@ -1,8 +1,10 @@
 #include "mvltl/automata/translate.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <deque>
 #include <map>
+#include <optional>
 #include <unordered_map>
 
 #include "generalized.hpp"
@@ -20,6 +22,36 @@ using ltl::Formula;
 using ltl::Op;
 using detail::GEdge;
 using detail::Generalized;
+
+// ---------------------------------------------------------------------------
+// The budget of TranslateOptions: checked as the automata grow.
+class Budget {
+ public:
+  explicit Budget(const TranslateOptions& o) : o_(o), start_(Clock::now()) {}
+
+  void states(std::size_t n, const char* stage) const {
+    if (o_.max_states > 0 && n > static_cast<std::size_t>(o_.max_states))
+      throw TranslationLimit("max_states", std::string("translation stopped: ") + stage + " has more than max_states = " +
+                                               std::to_string(o_.max_states) + " states");
+  }
+  void edges(std::size_t n, const char* stage) const {
+    if (o_.max_edges > 0 && n > static_cast<std::size_t>(o_.max_edges))
+      throw TranslationLimit("max_edges", std::string("translation stopped: ") + stage + " has more than max_edges = " +
+                                              std::to_string(o_.max_edges) + " edges");
+    if (o_.time_limit > 0 && std::chrono::duration<double>(Clock::now() - start_).count() > o_.time_limit) {
+      std::string limit = std::to_string(o_.time_limit);
+      limit.erase(limit.find_last_not_of('0') + 1);
+      if (limit.back() == '.') limit.pop_back();
+      throw TranslationLimit("time_limit", std::string("translation stopped: time_limit = ") + limit +
+                                               " s reached while building " + stage);
+    }
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  const TranslateOptions& o_;
+  Clock::time_point start_;
+};
 
 // ---------------------------------------------------------------------------
 // Tableau terms (Couvreur 1999, in the style of Spot's ltl2tgba_fm).
@@ -55,7 +87,7 @@ std::vector<Formula> evs_of(const Term& a, const Term& b) {
 
 class Tableau {
  public:
-  explicit Tableau(const std::vector<std::string>& aps) {
+  Tableau(const std::vector<std::string>& aps, const Budget& budget) : budget_(budget) {
     for (std::size_t i = 0; i < aps.size(); ++i) ap_index_[aps[i]] = static_cast<int>(i);
   }
 
@@ -66,6 +98,7 @@ class Tableau {
   }
 
  private:
+  const Budget& budget_;
   std::unordered_map<std::string, int> ap_index_;
   std::unordered_map<Formula, Terms> cache_;
   std::map<std::pair<std::uint32_t, std::uint32_t>, Formula> conj_cache_;
@@ -103,6 +136,7 @@ class Tableau {
           if (!g.implies(c)) t.acc.push_back(AccCond{ev, std::move(c)});
         }
         out.push_back(std::move(t));
+        budget_.edges(out.size(), "a tableau expansion");
       }
     merge(out);
     return out;
@@ -206,8 +240,9 @@ class Tableau {
   }
 };
 
-Generalized build_tgba(Formula init, const std::vector<std::string>& aps) {
-  Tableau tableau(aps);
+Generalized build_tgba(Formula init, const std::vector<std::string>& aps, const Budget& budget) {
+  Tableau tableau(aps, budget);
+  std::size_t num_edges = 0;
   Generalized g;
   std::unordered_map<Formula, int> index;
   std::unordered_map<Formula, int> set_of;
@@ -216,6 +251,7 @@ Generalized build_tgba(Formula init, const std::vector<std::string>& aps) {
     if (fresh) {
       g.states.push_back(f);
       g.edges.emplace_back();
+      budget.states(g.states.size(), "the generalised automaton");
     }
     return it->second;
   };
@@ -230,6 +266,7 @@ Generalized build_tgba(Formula init, const std::vector<std::string>& aps) {
         e.acc.emplace_back(it->second, a.cond);
       }
       g.edges[s].push_back(std::move(e));
+      budget.edges(++num_edges, "the generalised automaton");
     }
   }
   return g;
@@ -281,7 +318,7 @@ SccInfo analyse_sccs(const Generalized& g) {
   return info;
 }
 
-Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps) {
+Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, const Budget& budget) {
   const SccInfo info = analyse_sccs(g);
   std::map<std::pair<int, int>, State> index;
   std::deque<std::pair<int, int>> todo;
@@ -293,12 +330,14 @@ Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps) {
     if (fresh) {
       it->second = out.add_state();
       todo.emplace_back(s, level);
+      budget.states(static_cast<std::size_t>(out.num_states()), "the degeneralised automaton");
     }
     return it->second;
   };
   while (!todo.empty()) {
     auto [s, level] = todo.front();
     todo.pop_front();
+    budget.edges(out.num_edges(), "the degeneralised automaton");
     const State src = index.at({s, level});
     const int c = info.comp[static_cast<std::size_t>(s)];
     const auto& levels = info.levels[static_cast<std::size_t>(c)];
@@ -330,6 +369,7 @@ constexpr int kMaxObligationStates = 64;
 }  // namespace
 
 Buchi translate(ltl::Formula f, const TranslateOptions& options) {
+  const Budget budget(options);
   Formula init = options.simplify ? ltl::simplify(f) : ltl::nnf(f);
   std::vector<std::string> aps = ltl::atomic_propositions(f);
   if (aps.size() > static_cast<std::size_t>(kMaxAps))
@@ -339,22 +379,30 @@ Buchi translate(ltl::Formula f, const TranslateOptions& options) {
   if (init->op == Op::False) {
     result = Buchi(aps, 1, 0);
   } else {
-    Generalized tgba = build_tgba(init, aps);
+    Generalized tgba = build_tgba(init, aps, budget);
     if (options.reduce) tgba = detail::reduce_generalized(tgba);
-    Buchi ba = degeneralize(tgba, aps);
+    Buchi ba = degeneralize(tgba, aps, budget);
     result = options.reduce ? reduce(ba) : remove_useless_states(ba);
     if (options.reduce && options.minimize_obligations && result.num_states() <= kMaxObligationStates) {
       TranslateOptions negated = options;
       negated.minimize_obligations = false;
       negated.state_based = false;
-      const Buchi negation = translate(ltl::mk_not(f), negated);
-      if (auto w = minimize_obligation(result, negation))
-        if (w->num_states() < result.num_states() ||
-            (w->num_states() == result.num_states() && w->num_edges() < result.num_edges()))
-          result = std::move(*w);
+      std::optional<Buchi> negation;
+      try {
+        negation = translate(ltl::mk_not(f), negated);
+      } catch (const TranslationLimit&) {  // no check possible: keep the tableau automaton
+      }
+      if (negation)
+        if (auto w = minimize_obligation(result, *negation))
+          if (w->num_states() < result.num_states() ||
+              (w->num_states() == result.num_states() && w->num_edges() < result.num_edges()))
+            result = std::move(*w);
     }
   }
-  if (options.state_based) result = to_state_based(result);
+  if (options.state_based) {
+    result = to_state_based(result);
+    budget.states(static_cast<std::size_t>(result.num_states()), "the state-based automaton");
+  }
   result.set_name(ltl::to_string(f));
   return result;
 }

@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <random>
 #include <sstream>
 #include <string>
@@ -162,6 +163,50 @@ TEST_CASE("translate: errors", "[automata][translate]") {
   CHECK_THROWS_AS(automata::translate(many), std::invalid_argument);
   // The automaton's APs are those of the formula as written, even those simplified away.
   CHECK(automata::translate("a | (b & G !b) | c").aps() == std::vector<std::string>{"a", "b", "c"});
+}
+
+TEST_CASE("translate: the budget stops a blow-up quickly, naming the limit", "[automata][translate][budget]") {
+  auto all_f = [](int n) {
+    std::string s = "F a0";
+    for (int i = 1; i < n; ++i) s += " & F a" + std::to_string(i);
+    return s;
+  };
+  auto limit_of = [](const std::string& f, const TranslateOptions& o) -> std::string {
+    try {
+      automata::translate(f, o);
+    } catch (const automata::TranslationLimit& e) {
+      INFO(e.what());
+      CHECK(std::string(e.what()).find(e.limit() + " = ") != std::string::npos);
+      return e.limit();
+    }
+    return "";
+  };
+  // Issue 16: 2^14 states and 3^14 edges ran for a minute and 3.4 GB; the default budget
+  // stops it at 200 000 edges.
+  const auto t0 = std::chrono::steady_clock::now();
+  CHECK(limit_of(all_f(14), {}) == "max_edges");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  CHECK(seconds < 20.0);  // about 2 s on the CI machine; the runaway took over 60 s
+  TranslateOptions small;
+  small.max_states = 10;
+  CHECK(limit_of(all_f(4), small) == "max_states");  // 16 states
+  small.max_states = 16;
+  CHECK(automata::translate(all_f(4), small).num_states() == 16);  // exactly at the limit
+  TranslateOptions few_edges;
+  few_edges.max_edges = 50;
+  CHECK(limit_of(all_f(4), few_edges) == "max_edges");  // 81 edges
+  TranslateOptions quick;
+  quick.time_limit = 1e-9;
+  CHECK(limit_of(all_f(6), quick) == "time_limit");
+  // The state-based split counts too; 0 switches a limit off.
+  TranslateOptions sb;
+  sb.state_based = true;
+  sb.max_states = 2;
+  CHECK(limit_of("GF a & GF b", sb) == "max_states");
+  TranslateOptions unlimited;
+  unlimited.max_states = 0;
+  unlimited.max_edges = 0;
+  CHECK(automata::translate(all_f(8), unlimited).num_states() == 256);
 }
 
 TEST_CASE("translate: random formulas x random lassos agree with the evaluator", "[automata][translate][property]") {

@@ -19,12 +19,25 @@
 ///    the minimal weak deterministic automaton replaces the result when it is smaller.
 /// Cost: linear in the output automaton on the formulas of this project; exponential in
 /// the worst case, as every LTL translation.
+#include <stdexcept>
 #include <string>
 
 #include "mvltl/automata/buchi.hpp"
 #include "mvltl/ltl/formula.hpp"
 
 namespace mvltl::automata {
+
+/// A translation stopped by its budget (TranslateOptions::max_states, max_edges, time_limit).
+/// `limit()` is the option's name; the message names the limit, its value and the stage.
+class TranslationLimit : public std::runtime_error {
+ public:
+  TranslationLimit(std::string limit, const std::string& message)
+      : std::runtime_error(message), limit_(std::move(limit)) {}
+  const std::string& limit() const { return limit_; }
+
+ private:
+  std::string limit_;
+};
 
 struct TranslateOptions {
   bool simplify = true;      ///< rewrite the formula first (ltl::simplify)
@@ -33,6 +46,18 @@ struct TranslateOptions {
   /// With `reduce`: for obligations, the minimal weak deterministic automaton when it is
   /// smaller (automata/wdba.hpp; costs one more translation, of the negation, for the check).
   bool minimize_obligations = true;
+  /// Budget (0: no limit). Translation stops with TranslationLimit as soon as the generalised
+  /// automaton, the degeneralised one or the state-based one has more than `max_states` states
+  /// or more than `max_edges` edges (tableau terms of one expansion count as edges), or when it
+  /// has run `time_limit` seconds. The size limits are deterministic (the same formula fails
+  /// or succeeds everywhere); the time limit is off by default for that reason. The defaults
+  /// are far above what the planner can use (its cost grows with the automaton) and stop
+  /// `F a0 & ... & F a13` (2^14 states, 3^14 edges) after about 200 MB instead of 3.4 GB.
+  /// The WDBA attempt (minimize_obligations) translates the negation under the same budget and
+  /// is skipped, not failed, when that one runs out.
+  int max_states = 20000;
+  long max_edges = 200000;
+  double time_limit = 0;
 };
 
 Buchi translate(ltl::Formula f, const TranslateOptions& options = {});
