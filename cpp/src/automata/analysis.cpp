@@ -73,6 +73,18 @@ Sccs strongly_connected_components(const Buchi& a) {
       roots);
 }
 
+Sccs strongly_connected_components(const std::vector<std::vector<int>>& succ) {
+  std::vector<int> roots(succ.size());
+  for (std::size_t i = 0; i < succ.size(); ++i) roots[i] = static_cast<int>(i);
+  return tarjan(
+      static_cast<int>(succ.size()),
+      [&](int v, std::vector<int>& out) {
+        const auto& s = succ[static_cast<std::size_t>(v)];
+        out.insert(out.end(), s.begin(), s.end());
+      },
+      roots);
+}
+
 bool accepts_lasso(const Buchi& a, const std::vector<Letter>& prefix, const std::vector<Letter>& cycle) {
   if (cycle.empty()) throw std::invalid_argument("accepts_lasso: the cycle of a lasso word must not be empty");
   const int len = static_cast<int>(prefix.size() + cycle.size());

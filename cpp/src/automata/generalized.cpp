@@ -62,6 +62,7 @@ Generalized reduce_generalized(const Generalized& g, int max_states) {
   if (n < 2 || n > max_states || g.num_sets > 64) return g;
   const auto N = static_cast<std::size_t>(n);
   auto edges = split_marks(g);
+  if (too_big_to_simulate(edges)) return g;
   clear_useless_marks(edges, g.num_sets);
   const auto sim = direct_simulation(edges);
   const std::vector<int> cls = simulation_classes(sim);

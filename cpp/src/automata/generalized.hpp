@@ -29,6 +29,6 @@ struct Generalized {
 /// degeneralisation, shrinks the Büchi automaton more than reducing it afterwards: each
 /// generalised state merged saves one state per degeneralisation level.
 /// Left as it is when it has more than `max_states` states or more than 64 sets.
-Generalized reduce_generalized(const Generalized& g, int max_states = 128);
+Generalized reduce_generalized(const Generalized& g, int max_states = 512);
 
 }  // namespace mvltl::automata::detail

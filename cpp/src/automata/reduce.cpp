@@ -134,6 +134,7 @@ Buchi reduce_direct_simulation(const Buchi& a, int max_states) {
   detail::MarkedEdges edges(N);
   for (const Edge& e : a.edges())
     edges[static_cast<std::size_t>(e.src)].push_back({e.dst, e.guard, e.accepting ? detail::Marks{1} : 0});
+  if (detail::too_big_to_simulate(edges)) return a;
   const auto sim = detail::direct_simulation(edges);
   const std::vector<int> rep = detail::simulation_classes(sim);  // the smallest state of each class
   Buchi r(a.aps(), n, rep[static_cast<std::size_t>(a.initial())]);
@@ -149,6 +150,28 @@ Buchi reduce_direct_simulation(const Buchi& a, int max_states) {
   }
   std::vector<bool> keep(N, false);
   for (State p = 0; p < n; ++p) keep[static_cast<std::size_t>(p)] = rep[static_cast<std::size_t>(p)] == p;
+  return remove_useless_states(restrict_to(r, keep));
+}
+
+Buchi reduce_cosimulation(const Buchi& a, int max_states) {
+  const int n = a.num_states();
+  if (n > max_states || n < 2) return a;
+  const auto N = static_cast<std::size_t>(n);
+  detail::MarkedEdges incoming(N);  // the reversed automaton
+  for (const Edge& e : a.edges())
+    incoming[static_cast<std::size_t>(e.dst)].push_back({e.src, e.guard, e.accepting ? detail::Marks{1} : 0});
+  if (detail::too_big_to_simulate(incoming)) return a;
+  std::vector<std::vector<char>> start(N, std::vector<char>(N, 1));
+  for (std::size_t q = 0; q < N; ++q)
+    if (static_cast<State>(q) != a.initial()) start[static_cast<std::size_t>(a.initial())][q] = 0;
+  const auto cosim = detail::direct_simulation(incoming, std::move(start));
+  const std::vector<int> rep = detail::simulation_classes(cosim);
+  std::vector<bool> keep(N, false);
+  for (State p = 0; p < n; ++p) keep[static_cast<std::size_t>(p)] = rep[static_cast<std::size_t>(p)] == p;
+  Buchi r(a.aps(), n, rep[static_cast<std::size_t>(a.initial())]);
+  r.set_name(a.name());
+  for (const Edge& e : a.edges())  // a class has the edges of all its members
+    r.add_edge(rep[static_cast<std::size_t>(e.src)], rep[static_cast<std::size_t>(e.dst)], e.guard, e.accepting);
   return remove_useless_states(restrict_to(r, keep));
 }
 
@@ -181,7 +204,7 @@ Buchi to_state_based(const Buchi& a) {
 Buchi reduce(const Buchi& a) {
   Buchi cur = remove_useless_states(a);
   for (int round = 0; round < 4; ++round) {
-    Buchi next = reduce_direct_simulation(merge_bisimilar_states(drop_dominated_edges(cur)));
+    Buchi next = reduce_cosimulation(reduce_direct_simulation(merge_bisimilar_states(drop_dominated_edges(cur))));
     next = remove_useless_states(next);
     const bool same = next.num_states() == cur.num_states() && next.num_edges() == cur.num_edges();
     cur = std::move(next);

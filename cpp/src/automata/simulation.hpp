@@ -18,6 +18,14 @@ struct MarkedEdge {
 };
 using MarkedEdges = std::vector<std::vector<MarkedEdge>>;  // per source state
 
+/// Above this many edges the simulations are skipped: a round costs about edges^2 guard checks.
+constexpr std::size_t kMaxSimulationEdges = 1500;
+inline bool too_big_to_simulate(const MarkedEdges& edges) {
+  std::size_t m = 0;
+  for (const auto& out : edges) m += out.size();
+  return m > kMaxSimulationEdges;
+}
+
 /// sim[p][q] != 0 when q directly simulates p: for every edge p -a-> p' with marks m there are
 /// edges q -a-> q' with marks ⊇ m, q' simulating p', covering a letter by letter (Dill, Hu &
 /// Wong 1991; Somenzi & Bloem 2000). The greatest fixpoint, from "everything" down.

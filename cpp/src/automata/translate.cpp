@@ -325,9 +325,12 @@ Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, co
   Buchi out(aps, 1, 0);
   index[{0, 0}] = 0;
   todo.emplace_back(0, 0);
+  std::vector<int> first_level(g.states.size(), -1);  // the level of each state's first copy
+  first_level[0] = 0;
   auto target = [&](int s, int level) {
     auto [it, fresh] = index.emplace(std::make_pair(s, level), 0);
     if (fresh) {
+      if (first_level[static_cast<std::size_t>(s)] < 0) first_level[static_cast<std::size_t>(s)] = level;
       it->second = out.add_state();
       todo.emplace_back(s, level);
       budget.states(static_cast<std::size_t>(out.num_states()), "the degeneralised automaton");
@@ -344,7 +347,10 @@ Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, co
     for (const GEdge& e : g.edges[static_cast<std::size_t>(s)]) {
       const bool internal = info.comp[static_cast<std::size_t>(e.dst)] == c;
       if (!internal || !info.accepting[static_cast<std::size_t>(c)]) {
-        out.add_edge(src, target(e.dst, 0), e.guard, false);
+        // Entering an SCC: any level is correct (it only delays the next acceptance), so reuse
+        // a copy of the target that exists already (Spot's level cache) instead of a new one.
+        const int entry = first_level[static_cast<std::size_t>(e.dst)];
+        out.add_edge(src, target(e.dst, internal || entry < 0 ? 0 : entry), e.guard, false);
         continue;
       }
       Guard rest = e.guard;

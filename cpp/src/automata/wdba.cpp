@@ -1,7 +1,9 @@
 #include "mvltl/automata/wdba.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <map>
+#include <unordered_map>
 #include <vector>
 
 #include "mvltl/automata/analysis.hpp"
@@ -169,11 +171,14 @@ Buchi with_acceptance(const Buchi& d, const std::vector<bool>& fin, bool complem
 }  // namespace
 
 std::optional<bool> intersection_empty(const Buchi& a, const Buchi& b, long max_product) {
-  std::map<std::pair<State, State>, State> index;
+  // The reachable product, as adjacency lists; each product edge carries whether it is
+  // accepting in a (bit 0) and in b (bit 1).
+  std::unordered_map<std::uint64_t, int> index;
+  auto key = [](State p, State q) { return static_cast<std::uint64_t>(p) << 32 | static_cast<std::uint32_t>(q); };
   std::vector<std::pair<State, State>> states{{a.initial(), b.initial()}};
-  index[states[0]] = 0;
-  Buchi shape(std::vector<std::string>{}, 1, 0);
-  std::map<std::pair<State, State>, std::pair<bool, bool>> flags;  // product edge: accepting in a, in b
+  index.emplace(key(a.initial(), b.initial()), 0);
+  std::vector<std::vector<int>> succ(1);
+  std::vector<std::vector<unsigned char>> flags(1);
   for (std::size_t k = 0; k < states.size(); ++k) {
     const auto [p, q] = states[k];
     for (int ea : a.out(p)) {
@@ -181,30 +186,30 @@ std::optional<bool> intersection_empty(const Buchi& a, const Buchi& b, long max_
       for (int eb : b.out(q)) {
         const Edge& y = b.edges()[static_cast<std::size_t>(eb)];
         if (!x.guard.intersects(y.guard)) continue;
-        auto [it, fresh] = index.emplace(std::make_pair(x.dst, y.dst), static_cast<State>(states.size()));
+        auto [it, fresh] = index.emplace(key(x.dst, y.dst), static_cast<int>(states.size()));
         if (fresh) {
           if (static_cast<long>(states.size()) >= max_product) return std::nullopt;
           states.emplace_back(x.dst, y.dst);
-          shape.add_state();
+          succ.emplace_back();
+          flags.emplace_back();
         }
-        shape.add_edge(static_cast<State>(k), it->second, Guard::truth(), false);
-        auto& f = flags[{static_cast<State>(k), it->second}];
-        f.first = f.first || x.accepting;
-        f.second = f.second || y.accepting;
+        succ[k].push_back(it->second);
+        flags[k].push_back(static_cast<unsigned char>((x.accepting ? 1 : 0) | (y.accepting ? 2 : 0)));
       }
     }
   }
-  // Parallel product edges share one flag pair: a cycle may pass the pair once per edge.
-  const Sccs sccs = strongly_connected_components(shape);
-  std::vector<std::pair<bool, bool>> seen(static_cast<std::size_t>(sccs.count), {false, false});
-  for (const auto& [edge, f] : flags) {
-    const int c = sccs.comp[static_cast<std::size_t>(edge.first)];
-    if (c != sccs.comp[static_cast<std::size_t>(edge.second)]) continue;
-    auto& s = seen[static_cast<std::size_t>(c)];
-    s.first = s.first || f.first;
-    s.second = s.second || f.second;
-    if (s.first && s.second) return false;
-  }
+  // Non-empty iff some SCC has internal edges accepting in a and in b (parallel edges share
+  // nothing: a cycle may pass each of them).
+  const Sccs sccs = strongly_connected_components(succ);
+  std::vector<unsigned char> seen(static_cast<std::size_t>(sccs.count), 0);
+  for (std::size_t v = 0; v < succ.size(); ++v)
+    for (std::size_t i = 0; i < succ[v].size(); ++i) {
+      const int c = sccs.comp[v];
+      if (c != sccs.comp[static_cast<std::size_t>(succ[v][i])]) continue;
+      auto& s = seen[static_cast<std::size_t>(c)];
+      s = static_cast<unsigned char>(s | flags[v][i]);
+      if (s == 3) return false;
+    }
   return true;
 }
 

@@ -7,7 +7,7 @@
 
 #include <catch2/catch.hpp>
 
-#include <chrono>
+#include <ctime>
 #include <random>
 #include <sstream>
 #include <string>
@@ -183,10 +183,9 @@ TEST_CASE("translate: the budget stops a blow-up quickly, naming the limit", "[a
   };
   // Issue 16: 2^14 states and 3^14 edges ran for a minute and 3.4 GB; the default budget
   // stops it at 200 000 edges.
-  const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t t0 = std::clock();  // CPU time: the CI machine is shared
   CHECK(limit_of(all_f(14), {}) == "max_edges");
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  CHECK(seconds < 20.0);  // about 2 s on the CI machine; the runaway took over 60 s
+  CHECK(static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC < 20.0);  // about 3 s; the runaway took over 60 s
   TranslateOptions small;
   small.max_states = 10;
   CHECK(limit_of(all_f(4), small) == "max_states");  // 16 states

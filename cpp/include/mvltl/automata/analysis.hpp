@@ -14,6 +14,8 @@ struct Sccs {
   int count = 0;
 };
 Sccs strongly_connected_components(const Buchi& a);
+/// The same on a plain graph: `succ[v]` lists v's successors; roots are 0, 1, ..., n-1.
+Sccs strongly_connected_components(const std::vector<std::vector<int>>& succ);
 
 /// Does the automaton accept the lasso word prefix · cycle^ω? `cycle` must be non-empty.
 /// O(|A| · (|prefix| + |cycle|)).

@@ -56,7 +56,13 @@ class Guard {
   /// exponential in the APs the guards mention, linear on the guards met in practice.
   bool implies(const Guard& o) const;
   bool equivalent(const Guard& o) const { return implies(o) && o.implies(*this); }
-  bool intersects(const Guard& o) const { return !(*this & o).is_false(); }
+  /// Some letter satisfies both (two cubes without a contradicting literal; no allocation).
+  bool intersects(const Guard& o) const {
+    for (const Cube& a : cubes_)
+      for (const Cube& b : o.cubes_)
+        if ((a.pos & b.neg) == 0 && (a.neg & b.pos) == 0) return true;
+    return false;
+  }
 
   /// The Blake canonical form (all prime implicants): equal functions give equal guards.
   Guard canonical() const;

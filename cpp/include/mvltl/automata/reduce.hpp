@@ -19,7 +19,13 @@ Buchi merge_bisimilar_states(const Buchi& a);
 /// accepting and leads to a state simulating p's target. States simulating each other are
 /// merged and edges to a simulated state are dropped when a sibling edge offers the same
 /// letters to a simulating one. O(n^2 · edges) per round; skipped above `max_states`.
-Buchi reduce_direct_simulation(const Buchi& a, int max_states = 128);
+Buchi reduce_direct_simulation(const Buchi& a, int max_states = 512);
+
+/// Cosimulation (reverse simulation) quotient: q cosimulates p when q is initial if p is, and
+/// every edge r -a-> p is matched by an edge r' -a-> q, at least as accepting, from a state r'
+/// cosimulating r (Somenzi & Bloem 2000; Spot's `reduce_cosimulation`). States with the same
+/// pasts in this sense are merged, keeping the edges of all of them. Skipped above `max_states`.
+Buchi reduce_cosimulation(const Buchi& a, int max_states = 512);
 
 /// Drops from a non-accepting edge the letters that an accepting edge to the same
 /// destination already offers (those runs can always take the accepting edge instead).
@@ -29,7 +35,7 @@ Buchi drop_dominated_edges(const Buchi& a);
 /// entered it was accepting; then reduced. Identity on automata that are already state-based.
 Buchi to_state_based(const Buchi& a);
 
-/// All reductions above, in order, until the size stops changing.
+/// All reductions above (direct simulation, then cosimulation), until the size stops changing.
 Buchi reduce(const Buchi& a);
 
 }  // namespace mvltl::automata

@@ -14,7 +14,7 @@ struct WdbaLimits {
   int max_states = 256;       ///< of the subset construction
   int max_regions = 256;      ///< letter classes split per subset
   long max_splits = 20000;    ///< guard intersections of the whole subset construction
-  long max_product = 200000;  ///< product states of one emptiness check
+  long max_product = 50000;   ///< product states of one emptiness check (past it: no WDBA)
 };
 
 /// The minimal WDBA of L(a), as a transition-based Büchi automaton (edges leaving accepting
@@ -26,6 +26,6 @@ std::optional<Buchi> minimize_obligation(const Buchi& a, const Buchi& negation, 
 /// Is L(a) ∩ L(b) empty? Product of two transition-based Büchi automata; an SCC of the
 /// reachable product with an edge accepting in a and one accepting in b is a witness.
 /// std::nullopt when the product exceeds `max_product` states.
-std::optional<bool> intersection_empty(const Buchi& a, const Buchi& b, long max_product = 200000);
+std::optional<bool> intersection_empty(const Buchi& a, const Buchi& b, long max_product = 50000);
 
 }  // namespace mvltl::automata
