@@ -28,7 +28,7 @@ def car_plan():
 @pytest.fixture(scope="module")
 def drone_plan():
     spec = mvltl.load_spec(DRONE_SPEC)
-    return spec, mvltl.plan(spec, seed=0, iterations=2000)
+    return spec, mvltl.plan(spec, seed=0, iterations=2000, clearance=0.05)  # as car_plan
 
 
 def _check(env):
