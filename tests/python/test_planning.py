@@ -421,7 +421,8 @@ def test_plan_options_and_errors():
     calls = []
     plan = mvltl.plan(spec, task="G !o & F l1", iterations=300, seed=1, beta=10.0, step=0.1,
                       progress=lambda done, budget, solved: calls.append((done, budget, solved)))
-    assert plan.found and plan.formula.replace(" ", "") == "G!o&Fl1"
+    # The formula as the translator prints it (children of & in structural order).
+    assert plan.found and mvltl.parse_formula(plan.formula) == mvltl.parse_formula("G !o & F l1")
     assert calls and calls[-1][0] == calls[-1][1] == 300
     nba = mvltl.translate("G !o & F l2")
     assert mvltl.plan(spec, nba=nba, iterations=300).found
