@@ -99,9 +99,8 @@ def med(values):
 def first_feasible_run(spec, task: str, seed: int, max_budget: int) -> dict:
     """Doubling budgets until a plan of violation 0; the stats of that run. The tree search alone
     (``certify=False``: with it, a budget too small for the trees ends in the witness search); the
-    same seed with the certificate and the default budget gives ``certified_s``, the time to the
-    first feasible lasso that a user sees (the lower bound computed first)."""
-    certified = mvltl.plan(spec, task=task, seed=seed).stats.get("first_feasible_s")
+    same seed and budget with the certificate gives ``certified_s``, the time to the first
+    feasible lasso with the lower bound computed first."""
     budget = 16
     while True:
         t0 = time.process_time()
@@ -110,6 +109,7 @@ def first_feasible_run(spec, task: str, seed: int, max_budget: int) -> dict:
         st = p.stats
         if p.found and p.violation["total"] == 0:
             exact = st.get("first_feasible_s") is not None
+            certified = mvltl.plan(spec, task=task, seed=seed, iterations=budget).stats.get("first_feasible_s")
             return {
                 "seed": seed,
                 "budget": budget,
