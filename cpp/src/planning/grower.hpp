@@ -217,15 +217,13 @@ class Grower {
     if (!seg.free || seg.length <= 1e-12) return;
     const int nq = product_.num_states();
     for (int q2 = 0; q2 < nq; ++q2) {
-      const int mid = product_.crossing_violation(seg.labels, q2);
-      if (mid < 0 || (!product_.relax() && mid > 0)) continue;
       int parent = -1;
       Cost best;
       for (int q = 0; q < nq; ++q) {
         const int v = tree_.node_at(from, q);
-        const int first = tree_.position(from).leave[static_cast<std::size_t>(q * nq + q2)];
-        if (v < 0 || first < 0 || (!product_.relax() && first > 0)) continue;
-        const Cost c = tree_.node(v).cost + Cost{first + mid, seg.length};
+        const auto violation = v < 0 ? std::nullopt : product_.edge_violation(seg.labels, q, q2);
+        if (!violation) continue;
+        const Cost c = tree_.node(v).cost + Cost{*violation, seg.length};
         if (parent < 0 || objective_.less(c, best)) parent = v, best = c;
       }
       if (parent < 0) continue;
@@ -235,9 +233,6 @@ class Grower {
     }
   }
 
- public:
-
- private:
   // Biased sampling (TL-RRT*): with probability goal_bias, grow from a node whose automaton
   // state is closest to the target toward a region its next transition's guard requires.
   bool sample(Point& from, Point& target) {
