@@ -311,6 +311,112 @@ def test_warmup_prior_is_an_sac_subclass():
     assert issubclass(_sac_class(0.3), SAC) and _sac_class(0.3) is not SAC
 
 
+# ----------------------------------------------------------------------------- the batched SAC
+
+class _Spaces:
+    """Spaces only (SB3 builds a SAC from them; nothing steps)."""
+
+    def __new__(cls, obs_dim, act_dim):
+        import gymnasium as gym
+
+        class Env(gym.Env):
+            observation_space = gym.spaces.Box(-1, 1, (obs_dim,), np.float32)
+            action_space = gym.spaces.Box(-1, 1, (act_dim,), np.float32)
+
+            def reset(self, *, seed=None, options=None):
+                return self.observation_space.sample(), {}
+
+            def step(self, action):
+                return self.observation_space.sample(), 0.0, False, False, {}
+
+        return Env()
+
+
+def test_batched_update_equals_sb3_sac_piece_by_piece():
+    """Three SB3 SACs (auto entropy, auto from 0.1, fixed 0.2; different lr, gamma, tau) and a
+    BatchedSAC holding the same weights take three updates on the same minibatches and noise:
+    actor, critics, targets, entropy coefficients and Adam states agree to float tolerance; a
+    masked slot stays as it was."""
+    import torch
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.type_aliases import ReplayBufferSamples
+
+    from mvltl.training.batched import Batch, BatchedSAC
+
+    D, A, B, net = 5, 2, 32, [16, 16]
+    confs = [dict(learning_rate=1e-3, gamma=0.99, tau=0.005, ent_coef="auto"),
+             dict(learning_rate=3e-4, gamma=0.95, tau=0.02, ent_coef="auto_0.1"),
+             dict(learning_rate=1e-3, gamma=0.9, tau=0.01, ent_coef=0.2)]
+    models = []
+    for k, c in enumerate(confs):
+        m = SAC("MlpPolicy", _Spaces(D, A), seed=k, buffer_size=10, policy_kwargs=dict(net_arch=net), device="cpu", **c)
+        m.set_logger(configure(None, []))
+        models.append(m)
+
+    def batched_from(ms):
+        b = BatchedSAC(len(confs), D, A, net)
+        for k, (m, c) in enumerate(zip(ms, confs)):
+            b.configure(k, **c)
+            b.from_sb3(k, m)
+        return b
+
+    def assert_same(mine, ref, slots):
+        for k in slots:
+            for a, b in ((mine.actor.flat[k], ref.actor.flat[k]), (mine.critic.flat[[k, 3 + k]], ref.critic.flat[[k, 3 + k]]),
+                         (mine.target[[k, 3 + k]], ref.target[[k, 3 + k]]), (mine.log_alpha[k], ref.log_alpha[k]),
+                         (mine.actor_opt.exp_avg[k], ref.actor_opt.exp_avg[k]),
+                         (mine.critic_opt.exp_avg_sq[[k, 3 + k]], ref.critic_opt.exp_avg_sq[[k, 3 + k]]),
+                         (mine.alpha_opt.exp_avg[k], ref.alpha_opt.exp_avg[k])):
+                assert torch.allclose(a, b, rtol=1e-4, atol=1e-6), (k, float((a - b).abs().max()))
+            assert mine.actor_opt.step[k].item() == ref.actor_opt.step[k].item()
+
+    mine = batched_from(models)
+    frozen = mine.slot_state(1)
+    g = torch.Generator().manual_seed(7)
+    for it in range(3):
+        obs, nxt = torch.rand(3, B, D, generator=g) * 2 - 1, torch.rand(3, B, D, generator=g) * 2 - 1
+        act, rew = torch.rand(3, B, A, generator=g) * 2 - 1, torch.randn(3, B, 1, generator=g)
+        done = (torch.rand(3, B, 1, generator=g) < 0.2).float()
+        eps = [[], []]
+        for k, m in enumerate(models):
+            sample = ReplayBufferSamples(obs[k], act[k], nxt[k], done[k], rew[k])
+            m.replay_buffer.sample = lambda *a, _s=sample, **kw: _s
+            torch.manual_seed(100 * it + k)           # SB3 draws the noise at s, then at s'
+            eps[0].append(torch.empty(B, A).normal_())
+            eps[1].append(torch.empty(B, A).normal_())
+            torch.manual_seed(100 * it + k)
+            if k != 1 or it == 0:
+                m.train(gradient_steps=1, batch_size=B)
+        active = None if it == 0 else torch.tensor([True, False, True])
+        if it == 1:
+            frozen = mine.slot_state(1)
+        mine.update(Batch(obs, act, rew, nxt, done), active, eps=(torch.stack(eps[0]), torch.stack(eps[1])))
+        assert_same(mine, batched_from(models), range(3))
+        assert mine.log_alpha[0].item() != 0.0       # the entropy coefficient did move
+    for key in ("actor", "critic", "target", "log_alpha"):
+        assert torch.equal(mine.slot_state(1)[key], frozen[key]), key
+    # and back: slot k into an SB3 model, which then holds the same weights and optimiser states
+    fresh = SAC("MlpPolicy", _Spaces(D, A), seed=9, buffer_size=10, policy_kwargs=dict(net_arch=net), device="cpu", **confs[0])
+    mine.to_sb3(0, fresh)
+    for p, q in zip(fresh.policy.parameters(), models[0].policy.parameters()):
+        assert torch.allclose(p, q, rtol=1e-4, atol=1e-6)
+    st, ref = fresh.critic.optimizer.state_dict()["state"], models[0].critic.optimizer.state_dict()["state"]
+    assert st.keys() == ref.keys() and all(torch.allclose(st[i]["exp_avg"], ref[i]["exp_avg"], atol=1e-6) for i in st)
+
+
+def test_numpy_actor_is_the_deterministic_sb3_policy():
+    from stable_baselines3 import SAC
+
+    from mvltl.training.batched import NumpyActor
+
+    m = SAC("MlpPolicy", _Spaces(7, 3), seed=0, buffer_size=10, policy_kwargs=dict(net_arch=[8, 8]), device="cpu")
+    obs = np.random.default_rng(0).uniform(-1, 1, (5, 7)).astype(np.float32)
+    fast = NumpyActor.from_sb3(m)
+    for o in obs:
+        assert np.allclose(fast.predict(o)[0], m.predict(o, deterministic=True)[0], atol=1e-6)
+
+
 # ----------------------------------------------------------------------------- train -> chain -> monitor
 
 def test_pool_trains_every_segment_and_writes_its_files(trained):
