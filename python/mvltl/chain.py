@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .monitor import TraceMonitor, plan_violation_for_laps
-from .training.manifest import MANIFEST
+from .training.manifest import MANIFEST, model_path
 from .training.tasks import SegmentJob, job_step_limit, make_eval_env, segment_reward
 
 __all__ = ["ChainedPolicy", "Episode", "evaluate_chain", "model_path", "summary_line"]
@@ -69,11 +69,16 @@ class Episode:
         return atomic_write_text(path, json.dumps(self.to_dict(), indent=1) + "\n")
 
 
-def model_path(train_dir: str | Path, job: SegmentJob) -> Path:
-    """Where ``job``'s ``model.zip`` is: in its ``out_dir``, or next to ``train.json`` when the
-    folder was moved since training."""
-    model_file = Path(job.out_dir) / "model.zip"
-    return model_file if model_file.exists() else Path(train_dir) / Path(job.out_dir).name / "model.zip"
+def _fast(model):
+    """The model's deterministic policy as NumPy matmuls (``training.batched.NumpyActor``, the
+    same actions as ``model.predict(obs, deterministic=True)``, ~50x cheaper at batch 1), or the
+    model itself when its actor has another form (gSDE)."""
+    from .training.batched import NumpyActor
+
+    try:
+        return NumpyActor.from_sb3(model)
+    except (AttributeError, ValueError):
+        return model
 
 
 class ChainedPolicy:
@@ -93,7 +98,7 @@ class ChainedPolicy:
         self.laps = int(laps)
         self.plan = jobs[0].plan
         self.whole_task = jobs[0].index < 0
-        self.by_key = {j.key: (j, m) for j, m in zip(jobs, models)}
+        self.by_key = {j.key: (j, _fast(m)) for j, m in zip(jobs, models)}
         if not self.whole_task:
             missing = sorted({s.index for s in self.plan.segments} - {j.index for j in jobs})
             if missing:

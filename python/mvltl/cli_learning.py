@@ -10,8 +10,9 @@ import argparse
 import json
 import sys
 import time
-from dataclasses import asdict
 from pathlib import Path
+
+from .training.plans import train_plan
 
 __all__ = ["add_parsers", "train_plan"]
 
@@ -20,52 +21,6 @@ DEMO_SPEC = Path(__file__).resolve().parents[2] / "examples" / "demo_car.yaml"
 DEMO_CLEARANCE = 0.1
 #: Steps per policy in the demo (each stops earlier once its evaluation succeeds every time).
 DEMO_BUDGET = 30_000
-
-
-def train_plan(plan, spec, robot: str, reward: str, config, out_dir, *, workers: int = 2,
-               backend: str = "process", address: str | None = None, resume: bool = False,
-               laps: int = 1, seed: int = 0, segments: list[int] | None = None, progress: bool = True) -> dict:
-    """Train the policies of ``plan`` (one per segment, or one for the lasso) into ``out_dir``;
-    writes ``train.json`` and returns it as a dict (``results``: one record per job)."""
-    from .planning import load_spec
-    from .training.manifest import MANIFEST, write_manifest
-    from .training.pool import train_jobs
-    from .training.tasks import jobs_for_plan
-
-    if isinstance(spec, (str, Path)):
-        spec = load_spec(spec)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    plan.save(out / "plan.json")
-    jobs = jobs_for_plan(plan, spec, robot, reward, config, str(out.resolve()), seed=seed, laps=laps,
-                         segments=segments)
-    t0 = time.monotonic()
-    results = train_jobs(jobs, workers=workers, backend=backend, address=address, resume=resume, progress=progress)
-    entries = [dict(job=asdict(j)) for j in jobs]
-    if segments is not None:
-        entries, results = _merge_with_earlier(out / MANIFEST, plan, entries, results)
-    return write_manifest(out, entries, results, robot=robot, reward=reward, laps=laps, backend=backend,
-                          workers=workers, wall_s=time.monotonic() - t0, config=config.to_dict())
-
-
-def _merge_with_earlier(manifest_file: Path, plan, entries: list[dict], results: list[dict]):
-    """``--segments`` retrains some jobs: keep the other jobs of an earlier run of the same plan."""
-    if not manifest_file.exists():
-        return entries, results
-    try:
-        old = json.loads(manifest_file.read_text())
-        old_jobs = old["jobs"]
-        same_plan = all(e["job"]["plan_json"] == plan.to_json(None) for e in old_jobs)
-    except (json.JSONDecodeError, KeyError, TypeError):
-        return entries, results
-    if not same_plan:
-        return entries, results
-    new = {(e["job"]["index"], e["job"]["piece"]) for e in entries}
-    kept = [(e, r) for e, r in zip(old_jobs, old.get("results", [{}] * len(old_jobs)))
-            if (e["job"]["index"], e["job"].get("piece", 0)) not in new]
-    merged = sorted([(e, r) for e, r in zip(entries, results)] + kept,
-                    key=lambda er: (er[0]["job"]["index"], er[0]["job"].get("piece", 0)))
-    return [e for e, _ in merged], [r for _, r in merged]
 
 
 def _print_results(manifest: dict) -> int:
@@ -96,7 +51,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
     segments = [int(s) for s in args.segments.split(",")] if args.segments else None
     manifest = train_plan(plan, spec, args.robot, args.reward, cfg, args.out, workers=args.workers,
                           backend=args.backend, address=args.address, resume=args.resume, laps=args.laps,
-                          seed=args.seed, segments=segments, progress=not args.quiet)
+                          seed=args.seed, segments=segments, progress=not args.quiet, trainer=args.trainer,
+                          slots=args.slots)
     failed = _print_results(manifest)
     print(f"wrote {args.out}/train.json ({manifest['wall_s']:.1f} s)")
     if failed:
@@ -107,10 +63,12 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 
 def _cmd_finetune(args: argparse.Namespace) -> int:
+    from .chain import ChainedPolicy
     from .training.handovers import HANDOVERS, finetune
 
-    manifest = finetune(args.train_dir, args.out, episodes=args.episodes, steps=args.budget, workers=args.workers,
-                        backend=args.backend, address=args.address, seed=args.seed, progress=not args.quiet)
+    manifest = finetune(ChainedPolicy.load(args.train_dir), args.train_dir, args.out, episodes=args.episodes,
+                        steps=args.budget, workers=args.workers, backend=args.backend, address=args.address,
+                        seed=args.seed, progress=not args.quiet, trainer=args.trainer, slots=args.slots)
     done = json.loads((Path(args.out) / HANDOVERS).read_text())["pieces"]
     print(f"{'piece':<12} {'hand-overs':>10} {'failed':>7}  action")
     for p in done:
@@ -191,13 +149,13 @@ def _cmd_demo(args: argparse.Namespace) -> int:
           f"{len(result.segments)} segments, {result.stats['time_s']:.2f} s")
     plot_plan(result, spec, out / "plan.png")
     cfg = _config(args)
-    from .training.tasks import chain_units
+    from .pieces import chain_units
 
     units = len(chain_units(result, cfg.split_length))
     print(f"[2/4] training {units} policies with SAC for the {len(result.segments)} segments (pieces of at most "
           f"{cfg.split_length:g} m; {cfg.steps} steps each at most, {args.workers} workers)")
     manifest = train_plan(result, spec, robot, "tube", cfg, out, workers=args.workers, laps=args.laps,
-                          seed=args.seed, progress=not args.quiet)
+                          seed=args.seed, progress=not args.quiet, trainer=args.trainer, slots=args.slots)
     failed = _print_results(manifest)
     logs = [r["log"] for r in manifest["results"] if r.get("status") == "ok"]
     if logs:
@@ -234,6 +192,7 @@ def _finetune_rounds(out: Path, args) -> tuple[Path, list]:
     pieces, wall s)."""
     import shutil
 
+    from .chain import ChainedPolicy
     from .training.handovers import HANDOVERS, finetune
 
     if args.finetune_rounds < 0:
@@ -242,8 +201,9 @@ def _finetune_rounds(out: Path, args) -> tuple[Path, list]:
     for k in range(1, args.finetune_rounds + 1):
         folder = out / f"finetune_{k}"
         print(f"      hand-over round {k}: recording {args.finetune_episodes} chain runs")
-        manifest = finetune(final, folder, episodes=args.finetune_episodes, steps=args.finetune_budget,
-                            workers=args.workers, seed=10_000 * k, progress=not args.quiet)
+        manifest = finetune(ChainedPolicy.load(final), final, folder, episodes=args.finetune_episodes,
+                            steps=args.finetune_budget, workers=args.workers, seed=10_000 * k,
+                            progress=not args.quiet, trainer=args.trainer, slots=args.slots)
         pieces = json.loads((folder / HANDOVERS).read_text())["pieces"]
         names = [p["name"] for p in pieces if p["finetuned"]]
         rounds.append((folder, names, manifest["wall_s"]))
@@ -263,6 +223,17 @@ def _add_training_options(p: argparse.ArgumentParser, budget_default: int | None
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--laps", type=int, default=1, help="suffix laps of the chained policy (default 1)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
+    _add_trainer_options(p)
+
+
+def _add_trainer_options(p: argparse.ArgumentParser) -> None:
+    from .training.pool import MAX_SLOTS, TRAINERS
+
+    p.add_argument("--trainer", choices=list(TRAINERS), default="batched",
+                   help="batched: each worker trains its group of pieces at once in one batched SAC (default); "
+                        "sb3: one stable-baselines3 SAC per piece (the reference)")
+    p.add_argument("--slots", type=int, metavar="K",
+                   help=f"pieces one batched worker trains at once (default: its whole group, at most {MAX_SLOTS})")
 
 
 def add_parsers(sub) -> None:
@@ -318,6 +289,7 @@ def add_parsers(sub) -> None:
     ft.add_argument("--address", help="Ray cluster address (ray backend)")
     ft.add_argument("--seed", type=int, default=10_000, help="first recording episode seed (default 10000)")
     ft.add_argument("--quiet", action="store_true")
+    _add_trainer_options(ft)
     ft.set_defaults(func=_cmd_finetune)
 
     dm = sub.add_parser("demo", help="the whole pipeline on a built-in example: plan, train, run, evaluate",

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 import mvltl
-from mvltl import atomic
+from mvltl import atomic, pieces
 from mvltl.chain import ChainedPolicy, evaluate_chain, summary_line
 from mvltl.monitor import TraceMonitor
 from mvltl.rewards import labeler_from_spec
@@ -60,7 +60,7 @@ def tiny(tmp_path_factory):
 @pytest.fixture(scope="module")
 def trained(tiny, tmp_path_factory):
     """The tiny plan's segments trained once through the local process pool."""
-    from mvltl.cli_learning import train_plan
+    from mvltl.training import train_plan
 
     _, spec, plan = tiny
     out = tmp_path_factory.mktemp("trained")
@@ -121,9 +121,9 @@ def test_config_file_errors(tmp_path):
 def test_split_segment_keeps_the_path_and_the_transition(tiny):
     _, _, plan = tiny
     seg = max(plan.segments, key=lambda s: s.length)
-    for pieces in range(1, min(4, len(seg.waypoints) - 1) + 1):
-        parts = tasks.split_segment(seg, pieces)
-        assert len(parts) == pieces
+    for n in range(1, min(4, len(seg.waypoints) - 1) + 1):
+        parts = pieces.split_segment(seg, n)
+        assert len(parts) == n
         joined = np.vstack([parts[0].waypoints] + [p.waypoints[1:] for p in parts[1:]])
         assert np.array_equal(joined, seg.waypoints)
         assert math.isclose(sum(p.length for p in parts), seg.length, rel_tol=1e-9)
@@ -139,7 +139,7 @@ def test_jobs_follow_the_chain_order(tiny, tmp_path):
     keys = [j.key for j in jobs]
     assert keys == sorted(keys) and {j.index for j in jobs} == {s.index for s in plan.segments}
     assert any(j.pieces > 1 for j in jobs)
-    assert jobs[0].start_noise == tasks.FIRST_SEGMENT_NOISE
+    assert jobs[0].start_noise == pieces.FIRST_SEGMENT_NOISE
     assert all(j.start_noise > 0 for j in jobs)
     lasso = tasks.jobs_for_plan(plan, spec, "car", "g-rrt", TrainConfig(), str(tmp_path))
     assert [j.index for j in lasso] == [-1]
@@ -170,7 +170,7 @@ def test_starts_face_the_direction_the_chain_arrives_from(tiny, tmp_path):
     for before, job in zip(jobs, jobs[1:]):
         if job is first_suffix:      # also reached from the end of each lap: a mean, or None
             continue
-        w = tasks.split_segment(plan.segments[before.index], before.pieces)[before.piece].waypoints
+        w = pieces.split_segment(plan.segments[before.index], before.pieces)[before.piece].waypoints
         d = w[-1] - w[-2]
         if np.linalg.norm(d) > 1e-6:
             assert math.isclose(job.start_heading, math.atan2(d[1], d[0]), abs_tol=1e-12)
@@ -196,13 +196,13 @@ def test_final_pieces_end_inside_their_goal_region(tiny):
     steps = np.linalg.norm(np.diff(w, axis=0), axis=1)
     seg = Segment(boundary.index, boundary.part, boundary.q, boundary.q_next, boundary.goal, boundary.goal_label,
                   w, np.concatenate([np.cumsum(steps[::-1])[::-1], [0.0]]), boundary.violation)
-    ext = tasks.extend_into_goal(plan, seg, label, "o")
-    test = tasks.segment_goal_test(plan, seg, label)
+    ext = pieces.extend_into_goal(plan, seg, label, "o")
+    test = pieces.segment_goal_test(plan, seg, label)
     assert len(ext.waypoints) == len(w) + 1 and test(ext.waypoints[-1]) and "a" in label(ext.waypoints[-1])
     assert np.array_equal(ext.waypoints[:-1], w) and ext.cost_to_go[-1] == 0
     assert math.isclose(ext.length, seg.length + np.linalg.norm(ext.waypoints[-1] - w[-1]))
     hop = Segment(0, "prefix", 0, 0, "", (), np.array([[1.0, 1.0], [1.0, 1.0]]), np.array([0.0, 0.0]), 0)
-    assert tasks.extend_into_goal(plan, hop, label) is hop
+    assert pieces.extend_into_goal(plan, hop, label) is hop
 
 
 def test_thinning_keeps_the_ends_and_the_plan_costs():
@@ -211,20 +211,20 @@ def test_thinning_keeps_the_ends_and_the_plan_costs():
     w = np.array([[0, 0], [0.05, 0], [0.3, 0], [0.35, 0], [0.9, 0], [0.95, 0], [1.0, 0]], float)
     c = 1.0 - w[:, 0]
     seg = Segment(0, "prefix", 0, 1, "a", ("a",), w, c, 0)
-    thin = tasks.thin_waypoints(seg, 0.25)
+    thin = pieces.thin_waypoints(seg, 0.25)
     assert thin.waypoints[:, 0].tolist() == [0, 0.3, 1.0]      # 0.9 is too close to the end
     assert thin.waypoints[0].tolist() == [0, 0] and thin.waypoints[-1].tolist() == [1.0, 0]
     kept = [list(w[:, 0]).index(x) for x in thin.waypoints[:, 0]]
     assert np.array_equal(thin.cost_to_go, c[kept])
     steps = np.linalg.norm(np.diff(thin.waypoints, axis=0), axis=1)
     assert np.all(steps[:-1] >= 0.25)
-    assert tasks.thin_waypoints(seg, 0) is seg
+    assert pieces.thin_waypoints(seg, 0) is seg
 
 
 def test_goal_needs_the_label_of_the_transition(tiny, tmp_path):
     _, spec, plan = tiny
     seg = next(s for s in plan.segments if s.goal == "a")
-    test = tasks.segment_goal_test(plan, seg, labeler_from_spec(spec))
+    test = pieces.segment_goal_test(plan, seg, labeler_from_spec(spec))
     assert test(np.array([2.6, 1.0]))          # inside a
     assert not test(np.array([1.0, 1.0]))      # outside: the transition would cost a violation
 
@@ -420,8 +420,14 @@ def test_numpy_actor_is_the_deterministic_sb3_policy():
 # ----------------------------------------------------------------------------- train -> chain -> monitor
 
 def test_pool_trains_every_segment_and_writes_its_files(trained):
+    """The local pool trains the plan's pieces as two groups (one per worker) of batched SAC."""
+    from mvltl.training.pool import groups
+
     out, manifest = trained
     assert [r["status"] for r in manifest["results"]] == ["ok"] * len(manifest["jobs"])
+    assert manifest["trainer"] == "batched" and {r["trainer"] for r in manifest["results"]} == {"batched"}
+    jobs = [tasks.SegmentJob(**e["job"]) for e in manifest["jobs"]]
+    assert groups(jobs, 2) == [list(range(0, len(jobs), 2)), list(range(1, len(jobs), 2))]
     for r in manifest["results"]:
         folder = Path(r["out_dir"])
         for name in ("log.csv", "curve.png", "model.zip", "checkpoint.json", "result.json"):
@@ -515,7 +521,7 @@ def test_a_moved_training_folder_still_loads(trained, tmp_path):
 def test_retraining_some_segments_keeps_the_others(trained, tmp_path):
     import shutil
 
-    from mvltl.cli_learning import train_plan
+    from mvltl.training import train_plan
 
     out, manifest = trained
     copy = tmp_path / "copy"
@@ -552,7 +558,8 @@ def test_cli_reports_bad_input(tmp_path, capsys):
     assert "train.json" in capsys.readouterr().err
 
 
-def test_ray_backend_trains_loadable_models(tiny, tmp_path):
+def test_ray_backend_trains_a_group_into_loadable_models(tiny, tmp_path):
+    """One Ray task trains a group of two pieces (one worker)."""
     pytest.importorskip("ray")   # part of the rl extra that make test installs
     import ray
     from stable_baselines3 import SAC
@@ -561,54 +568,68 @@ def test_ray_backend_trains_loadable_models(tiny, tmp_path):
 
     _, spec, plan = tiny
     jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(**TINY_CONFIG), str(tmp_path))[:2]
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False)
     try:
-        results = train_jobs(jobs, backend="ray", progress=False)
+        results = train_jobs(jobs, backend="ray", workers=1, progress=False)
     finally:
         ray.shutdown()
-    assert [r["status"] for r in results] == ["ok", "ok"]
+    assert [r["status"] for r in results] == ["ok", "ok"] and {r["trainer"] for r in results} == {"batched"}
     for r in results:
         model = SAC.load(r["model"], device="cpu")
         assert model.observation_space.shape[0] > 0
 
 
-def test_failing_segment_does_not_take_the_others_down(tiny, tmp_path):
+@pytest.mark.parametrize("trainer", ["batched", "sb3"])
+def test_failing_segment_does_not_take_the_others_down(tiny, tmp_path, trainer):
+    """A bad job fails alone: in its batched group (one worker) or as its own SB3 job."""
     from mvltl.training.pool import train_jobs
 
     _, spec, plan = tiny
     jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(**dict(TINY_CONFIG, steps=600)), str(tmp_path))[:2]
     jobs[0].config = dict(jobs[0].config, buffer_size=-5)      # rejected by TrainConfig in the worker
-    results = train_jobs(jobs, workers=2, progress=False)
+    results = train_jobs(jobs, workers=1, progress=False, trainer=trainer)
     assert results[0]["status"] == "failed" and "buffer_size" in results[0]["error"]
-    assert results[1]["status"] == "ok"
+    assert results[1]["status"] == "ok" and results[1]["trainer"] == trainer
+    assert json.loads((Path(jobs[0].out_dir) / "result.json").read_text())["status"] == "failed"
 
 
-def test_an_attempt_without_success_restarts_with_a_new_seed(tiny, tmp_path, monkeypatch):
+def _train_one(job, trainer, resume=False):
+    from mvltl.training import group, worker
+
+    if trainer == "sb3":
+        return worker.train_segment(job, resume=resume)
+    (result,) = group.train_group([job], resume=resume)
+    return result
+
+
+@pytest.mark.parametrize("trainer", ["batched", "sb3"])
+def test_an_attempt_without_success_restarts_with_a_new_seed(tiny, tmp_path, monkeypatch, trainer):
     from mvltl.training import worker
 
     _, spec, plan = tiny
     calls = []
 
     def never(model, env, episodes, seed=worker.EVAL_SEED):      # every evaluation fails
-        calls.append(model.num_timesteps)
+        calls.append(episodes)
         return dict(success=0.0, mean_return=0.0, collisions=0)
 
     monkeypatch.setattr(worker, "evaluate_policy", never)
     cfg = TrainConfig(**dict(TINY_CONFIG, steps=600, eval_every=300, checkpoint_every=300,
                              restart_after=300, attempts=2))
     job = tasks.jobs_for_plan(plan, spec, "car", "tube", cfg, str(tmp_path))[0]
-    result = worker.train_segment(job)
+    result = _train_one(job, trainer)
     assert result["status"] == "ok", result.get("traceback")
     assert result["attempt"] == 1 and len(result["earlier_attempts"]) == 1
     first = result["earlier_attempts"][0]
     assert first["steps"] == 300 and first["seed"] == job.seed and result["seed"] != job.seed
     assert result["steps"] == 600 and result["total_steps"] == 900
-    assert calls == [300, 300, 600]      # the restarted attempt is not restarted again (attempts=2)
+    assert len(calls) == 3       # 300 (then the restart), 300, 600: the restarted attempt is not restarted again
     with open(Path(job.out_dir) / "log.csv") as f:
         assert [int(r["steps"]) for r in csv.DictReader(f)] == [300, 600]
 
 
-def test_a_job_that_stopped_early_stays_stopped_on_resume(tiny, tmp_path, monkeypatch):
+@pytest.mark.parametrize("trainer", ["batched", "sb3"])
+def test_a_job_that_stopped_early_stays_stopped_on_resume(tiny, tmp_path, monkeypatch, trainer):
     from mvltl.training import worker
 
     _, spec, plan = tiny
@@ -616,10 +637,10 @@ def test_a_job_that_stopped_early_stays_stopped_on_resume(tiny, tmp_path, monkey
                         lambda model, env, episodes, seed=worker.EVAL_SEED: dict(success=1.0, mean_return=1.0, collisions=0))
     cfg = TrainConfig(**dict(TINY_CONFIG, steps=1200, eval_every=300, checkpoint_every=600, target_success=1.0))
     job = tasks.jobs_for_plan(plan, spec, "car", "tube", cfg, str(tmp_path))[0]
-    first = worker.train_segment(job)
+    first = _train_one(job, trainer)
     assert first["status"] == "ok" and first["steps"] == 300          # stopped at the first evaluation
     for _ in range(2):                                                 # and stays stopped, resume after resume
-        again = worker.train_segment(job, resume=True)
+        again = _train_one(job, trainer, resume=True)
         assert again["status"] == "ok", again.get("traceback")
         assert again["steps"] == 300 and again["resumed_from"] == 300
 
@@ -640,8 +661,9 @@ def test_atomic_write_leaves_the_old_file_on_error(tmp_path):
 
 
 def test_killed_run_resumes_from_its_checkpoint(tiny, tmp_path):
-    """Kill the CLI and its worker between two checkpoints: the resumed run continues from the
-    last one (losing at most checkpoint_every steps) and its log has no gaps or repeats."""
+    """Kill the CLI and its worker (one batched group of two pieces) between two checkpoints:
+    each resumed piece continues from its last checkpoint (losing at most checkpoint_every
+    steps) and its log has no gaps or repeats."""
     spec_file, _, plan = tiny
     plan_file = tmp_path / "plan.json"
     plan.save(plan_file)
@@ -649,39 +671,106 @@ def test_killed_run_resumes_from_its_checkpoint(tiny, tmp_path):
     cfg.write_text(json.dumps(dict(TINY_CONFIG, steps=4000, eval_every=250, checkpoint_every=500)))
     out = tmp_path / "train"
     cmd = [sys.executable, "-m", "mvltl", "train", str(plan_file), str(spec_file), "--robot", "car",
-           "--segments", "0", "--config", str(cfg), "--out", str(out), "--quiet", "--workers", "1"]
+           "--segments", "0,1", "--config", str(cfg), "--out", str(out), "--quiet", "--workers", "1"]
     env = dict(os.environ, OMP_NUM_THREADS="1")
     proc = subprocess.Popen(cmd, env=env, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 300
     killed_at = None
-    while time.time() < deadline and proc.poll() is None:
-        folder = next(out.glob("segment_00*"), None) if out.exists() else None
+
+    def checkpoints():
         try:
-            rec = checkpoint.load_checkpoint(folder) if folder else None
-        except ValueError:          # caught between the worker's writes: look again
-            rec = None
+            return [checkpoint.load_checkpoint(f) for f in sorted(out.glob("segment_0[01]*"))]
+        except ValueError:          # caught between a worker's writes: look again
+            return []
+
+    while time.time() < deadline and proc.poll() is None:
+        recs = checkpoints()
+        folder = next(out.glob("segment_00*"), None) if out.exists() else None
         log = folder / "log.csv" if folder else None
         logged = len(log.read_text().splitlines()) - 1 if log and log.exists() else 0
-        # After the checkpoint at >= 1000 steps, and after an evaluation the resume must drop.
-        if rec and rec["steps"] >= 1000 and logged * 250 > rec["steps"]:
+        # After the checkpoints at >= 1000 steps, and after an evaluation the resume must drop.
+        if len(recs) == 2 and all(r and r["steps"] >= 1000 for r in recs) and logged * 250 > recs[0]["steps"]:
             os.killpg(proc.pid, signal.SIGKILL)       # the CLI and its worker, mid-run
-            killed_at = rec["steps"]
             break
         time.sleep(0.05)
     proc.wait(timeout=60)
-    assert killed_at is not None, "the run finished or never checkpointed before the kill"
-    folder = next(out.glob("segment_00*"))
-    assert not (folder / "result.json").exists()
+    recs = checkpoints()
+    assert len(recs) == 2 and all(recs), "the run finished or never checkpointed before the kill"
+    killed_at = [r["steps"] for r in recs]
+    assert killed_at[0] >= 1000 and killed_at[0] < 4000
+    folders = sorted(out.glob("segment_0[01]*"))
+    assert not any((f / "result.json").exists() for f in folders)
     rc = subprocess.run(cmd + ["--resume"], env=env, capture_output=True, text=True, timeout=400)
     assert rc.returncode == 0, rc.stderr[-2000:]
-    result = json.loads((folder / "result.json").read_text())
-    assert result["resumed_from"] == killed_at
-    assert result["steps"] == 4000
-    with open(folder / "log.csv") as f:
-        rows = list(csv.DictReader(f))
-    assert [int(r["steps"]) for r in rows] == list(range(250, 4001, 250))     # no lost or repeated rows
-    episodes = [int(r["episodes"]) for r in rows]
-    assert episodes == sorted(episodes) and episodes[-1] > 0
+    for folder, at in zip(folders, killed_at):
+        result = json.loads((folder / "result.json").read_text())
+        assert result["resumed_from"] == at and result["trainer"] == "batched"
+        assert result["steps"] == 4000
+        with open(folder / "log.csv") as f:
+            rows = list(csv.DictReader(f))
+        assert [int(r["steps"]) for r in rows] == list(range(250, 4001, 250))     # no lost or repeated rows
+        episodes = [int(r["episodes"]) for r in rows]
+        assert episodes == sorted(episodes) and episodes[-1] > 0
+
+
+LINE_SPEC = """
+dimension: 2
+bounds: [[0, 5], [0, 3]]
+robot: {radius: 0.2}
+start: [0.6, 1.5]
+obstacle_label: o
+obstacles: []
+regions:
+  a: {type: sphere, center: [4.2, 1.5], radius: 0.4}
+task: "F a"
+planner: {step: 0.5, iterations: 800, seed: 0}
+"""
+
+
+def test_three_pieces_train_to_success_together_into_sb3_models(tmp_path):
+    """K = 3 pieces (a 4 m path cut in three) in one batched group reach success within 3000
+    steps each, and every model.zip is an SB3 SAC whose own predict() scores what the trainer's
+    evaluation scored."""
+    from stable_baselines3 import SAC
+
+    from mvltl.training import group, worker
+
+    (tmp_path / "line.yaml").write_text(LINE_SPEC)
+    spec = mvltl.load_spec(tmp_path / "line.yaml")
+    plan = mvltl.plan(spec, seed=0)
+    cfg = TrainConfig(steps=3000, learning_starts=300, eval_every=500, eval_episodes=5, checkpoint_every=1500,
+                      batch_size=64, net=[32, 32], target_success=1.0, restart_after=0, split_length=1.3)
+    jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", cfg, str(tmp_path / "out"), segments=[0])
+    assert [j.name for j in jobs] == ["segment_00_0", "segment_00_1", "segment_00_2"]
+    results = group.train_group(jobs)
+    assert [r["status"] for r in results] == ["ok"] * 3, [r.get("error") for r in results]
+    for job, r in zip(jobs, results):
+        assert r["best_success"] >= 0.8 and r["steps"] <= 3000, r
+        model = SAC.load(r["model"], device="cpu")
+        assert model.policy.actor.latent_pi[0].out_features == 32
+        env = tasks.make_eval_env(job)
+        try:
+            assert worker.evaluate_policy(model, env, cfg.eval_episodes)["success"] == r["best_success"]
+        finally:
+            env.close()
+    assert sum(r["best_success"] == 1.0 for r in results) >= 2
+
+
+def test_progress_bars_show_each_pieces_own_rate(tmp_path):
+    from mvltl.training.pool import _Bars
+
+    jobs = [tasks.SegmentJob(spec_json="{}", plan_json="{}", index=i, robot="car", reward="tube",
+                             config=TrainConfig(steps=3000).to_dict(), out_dir=str(tmp_path / f"p{i}"))
+            for i in range(2)]
+    (tmp_path / "p0").mkdir()
+    (tmp_path / "p0" / "progress.json").write_text(json.dumps(dict(steps=1500, total=3000, success=0.5, wall_s=10.0)))
+    bars = _Bars(jobs, show=True)
+    try:
+        bars.update()
+        started, waiting = (b.format_dict for b in bars.bars)
+        assert started["n"] == 1500 and 9.5 < started["elapsed"] < 11 and waiting["n"] == 0 and waiting["elapsed"] < 1
+    finally:
+        bars.close()
 
 
 def test_demo_runs_the_whole_pipeline(tiny, tmp_path, capsys):
@@ -782,7 +871,7 @@ def test_finetune_trains_the_pieces_that_failed_from_their_handovers(trained, tm
 
     monkeypatch.setattr(handovers, "record_handovers", patched)
     new = tmp_path / "ft"
-    manifest = handovers.finetune(out, new, episodes=2, steps=600, workers=1, progress=False)
+    manifest = handovers.finetune(policy, out, new, episodes=2, steps=600, workers=1, progress=False)
     summary = {p["name"]: p for p in json.loads((new / handovers.HANDOVERS).read_text())["pieces"]}
     tuned = [j for j in manifest["jobs"] if j["job"]["init_model"]]
     assert [tuple((j["job"]["index"], j["job"]["piece"])) for j in tuned] == [victim]
@@ -799,5 +888,5 @@ def test_finetune_trains_the_pieces_that_failed_from_their_handovers(trained, tm
     result = evaluate_chain(ChainedPolicy.load(new), 1, progress=False)
     assert result["episodes"] == 1
     with pytest.raises(ValueError, match="folder of their own"):
-        handovers.finetune(out, out, episodes=1)
+        handovers.finetune(policy, out, out, episodes=1)
 

@@ -16,9 +16,8 @@ one segment) at equal total environment steps for every method.
 from __future__ import annotations
 
 import json
-import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
@@ -113,7 +112,7 @@ class Run:
 
     def _pieces(self, root: Path) -> int:
         from mvltl.training.config import TrainConfig
-        from mvltl.training.tasks import chain_units
+        from mvltl.pieces import chain_units
 
         return len(chain_units(plan_world(self.scenario, self.world, root), TrainConfig().split_length))
 
@@ -142,33 +141,26 @@ class Run:
         return m
 
 
-def train_runs(runs: Sequence[Run], root: Path, workers: int = 2, progress: bool = True) -> list[dict]:
-    """Train every run not finished yet, all their jobs in one pool (``workers`` at a time);
-    returns each run's manifest (``train.json`` content), in order. A failed job fails the
-    experiment with its error (rerunning the command resumes the unfinished jobs)."""
-    from mvltl.training.manifest import write_manifest
-    from mvltl.training.pool import train_jobs
+def train_runs(runs: Sequence[Run], root: Path, workers: int = 2, progress: bool = True,
+               trainer: str = "batched") -> list[dict]:
+    """Train every run not finished yet, all their jobs in one pool (``workers`` at a time;
+    ``mvltl.training.train_plans``); returns each run's manifest (``train.json`` content), in
+    order. A failed job fails the experiment with its error (rerunning the command resumes the
+    unfinished jobs)."""
+    from mvltl.training.config import TrainConfig
+    from mvltl.training.plans import PlanTraining, train_plans
 
-    todo, all_jobs = [], []
+    requests = []
     for run in runs:
         if run.manifest(root) is None:
-            plan, _spec, jobs = run.jobs(root)
-            todo.append((run, plan, jobs))
-            all_jobs.extend(jobs)
-    if all_jobs:
-        t0 = time.monotonic()
-        results = train_jobs(all_jobs, workers=workers, resume=True, progress=progress)
-        by_dir = {r["out_dir"]: r for r in results}
-        failed = [r for r in results if r.get("status") != "ok"]
-        for run, plan, jobs in todo:
-            out = run.folder(root)
-            plan.save(out / "plan.json")
-            write_manifest(out, [dict(job=asdict(j)) for j in jobs],
-                           [by_dir.get(j.out_dir, dict(status="failed", error="no result")) for j in jobs],
-                           robot=run.scenario.robot, reward=run.reward, laps=1, backend="process", workers=workers,
-                           wall_s=time.monotonic() - t0, config=jobs[0].config,
-                           experiment=dict(scenario=run.scenario.name, world=run.world, method=run.method,
-                                           seed=run.seed, steps=run.steps))
+            plan, spec, jobs = run.jobs(root)
+            requests.append(PlanTraining(plan, spec, run.scenario.robot, run.reward, TrainConfig.from_dict(jobs[0].config),
+                                         run.folder(root), laps=1, jobs=jobs,
+                                         extra=dict(experiment=dict(scenario=run.scenario.name, world=run.world,
+                                                                    method=run.method, seed=run.seed, steps=run.steps))))
+    if requests:
+        manifests = train_plans(requests, workers=workers, resume=True, progress=progress, trainer=trainer)
+        failed = [r for m in manifests for r in m["results"] if r.get("status") != "ok"]
         if failed:
             raise RuntimeError(f"{len(failed)} training job(s) failed, e.g. {failed[0].get('name')}: "
                                f"{failed[0].get('error')} (rerun the experiment to resume)")

@@ -42,12 +42,12 @@ class TrainConfig:
     next that many targets of its reward (the waypoints ahead of its best ball; NED: the goal)
     relative to the robot (docs/envs.md); 0 for the paper's bare observation.
     ``split_length``: segments longer than this (m) are trained as pieces of about this length
-    (0: the paper's decomposition only, see tasks.split_segment).
+    (0: the paper's decomposition only, see pieces.split_segment).
     ``min_waypoint_spacing``: waypoints closer than this (m) to the previous kept one are dropped
-    from a piece's tube (tasks.thin_waypoints; 0: keep all).
+    from a piece's tube (pieces.thin_waypoints; 0: keep all).
     ``pos_noise``: start spread (m, std) around the segment's first waypoint (None: half the goal
-    radius of the segment that hands over, see tasks.start_noises). ``heading_noise``: initial
-    heading spread (rad) around the direction the chain arrives from (tasks.arrival_headings);
+    radius of the segment that hands over, see pieces.start_noises). ``heading_noise``: initial
+    heading spread (rad) around the direction the chain arrives from (pieces.arrival_headings);
     the chain's first unit starts in every direction.
     ``handover_share``: when a job carries recorded hand-over states (``mvltl finetune``), the
     share of its training and evaluation starts drawn from them.

@@ -3,7 +3,9 @@
 A piece is trained from starts spread around its first waypoint, but in the chain it starts
 wherever the previous policy enters its goal ball, with that policy's speed and attitude. When
 those states are ones the piece rarely saw, the chain fails although every piece succeeds alone
-(the quadrotor, docs/benchmarks.md). ``finetune(train_dir, out_dir)``:
+(the quadrotor, docs/benchmarks.md). ``finetune(policy, train_dir, out_dir)`` (``policy``: the
+``mvltl.chain.ChainedPolicy`` loaded from ``train_dir``; this module does not import the chain,
+which imports the training package):
 
 1. runs the chained policy ``episodes`` times and records, per piece, the robot's full state at
    every switch to it (``SegmentEnv.handover_state``) and how that piece's run ended;
@@ -21,7 +23,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import shutil
-import time
 from collections import defaultdict
 from pathlib import Path
 
@@ -42,16 +43,17 @@ def record_handovers(policy, episodes: int, seed: int = 0, progress: bool = True
     return dict(out)
 
 
-def finetune(train_dir, out_dir, *, episodes: int = 30, steps: int = 20_000, workers: int = 2,
+def finetune(policy, train_dir, out_dir, *, episodes: int = 30, steps: int = 20_000, workers: int = 2,
              backend: str = "process", address: str | None = None, seed: int = 10_000,
-             progress: bool = True) -> dict:
+             progress: bool = True, trainer: str = "batched", slots: int | None = None) -> dict:
     """Steps 1-3 of the module doc; returns the new ``train.json`` as a dict. ``seed``: of the
-    recording episodes (distinct from evaluation seeds 0..) and added to the jobs' seeds."""
+    recording episodes (distinct from evaluation seeds 0..) and added to the jobs' seeds;
+    ``trainer`` / ``slots``: as ``pool.train_jobs``."""
     from mvltl.atomic import atomic_write_text
-    from mvltl.chain import ChainedPolicy, model_path
 
-    from .manifest import MANIFEST, write_manifest
-    from .pool import train_jobs
+    from .config import TrainConfig
+    from .manifest import MANIFEST, model_path
+    from .plans import PlanTraining, train_plans
 
     if int(episodes) < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
@@ -60,15 +62,13 @@ def finetune(train_dir, out_dir, *, episodes: int = 30, steps: int = 20_000, wor
     train_dir, out = Path(train_dir), Path(out_dir)
     if out.resolve() == train_dir.resolve():
         raise ValueError(f"{out}: the fine-tuned policies need a folder of their own (not {train_dir})")
-    policy = ChainedPolicy.load(train_dir)
     if policy.whole_task:
         raise ValueError(f"{train_dir}: a whole-task policy has no hand-overs to fine-tune on")
     old = json.loads((train_dir / MANIFEST).read_text())
     recorded = record_handovers(policy, episodes, seed, progress)
     out.mkdir(parents=True, exist_ok=True)
-    if (train_dir / "plan.json").exists():
-        shutil.copy2(train_dir / "plan.json", out / "plan.json")
-    jobs, to_train, summary = [], [], []
+    old_results = {r.get("name"): r for r in old.get("results", []) if isinstance(r, dict)}
+    jobs, kept, summary = [], {}, []
     for job in policy.jobs:
         states = recorded.get(job.key, [])
         failures = sum(outcome != "reached" for _, outcome in states)
@@ -77,29 +77,20 @@ def finetune(train_dir, out_dir, *, episodes: int = 30, steps: int = 20_000, wor
             new = dataclasses.replace(new, config=dict(job.config, steps=int(steps)), seed=job.seed + seed,
                                       init_model=str(model_path(train_dir, job).resolve()),
                                       start_states=[state for state, _ in states])
-            to_train.append(new)
         else:  # never handed over, or always succeeded from its hand-overs: kept as it is
             Path(new.out_dir).mkdir(parents=True, exist_ok=True)
             for name in ("model.zip", "log.csv", "curve.png", "result.json"):
                 src = model_path(train_dir, job).parent / name
                 if src.exists():
                     shutil.copy2(src, Path(new.out_dir) / name)
+            kept[new.key] = dict(old_results.get(job.name, {"name": job.name, "status": "ok"}),
+                                 out_dir=new.out_dir, model=str(Path(new.out_dir) / "model.zip"))
         jobs.append(new)
         summary.append(dict(name=job.name, handovers=len(states), failures=failures, finetuned=bool(failures)))
-    t0 = time.monotonic()
-    trained = iter(train_jobs(to_train, workers=workers, backend=backend, address=address, progress=progress)
-                   if to_train else [])
-    old_results = {r.get("name"): r for r in old.get("results", []) if isinstance(r, dict)}
-    results = []
-    for job, s in zip(jobs, summary):
-        if s["finetuned"]:
-            results.append(next(trained))
-        else:
-            r = dict(old_results.get(job.name, {"name": job.name, "status": "ok"}))
-            r.update(out_dir=job.out_dir, model=str(Path(job.out_dir) / "model.zip"))
-            results.append(r)
     atomic_write_text(out / HANDOVERS, json.dumps(dict(source=str(train_dir.resolve()), episodes=episodes,
                                                        seed=seed, steps=steps, pieces=summary), indent=1) + "\n")
-    return write_manifest(out, [dict(job=dataclasses.asdict(j)) for j in jobs], results, robot=old["robot"],
-                          reward=old["reward"], laps=old.get("laps", 1), backend=backend, workers=workers,
-                          wall_s=time.monotonic() - t0, config=old.get("config", {}), finetuned_from=str(train_dir.resolve()))
+    request = PlanTraining(policy.plan, None, old["robot"], old["reward"], TrainConfig.from_dict(old.get("config", {})),
+                           out, laps=old.get("laps", 1), jobs=jobs, kept=kept,
+                           extra=dict(finetuned_from=str(train_dir.resolve())))
+    return train_plans([request], workers=workers, backend=backend, address=address, progress=progress,
+                       trainer=trainer, slots=slots)[0]

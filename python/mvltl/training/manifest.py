@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-__all__ = ["MANIFEST", "write_manifest"]
+__all__ = ["MANIFEST", "model_path", "write_manifest"]
 
 MANIFEST = "train.json"
 
@@ -22,3 +22,10 @@ def write_manifest(out_dir: str | Path, entries: list[dict], results: list[dict]
                     wall_s=round(float(wall_s), 3), config=config, jobs=entries, results=results, **extra)
     atomic_write_text(Path(out_dir) / MANIFEST, json.dumps(manifest, indent=1) + "\n")
     return manifest
+
+
+def model_path(train_dir: str | Path, job) -> Path:
+    """Where ``job``'s ``model.zip`` is: in its ``out_dir``, or next to ``train.json`` when the
+    folder was moved since training."""
+    model_file = Path(job.out_dir) / "model.zip"
+    return model_file if model_file.exists() else Path(train_dir) / Path(job.out_dir).name / "model.zip"

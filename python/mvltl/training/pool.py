@@ -1,14 +1,20 @@
 """Run training jobs in parallel: local worker processes (default) or Ray (a cluster).
 
-Local backend: one fresh process per job (``spawn``: PyBullet and torch are not fork-safe), at
-most ``workers`` at a time. A job that raises is reported by its worker (``status: failed``); a
-worker that dies outright (killed, segfault) is reported from its exit code. Either way the other
-jobs go on. Ray backend: one task per job (``num_cpus=1``) on ``ray.init(address=...)``, or a
-local Ray instance with ``workers`` CPUs; on a cluster ``out_dir`` must be a shared file system
-(models and logs are written there).
+Work units: with the ``batched`` trainer (default) the jobs are dealt into groups (``groups``:
+compatible jobs, round-robin over ``workers`` groups), and a unit is one group trained in one
+process by ``group.train_group`` (``slots`` pieces at once, default all of the group up to
+``MAX_SLOTS``); with the ``sb3`` trainer (the reference) a unit is one job, ``worker.train_segment``.
 
-Progress: each worker writes ``<out_dir>/progress.json``; the parent polls those files and
-draws one bar per job (``tqdm``), so the same code serves both backends.
+Local backend: one fresh process per unit (``spawn``: PyBullet and torch are not fork-safe), at
+most ``workers`` at a time. A job that raises is reported by its worker (``status: failed``); a
+worker that dies outright (killed, segfault) is reported from its exit code for each of its jobs
+without a result. Either way the other jobs go on. Ray backend: one task per unit
+(``num_cpus=1``) on ``ray.init(address=...)``, or a local Ray instance with ``workers`` CPUs; on
+a cluster ``out_dir`` must be a shared file system (models and logs are written there).
+
+Progress: each piece writes ``<out_dir>/progress.json`` (steps and its own wall time); the parent
+polls those files and draws one bar per job (``tqdm``) whose rate is the piece's own (steps over
+the piece's wall time, not over the run's), so the same code serves both backends.
 """
 from __future__ import annotations
 
@@ -20,12 +26,35 @@ from pathlib import Path
 from typing import Sequence
 
 from .tasks import SegmentJob
-from .worker import train_segment
 
-__all__ = ["BACKENDS", "train_jobs"]
+__all__ = ["BACKENDS", "MAX_SLOTS", "TRAINERS", "groups", "train_jobs"]
 
 BACKENDS = ("process", "ray")
+TRAINERS = ("batched", "sb3")
+#: Default cap on the pieces one batched worker trains at once (more wait for a free slot).
+MAX_SLOTS = 16
 POLL_S = 0.5
+
+
+def _group_key(job: SegmentJob) -> tuple:
+    """Jobs that can share a batched learner: same robot, reward (observation layout), lookahead,
+    net and batch size."""
+    cfg = job.config
+    return (job.robot, job.reward, job.index < 0, cfg.get("lookahead"), tuple(cfg.get("net", ())),
+            cfg.get("batch_size"))
+
+
+def groups(jobs: Sequence[SegmentJob], workers: int) -> list[list[int]]:
+    """Job indices per group: compatible jobs (``_group_key``) dealt round-robin, in chain
+    order, to at most ``workers`` groups per kind, so each worker gets a mix of the chain."""
+    by_key: dict[tuple, list[int]] = {}
+    for i, job in enumerate(jobs):
+        by_key.setdefault(_group_key(job), []).append(i)
+    out = []
+    for idx in by_key.values():
+        n = min(int(workers), len(idx))
+        out += [idx[g::n] for g in range(n)]
+    return out
 
 
 def _pin_threads() -> None:
@@ -34,9 +63,16 @@ def _pin_threads() -> None:
     os.environ.setdefault("MKL_NUM_THREADS", "1")
 
 
-def _run_in_child(job: SegmentJob, resume: bool) -> None:
+def _train_unit(jobs: list[SegmentJob], resume: bool, trainer: str, slots: int | None) -> list[dict]:
+    """One unit of work (see the module doc); returns its jobs' results."""
     _pin_threads()
-    train_segment(job, resume=resume)
+    if trainer == "sb3":
+        from .worker import train_segment
+
+        return [train_segment(job, resume=resume) for job in jobs]
+    from .group import train_group
+
+    return train_group(jobs, resume=resume, slots=slots)
 
 
 def _read_json(path: Path) -> dict | None:
@@ -63,11 +99,13 @@ class _Bars:
             return
         for job, bar in zip(self.jobs, self.bars):
             p = _read_json(Path(job.out_dir) / "progress.json")
+            # The bar's clock is the piece's own: its rate is steps over the piece's wall time.
+            bar.start_t = bar._time() - (float(p.get("wall_s", 0.0)) if p else 0.0)
             if p:
                 bar.n = int(p.get("steps", 0))
                 s = p.get("success")
                 bar.set_postfix_str("" if s is None else f"success {float(s):.0%}", refresh=False)
-                bar.refresh()
+            bar.refresh()
 
     def close(self) -> None:
         self.update()
@@ -82,29 +120,36 @@ def _fresh(job: SegmentJob, resume: bool) -> None:
         (out / name).unlink(missing_ok=True)
 
 
-def _local(jobs: Sequence[SegmentJob], workers: int, resume: bool, bars: _Bars) -> list[dict]:
+def _died(job: SegmentJob, how: str) -> dict:
+    return dict(name=job.name, index=job.index, status="failed", out_dir=job.out_dir,
+                error=f"{how}; rerun with --resume to continue from its last checkpoint")
+
+
+def _local(jobs: Sequence[SegmentJob], units: list[list[int]], workers: int, resume: bool, trainer: str,
+           slots: int | None, bars: _Bars) -> list[dict]:
     ctx = mp.get_context("spawn")
-    pending = list(range(len(jobs)))
+    pending = list(range(len(units)))
     running: dict[int, mp.Process] = {}
     results: list[dict | None] = [None] * len(jobs)
     try:
         while pending or running:
             while pending and len(running) < workers:
-                i = pending.pop(0)
-                proc = ctx.Process(target=_run_in_child, args=(jobs[i], resume), name=jobs[i].name)
+                u = pending.pop(0)
+                unit = [jobs[i] for i in units[u]]
+                proc = ctx.Process(target=_train_unit, args=(unit, resume, trainer, slots),
+                                   name="+".join(j.name for j in unit))
                 proc.start()
-                running[i] = proc
+                running[u] = proc
             time.sleep(POLL_S)
             bars.update()
-            for i, proc in list(running.items()):
+            for u, proc in list(running.items()):
                 if proc.is_alive():
                     continue
                 proc.join()
-                del running[i]
-                results[i] = _read_json(Path(jobs[i].out_dir) / "result.json") or dict(
-                    name=jobs[i].name, index=jobs[i].index, status="failed", out_dir=jobs[i].out_dir,
-                    error=f"worker process died with exit code {proc.exitcode} (killed or crashed); "
-                          f"rerun with --resume to continue from its last checkpoint")
+                del running[u]
+                for i in units[u]:
+                    results[i] = _read_json(Path(jobs[i].out_dir) / "result.json") or _died(
+                        jobs[i], f"worker process died with exit code {proc.exitcode} (killed or crashed)")
     finally:
         for proc in running.values():      # Ctrl-C: stop the workers, keep their checkpoints
             proc.terminate()
@@ -113,7 +158,8 @@ def _local(jobs: Sequence[SegmentJob], workers: int, resume: bool, bars: _Bars) 
     return [r for r in results if r is not None]
 
 
-def _ray(jobs: Sequence[SegmentJob], workers: int, resume: bool, address: str | None, bars: _Bars) -> list[dict]:
+def _ray(jobs: Sequence[SegmentJob], units: list[list[int]], workers: int, resume: bool, trainer: str,
+         slots: int | None, address: str | None, bars: _Bars) -> list[dict]:
     try:
         import ray
     except ImportError:
@@ -124,22 +170,26 @@ def _ray(jobs: Sequence[SegmentJob], workers: int, resume: bool, address: str | 
             ray.init(address=address, log_to_driver=False)
         else:
             ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
-    remote = ray.remote(num_cpus=1, max_retries=0)(_run_in_ray)
-    refs = [remote.remote(j, resume) for j in jobs]
+    remote = ray.remote(num_cpus=1, max_retries=0)(_train_unit)
+    refs = [remote.remote([jobs[i] for i in unit], resume, trainer, slots) for unit in units]
     results: list[dict | None] = [None] * len(jobs)
     try:
-        waiting = list(range(len(jobs)))
+        waiting = list(range(len(units)))
         while waiting:
-            ready, _ = ray.wait([refs[i] for i in waiting], num_returns=len(waiting), timeout=POLL_S)
+            ready, _ = ray.wait([refs[u] for u in waiting], num_returns=len(waiting), timeout=POLL_S)
             bars.update()
-            for i in list(waiting):
-                if refs[i] in ready:
-                    waiting.remove(i)
+            for u in list(waiting):
+                if refs[u] in ready:
+                    waiting.remove(u)
                     try:
-                        results[i] = ray.get(refs[i])
-                    except Exception as e:  # noqa: BLE001 - a dead worker is one failed job
-                        results[i] = dict(name=jobs[i].name, index=jobs[i].index, status="failed",
-                                          out_dir=jobs[i].out_dir, error=f"ray task failed: {e}")
+                        by_dir = {r["out_dir"]: r for r in ray.get(refs[u])}
+                    except Exception as e:  # noqa: BLE001 - a dead worker fails its unit's jobs
+                        by_dir = {}
+                        error = f"ray task failed: {e}"
+                    else:
+                        error = "the ray task returned no result for it"
+                    for i in units[u]:
+                        results[i] = by_dir.get(jobs[i].out_dir) or _died(jobs[i], error)
     except BaseException:
         for r in refs:          # Ctrl-C or an error here: do not leave the tasks running
             ray.cancel(r, force=True)
@@ -150,26 +200,31 @@ def _ray(jobs: Sequence[SegmentJob], workers: int, resume: bool, address: str | 
     return [r for r in results if r is not None]
 
 
-def _run_in_ray(job: SegmentJob, resume: bool) -> dict:
-    _pin_threads()
-    return train_segment(job, resume=resume)
-
-
 def train_jobs(jobs: Sequence[SegmentJob], *, workers: int = 2, backend: str = "process",
-               address: str | None = None, resume: bool = False, progress: bool = True) -> list[dict]:
-    """Train ``jobs`` in parallel; returns their result records in job order (see worker.py)."""
+               address: str | None = None, resume: bool = False, progress: bool = True,
+               trainer: str = "batched", slots: int | None = None) -> list[dict]:
+    """Train ``jobs`` in parallel; returns their result records in job order (see worker.py).
+    ``trainer``: "batched" (groups of pieces in lockstep, ``group.py``) or "sb3" (one SB3 SAC
+    per job, the reference); ``slots``: pieces one batched worker trains at once (default: its
+    whole group, at most ``MAX_SLOTS``)."""
     if backend not in BACKENDS:
         raise ValueError(f"unknown backend {backend!r} (expected one of {', '.join(BACKENDS)})")
+    if trainer not in TRAINERS:
+        raise ValueError(f"unknown trainer {trainer!r} (expected one of {', '.join(TRAINERS)})")
+    if slots is not None and int(slots) < 1:
+        raise ValueError(f"slots must be >= 1, got {slots}")
     if int(workers) < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     if address and backend != "ray":
         raise ValueError("--address is for the ray backend")
     for job in jobs:
         _fresh(job, resume)
+    units = [[i] for i in range(len(jobs))] if trainer == "sb3" else groups(jobs, int(workers))
+    slots = MAX_SLOTS if slots is None and trainer == "batched" else slots
     bars = _Bars(jobs, progress)
     try:
         if backend == "ray":
-            return _ray(jobs, int(workers), resume, address, bars)
-        return _local(jobs, int(workers), resume, bars)
+            return _ray(jobs, units, int(workers), resume, trainer, slots, address, bars)
+        return _local(jobs, units, int(workers), resume, trainer, slots, bars)
     finally:
         bars.close()

@@ -142,6 +142,105 @@ def _sac_class(noise: float):
     return WarmupPriorSAC
 
 
+class PieceRun:
+    """The bookkeeping of one attempt of one piece, shared by both trainers (this module's SB3
+    path and ``group.py``'s batched one): the log rows, the best evaluation (``model.zip``),
+    progress, snapshots, the restart rule, the wall clock and the final result record.
+
+    ``record``: the checkpoint record to resume from (rows after its step are dropped), or None
+    for a fresh attempt (the folder's stale log, model, checkpoint and snapshots are removed).
+    """
+
+    def __init__(self, job: SegmentJob, out: Path, record: dict | None, attempt: int, earlier: list):
+        self.job, self.out, self.cfg = job, out, job.train_config
+        self.attempt, self.earlier = attempt, earlier
+        self.seed = job.seed + RESTART_SEED_STEP * attempt
+        self.log_path = out / "log.csv"
+        if record is not None:
+            self.rows = _read_log(self.log_path, record["steps"])
+            self.best = float(record.get("best_success", -1.0))
+            self.wall_before = float(record.get("wall_s", 0.0))
+            self.stopped = bool(record.get("stopped"))
+        else:
+            for stale in list(out.glob("ckpt_*")) + list(out.glob(".*.tmp")) + list(out.glob("snapshots/*")) + [
+                    out / "checkpoint.json", self.log_path, out / "model.zip"]:
+                stale.unlink(missing_ok=True)
+            self.rows, self.best, self.wall_before, self.stopped = [], -1.0, 0.0, False
+        self.resumed = record is not None
+        self.saved_at = -1
+        self.clock0 = time.monotonic()
+
+    def wall(self) -> float:
+        return self.wall_before + time.monotonic() - self.clock0
+
+    def last_success(self):
+        return self.rows[-1]["eval_success"] if self.rows else None
+
+    def progress(self, steps: int) -> None:
+        """``progress.json``: the parent's bars show each piece's own rate from its ``wall_s``."""
+        atomic_write_text(self.out / "progress.json", json.dumps(
+            dict(steps=steps, total=self.cfg.steps, success=self.last_success(), wall_s=self.wall())) + "\n")
+
+    def evaluated(self, steps: int, episodes: int, train_return, ev: dict, save_model) -> float:
+        """Log one evaluation; ``save_model(path)`` writes the policy when it is the best so far
+        (ties: the later one). Marks the run stopped at ``target_success``."""
+        self.rows.append(dict(steps=steps, wall_s=round(self.wall(), 3), episodes=episodes,
+                              train_return=train_return, eval_success=ev["success"],
+                              eval_return=round(ev["mean_return"], 6), eval_collisions=ev["collisions"]))
+        _write_log(self.log_path, self.rows)
+        if ev["success"] >= self.best:
+            self.best = ev["success"]
+            atomic_write(self.out / "model.zip", save_model)
+        if self.cfg.target_success is not None and ev["success"] >= self.cfg.target_success:
+            self.stopped = True
+        return ev["success"]
+
+    def eval_due(self, steps: int) -> bool:
+        return steps % self.cfg.eval_every == 0 or steps == self.cfg.steps
+
+    def snapshot_path(self, steps: int, final: bool = False) -> Path | None:
+        """Where the snapshot at ``steps`` goes when one is due (None: not due); the final
+        policy always gets one (when snapshots are on)."""
+        if not self.cfg.snapshot_every or not (steps % self.cfg.snapshot_every == 0 or self.stopped or final):
+            return None
+        path = self.out / "snapshots" / f"model_{steps}.zip"
+        path.parent.mkdir(exist_ok=True)
+        return path
+
+    def restart_due(self, steps: int) -> bool:
+        """No successful evaluation after ``restart_after`` steps, and attempts left."""
+        cfg = self.cfg
+        return bool(cfg.restart_after and steps == cfg.restart_after and self.best <= 0
+                    and self.attempt + 1 < cfg.attempts)
+
+    def checkpoint_due(self, steps: int) -> bool:
+        return steps % self.cfg.checkpoint_every == 0 or self.stopped
+
+    def checkpoint_state(self) -> dict:
+        return dict(best_success=self.best, wall_s=self.wall(), stopped=self.stopped, attempt=self.attempt,
+                    earlier_attempts=self.earlier)
+
+    def restart_summary(self, steps: int) -> dict:
+        return dict(attempt=self.attempt, seed=self.seed, steps=int(steps), wall_s=round(self.wall(), 3),
+                    best_success=self.best)
+
+    def result(self, steps: int, start_steps: int, **extra: Any) -> dict:
+        """The curve and the ``ok`` result record, after the final evaluation and checkpoint."""
+        from mvltl.plotting import plot_learning_curve
+
+        job, rows = self.job, self.rows
+        plot_learning_curve(self.log_path, self.out / "curve.png", title=f"{job.name} ({job.robot}, {job.reward})")
+        steps_to_90 = next((int(r["steps"]) for r in rows if float(r["eval_success"]) >= 0.9), None)
+        wall_to_90 = next((float(r["wall_s"]) for r in rows if float(r["eval_success"]) >= 0.9), None)
+        return _result(job, status="ok", steps=int(steps), resumed_from=start_steps if self.resumed else None,
+                       attempt=self.attempt, seed=self.seed, earlier_attempts=self.earlier,
+                       total_steps=int(steps) + sum(int(e["steps"]) for e in self.earlier),
+                       wall_s=round(self.wall(), 3), best_success=self.best,
+                       final_success=float(rows[-1]["eval_success"]), steps_to_90=steps_to_90,
+                       wall_to_90=wall_to_90, model=str(self.out / "model.zip"), log=str(self.log_path),
+                       curve=str(self.out / "curve.png"), **extra)
+
+
 def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earlier: list):
     """One SAC run; returns (result, None), or (None, summary) when it gives up for a restart."""
     import torch
@@ -153,113 +252,69 @@ def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earl
     torch.set_num_threads(cfg.torch_threads)
     env = Monitor(make_training_env(job))
     eval_env = make_eval_env(job)
-    log_path = out / "log.csv"
-    seed = job.seed + RESTART_SEED_STEP * attempt
+    run = PieceRun(job, out, record, attempt, earlier)
+    seed = run.seed
 
     if record is not None:
+        if record.get("trainer", "sb3") != "sb3":
+            raise ValueError(f"{out}: the checkpoint was written by the {record['trainer']} trainer; "
+                             f"resume with --trainer {record['trainer']}")
         model = SAC.load(record["model"], env=env, device="cpu")
         model.load_replay_buffer(record["replay"])
-        rows = _read_log(log_path, record["steps"])
-        best = float(record.get("best_success", -1.0))
-        wall_before = float(record.get("wall_s", 0.0))
+    elif job.init_model:  # fine-tuning: the trained policy, an empty buffer, steps from 0
+        model = SAC.load(job.init_model, env=env, device="cpu")
+        model.set_random_seed(seed)
+        model.num_timesteps, model._episode_num = 0, 0
     else:
-        for stale in list(out.glob("ckpt_*")) + list(out.glob(".*.tmp")) + list(out.glob("snapshots/*")) + [
-                out / "checkpoint.json", log_path, out / "model.zip"]:
-            stale.unlink(missing_ok=True)
-        if job.init_model:  # fine-tuning: the trained policy, an empty buffer, steps from 0
-            model = SAC.load(job.init_model, env=env, device="cpu")
-            model.set_random_seed(seed)
-            model.num_timesteps, model._episode_num = 0, 0
-        else:
-            model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **cfg.sac_kwargs())
-        rows, best, wall_before = [], -1.0, 0.0
+        model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **cfg.sac_kwargs())
     start_steps = int(model.num_timesteps)
-    clock0 = time.monotonic()
-
-    def wall() -> float:
-        return wall_before + time.monotonic() - clock0
-
-    def progress(steps: int, success: float | None) -> None:
-        atomic_write_text(out / "progress.json", json.dumps(
-            dict(steps=steps, total=cfg.steps, success=success, wall_s=wall())) + "\n")
-
-    state = dict(best=best, stopped=bool(record and record.get("stopped")), saved_at=-1, restart=False)
+    state = dict(restart=False)
 
     def evaluate_and_log(model_now, train_return) -> float:
-        """One evaluation: a log row, and the model kept when it is the best so far."""
         ev = evaluate_policy(model_now, eval_env, cfg.eval_episodes)
-        rows.append(dict(steps=model_now.num_timesteps, wall_s=round(wall(), 3), episodes=model_now._episode_num,
-                         train_return=train_return, eval_success=ev["success"],
-                         eval_return=round(ev["mean_return"], 6), eval_collisions=ev["collisions"]))
-        _write_log(log_path, rows)
-        if ev["success"] >= state["best"]:
-            state["best"] = ev["success"]
-            atomic_write(out / "model.zip", lambda tmp: save_model(model_now, tmp))
-        return ev["success"]
+        return run.evaluated(model_now.num_timesteps, model_now._episode_num, train_return, ev,
+                             lambda tmp: save_model(model_now, tmp))
 
     def checkpoint_now(model_now) -> None:
-        save_checkpoint(out, model_now, dict(best_success=state["best"], wall_s=wall(), stopped=state["stopped"],
-                                             attempt=attempt, earlier_attempts=earlier))
-        state["saved_at"] = model_now.num_timesteps
-
-    def snapshot(model_now) -> None:
-        path = out / "snapshots" / f"model_{model_now.num_timesteps}.zip"
-        path.parent.mkdir(exist_ok=True)
-        atomic_write(path, lambda tmp: save_model(model_now, tmp))
+        save_checkpoint(out, model_now, dict(run.checkpoint_state(), trainer="sb3"))
+        run.saved_at = model_now.num_timesteps
 
     class Hooks(BaseCallback):
         """Evaluations, checkpoints, progress and the early stop, by step count."""
 
         def _on_step(self) -> bool:
             n = self.model.num_timesteps
-            if n % cfg.eval_every == 0 or n == cfg.steps:
+            if run.eval_due(n):
                 recent = [e["r"] for e in list(self.model.ep_info_buffer)[-20:]]
-                success = evaluate_and_log(self.model, round(float(np.mean(recent)), 6) if recent else "")
-                if cfg.target_success is not None and success >= cfg.target_success:
-                    state["stopped"] = True
-            if cfg.snapshot_every and (n % cfg.snapshot_every == 0 or state["stopped"]):
-                snapshot(self.model)
-            if (cfg.restart_after and n == cfg.restart_after and state["best"] <= 0
-                    and attempt + 1 < cfg.attempts):
+                evaluate_and_log(self.model, round(float(np.mean(recent)), 6) if recent else "")
+            snap = run.snapshot_path(n)
+            if snap is not None:
+                atomic_write(snap, lambda tmp: save_model(self.model, tmp))
+            if run.restart_due(n):
                 state["restart"] = True
                 return False
-            if n % cfg.checkpoint_every == 0 or state["stopped"]:
+            if run.checkpoint_due(n):
                 checkpoint_now(self.model)
-            if n % PROGRESS_EVERY == 0 or state["stopped"]:
-                progress(n, rows[-1]["eval_success"] if rows else None)
-            return not state["stopped"]
+            if n % PROGRESS_EVERY == 0 or run.stopped:
+                run.progress(n)
+            return not run.stopped
 
     remaining = cfg.steps - start_steps
-    if remaining > 0 and not state["stopped"]:
-        progress(start_steps, rows[-1]["eval_success"] if rows else None)
+    if remaining > 0 and not run.stopped:
+        run.progress(start_steps)
         model.learn(remaining, callback=Hooks(), reset_num_timesteps=False, progress_bar=False)
     if state["restart"]:
         env.close()
         eval_env.close()
-        return None, dict(attempt=attempt, seed=seed, steps=int(model.num_timesteps), wall_s=round(wall(), 3),
-                          best_success=state["best"])
-    if not rows or int(rows[-1]["steps"]) != model.num_timesteps:   # always end with an evaluation
+        return None, run.restart_summary(model.num_timesteps)
+    if not run.rows or int(run.rows[-1]["steps"]) != model.num_timesteps:   # always end with an evaluation
         evaluate_and_log(model, "")
-    if state["saved_at"] != model.num_timesteps:
+    if run.saved_at != model.num_timesteps:
         checkpoint_now(model)
-    if cfg.snapshot_every and not (out / "snapshots" / f"model_{model.num_timesteps}.zip").exists():
-        snapshot(model)
-    progress(int(model.num_timesteps), rows[-1]["eval_success"])
+    snap = run.snapshot_path(model.num_timesteps, final=True)
+    if snap is not None and not snap.exists():
+        atomic_write(snap, lambda tmp: save_model(model, tmp))
+    run.progress(int(model.num_timesteps))
     env.close()
     eval_env.close()
-
-    from mvltl.plotting import plot_learning_curve
-
-    plot_learning_curve(log_path, out / "curve.png", title=f"{job.name} ({job.robot}, {job.reward})")
-    steps_to_90 = next((int(r["steps"]) for r in rows if float(r["eval_success"]) >= 0.9), None)
-    wall_to_90 = next((float(r["wall_s"]) for r in rows if float(r["eval_success"]) >= 0.9), None)
-    result = _result(job, status="ok", steps=int(model.num_timesteps), resumed_from=start_steps if record else None,
-                    attempt=attempt, seed=seed, earlier_attempts=earlier,
-                    total_steps=int(model.num_timesteps) + sum(int(e["steps"]) for e in earlier),
-                    wall_s=round(wall(), 3), best_success=state["best"],
-                    final_success=float(rows[-1]["eval_success"]), steps_to_90=steps_to_90,
-                    wall_to_90=wall_to_90, model=str(out / "model.zip"), log=str(log_path),
-                    curve=str(out / "curve.png"))
-    return result, None
-
-
+    return run.result(model.num_timesteps, start_steps, trainer="sb3"), None

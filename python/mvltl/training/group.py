@@ -1,0 +1,340 @@
+"""Train a group of pieces in one process, in lockstep, with the batched SAC (``batched.py``).
+
+``train_group(jobs, resume, slots)`` keeps up to ``slots`` pieces training at once (default: all
+of the group). Every step, one batched actor forward gives the actions of all slots (a slot in
+its warm-up acts with the warm-up prior instead), each slot's env steps (a vector env over the
+pieces' own envs: each its start distribution, reward, step limit), the transitions go to one
+preallocated replay tensor, and one batched SAC update runs for every slot past its warm-up
+(``utd`` / ``train_freq`` as SB3's ``gradient_steps`` / ``train_freq``, per slot). Per piece it
+is the SB3 path's run (``worker.py``): the same evaluations, log, ``model.zip`` (an SB3 ``SAC``
+file), snapshots, early stop at ``target_success``, restarts with a new seed after
+``restart_after`` steps without success, checkpoints and ``result.json``. A piece that finishes
+frees its slot, and the next piece of the group takes it.
+
+A checkpoint of a piece is ``ckpt_<steps>_state.pt``: its slot's weights, target weights, Adam
+states, entropy coefficient, replay contents, random generators and counters. ``resume=True``
+continues every piece from its own checkpoint (the episode in progress then is lost, as in the
+SB3 path). One piece failing (a bad config, an env error) does not stop the others; its
+``result.json`` says why. Every slot has its own generators (torch for the policy noise, NumPy for
+minibatches, warm-up and resets), so a piece's run does not depend on its slot or group.
+"""
+from __future__ import annotations
+
+import json
+import traceback
+from collections import deque
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from mvltl.atomic import atomic_write, atomic_write_text
+
+from . import worker
+from .checkpoint import load_checkpoint, save_checkpoint_files, save_model
+from .tasks import SegmentJob, make_eval_env, make_training_env
+
+__all__ = ["train_group"]
+
+TRAINER = "batched"
+
+
+class _Spaces:
+    """A stand-in env with the piece's spaces, for building the SB3 ``SAC`` that ``model.zip`` is
+    saved from (SB3 needs spaces, not an env that steps)."""
+
+    def __init__(self, observation_space, action_space):
+        import gymnasium as gym
+
+        class Env(gym.Env):
+            def reset(self, *, seed=None, options=None):
+                raise RuntimeError("not an env to step")
+
+            def step(self, action):
+                raise RuntimeError("not an env to step")
+
+        self.env = Env()
+        self.env.observation_space, self.env.action_space = observation_space, action_space
+
+
+class _Slot:
+    """One piece in its slot: its envs, run bookkeeping, generator and counters."""
+
+    def __init__(self, job: SegmentJob):
+        self.job, self.out, self.cfg = job, Path(job.out_dir), job.train_config
+        self.env = self.eval_env = self.run = self.template = None
+        self.rng: np.random.Generator | None = None
+        self.steps = self.episodes = self.start_steps = 0
+        self.ep_return = 0.0
+        self.recent: deque = deque(maxlen=20)
+        self.obs = None
+        self.attempt, self.earlier = 0, []
+        kw = self.cfg.sac_kwargs()
+        self.train_freq, self.gradient_steps = kw["train_freq"], kw["gradient_steps"]
+
+    def close(self) -> None:
+        for env in (self.env, self.eval_env):
+            if env is not None:
+                env.close()
+        self.env = self.eval_env = None
+
+
+class _Group:
+    def __init__(self, jobs: Sequence[SegmentJob], resume: bool, slots: int):
+        self.queue = list(range(len(jobs)))
+        self.jobs, self.resume, self.k = list(jobs), resume, slots
+        self.results: list[dict | None] = [None] * len(jobs)
+        self.slots: list[_Slot | None] = [None] * slots
+        self.index: list[int] = [-1] * slots
+        self.model = self.buffer = None
+        self.dims: tuple[int, int] | None = None
+
+    # ---------------------------------------------------------------- slots come and go
+    def fill(self) -> None:
+        for k in range(self.k):
+            while self.slots[k] is None and self.queue:
+                i = self.queue.pop(0)
+                self._guarded(k, i, lambda: self._start(k, i))
+
+    def _guarded(self, k: int, i: int, fn, t0: float | None = None) -> None:
+        """Run ``fn``; an exception fails job ``i`` (its result.json) and frees slot k."""
+        try:
+            fn()
+        except Exception as e:  # noqa: BLE001 - reported: the other pieces go on
+            slot = self.slots[k]
+            wall = slot.run.wall() if slot is not None and slot.run is not None else 0.0
+            self._finish(k, i, worker._result(self.jobs[i], status="failed", error=f"{type(e).__name__}: {e}",
+                                              traceback=traceback.format_exc(), wall_s=wall))
+
+    def _finish(self, k: int, i: int, result: dict) -> None:
+        out = Path(self.jobs[i].out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / "result.json", json.dumps(result, indent=2) + "\n")
+        self.results[i] = result
+        if self.slots[k] is not None:
+            self.slots[k].close()
+        self.slots[k], self.index[k] = None, -1
+
+    def _start(self, k: int, i: int) -> None:
+        job = self.jobs[i]
+        self.index[k] = i
+        slot = _Slot(job)                     # parses the config: a bad one fails here
+        slot.out.mkdir(parents=True, exist_ok=True)
+        self.slots[k] = slot
+        record = load_checkpoint(slot.out) if self.resume else None
+        if record is not None and record.get("trainer", "sb3") != TRAINER:
+            raise ValueError(f"{slot.out}: the checkpoint was written by the {record.get('trainer', 'sb3')} trainer; "
+                             f"resume with --trainer {record.get('trainer', 'sb3')}")
+        slot.env, slot.eval_env = make_training_env(job), make_eval_env(job)
+        dims = (int(slot.env.observation_space.shape[0]), int(slot.env.action_space.shape[0]))
+        if self.model is None:
+            self._build(dims, slot.cfg)
+        if dims != self.dims:
+            raise ValueError(f"{job.name}: observation/action sizes {dims} differ from its group's {self.dims}")
+        if record is not None:
+            slot.attempt, slot.earlier = int(record.get("attempt", 0)), list(record.get("earlier_attempts", []))
+        self._begin_attempt(k, record)
+
+    def _build(self, dims: tuple[int, int], cfg) -> None:
+        import torch
+
+        from .batched import BatchedSAC, ReplayTensor
+
+        torch.set_num_threads(cfg.torch_threads)
+        self.dims = dims
+        capacity = 1
+        for job in self.jobs:
+            try:
+                c = job.train_config
+                capacity = max(capacity, min(c.buffer_size, c.steps))
+            except ValueError:
+                pass                              # that job fails when it starts
+        self.model = BatchedSAC(self.k, dims[0], dims[1], cfg.net)
+        self.buffer = ReplayTensor(self.k, capacity, *dims)
+        self.batch_size = cfg.batch_size
+
+    def _begin_attempt(self, k: int, record: dict | None) -> None:
+        import torch
+
+        slot, model = self.slots[k], self.model
+        cfg, job = slot.cfg, slot.job
+        if tuple(cfg.net) != model.net or cfg.batch_size != self.batch_size:
+            raise ValueError(f"{job.name}: net {list(cfg.net)} / batch {cfg.batch_size} differ from its group's")
+        if cfg.use_sde:
+            raise ValueError(f"{job.name}: use_sde is not supported by the batched trainer (use --trainer sb3)")
+        slot.run = worker.PieceRun(job, slot.out, record, slot.attempt, slot.earlier)
+        model.configure(k, learning_rate=cfg.learning_rate, gamma=cfg.gamma, tau=cfg.tau, ent_coef=cfg.ent_coef)
+        self.buffer.clear(k, capacity=min(cfg.buffer_size, cfg.steps))
+        slot.recent.clear()
+        slot.ep_return = 0.0
+        if record is not None:
+            blob = torch.load(record["state"], weights_only=False)
+            model.load_slot_state(k, blob["model"])
+            self.buffer.load_slot_state(k, blob["replay"])
+            slot.rng = np.random.default_rng()
+            slot.rng.bit_generator.state = blob["rng"]
+            slot.steps, slot.episodes = int(blob["steps"]), int(blob["episodes"])
+            slot.recent.extend(blob["recent"])
+        else:
+            slot.rng = np.random.default_rng(slot.run.seed)
+            model.reset_slot(k, slot.run.seed)
+            slot.steps = slot.episodes = 0
+            if job.init_model:        # fine-tuning: the trained policy and its optimisers, an empty buffer
+                from stable_baselines3 import SAC
+
+                model.from_sb3(k, SAC.load(job.init_model, device="cpu"))
+        slot.start_steps = slot.steps
+        slot.obs, _ = slot.env.reset(seed=int(slot.rng.integers(2**31)))
+        if slot.run.stopped or slot.steps >= cfg.steps:
+            self._end(k)
+        else:
+            slot.run.progress(slot.steps)
+
+    # ---------------------------------------------------------------- files of a slot
+    def _save_model(self, k: int, path: str) -> None:
+        slot = self.slots[k]
+        if slot.template is None:
+            from stable_baselines3 import SAC
+
+            kw = dict(slot.cfg.sac_kwargs(), buffer_size=1)
+            slot.template = SAC("MlpPolicy", _Spaces(slot.env.observation_space, slot.env.action_space).env,
+                                seed=slot.run.seed, device="cpu", verbose=0, **kw)
+            slot.template.buffer_size = slot.cfg.buffer_size   # what a later SB3 run of this model gets
+        self.model.to_sb3(k, slot.template)
+        slot.template.num_timesteps, slot.template._episode_num = slot.steps, slot.episodes
+        save_model(slot.template, path)
+
+    def _checkpoint(self, k: int) -> None:
+        import torch
+
+        slot = self.slots[k]
+        blob = dict(model=self.model.slot_state(k), replay=self.buffer.slot_state(k), rng=slot.rng.bit_generator.state,
+                    steps=slot.steps, episodes=slot.episodes, recent=list(slot.recent))
+        save_checkpoint_files(slot.out, slot.steps, dict(state=("state.pt", lambda tmp: torch.save(blob, tmp))),
+                              dict(slot.run.checkpoint_state(), trainer=TRAINER))
+        slot.run.saved_at = slot.steps
+
+    def _evaluate(self, k: int, train_return) -> None:
+        slot = self.slots[k]
+        ev = worker.evaluate_policy(self.model.numpy_actor(k), slot.eval_env, slot.cfg.eval_episodes)
+        slot.run.evaluated(slot.steps, slot.episodes, train_return, ev, lambda tmp: self._save_model(k, tmp))
+
+    def _snapshot(self, k: int, final: bool = False) -> None:
+        path = self.slots[k].run.snapshot_path(self.slots[k].steps, final)
+        if path is not None and not (final and path.exists()):
+            atomic_write(path, lambda tmp: self._save_model(k, tmp))
+
+    # ---------------------------------------------------------------- one step of all slots
+    def _after_step(self, k: int) -> None:
+        """SB3-path hooks at the slot's new step count (worker.py's ``Hooks``)."""
+        slot = self.slots[k]
+        run, n = slot.run, slot.steps
+        if run.eval_due(n):
+            self._evaluate(k, round(float(np.mean(slot.recent)), 6) if slot.recent else "")
+        self._snapshot(k)
+        if run.restart_due(n):
+            slot.earlier.append(run.restart_summary(n))
+            slot.attempt += 1
+            self._begin_attempt(k, None)
+            return
+        if run.checkpoint_due(n):
+            self._checkpoint(k)
+        if n % worker.PROGRESS_EVERY == 0 or run.stopped:
+            run.progress(n)
+        if run.stopped or n >= slot.cfg.steps:
+            self._end(k)
+
+    def _end(self, k: int) -> None:
+        """The piece is done: a final evaluation and checkpoint, its curve and result."""
+        slot = self.slots[k]
+        run = slot.run
+        if not run.rows or int(run.rows[-1]["steps"]) != slot.steps:   # always end with an evaluation
+            self._evaluate(k, "")
+        if run.saved_at != slot.steps:
+            self._checkpoint(k)
+        self._snapshot(k, final=True)
+        run.progress(slot.steps)
+        self._finish(k, self.index[k], run.result(slot.steps, slot.start_steps, trainer=TRAINER))
+
+    def _warmup_action(self, slot: _Slot) -> np.ndarray:
+        noise = slot.cfg.warmup_prior
+        shape = slot.env.action_space.shape
+        if noise <= 0:
+            return slot.rng.uniform(-1.0, 1.0, size=shape).astype(np.float32)
+        prior = np.asarray(slot.env.unwrapped.heuristic_action(), np.float32)
+        return np.clip(prior + slot.rng.normal(0.0, noise, size=shape), -1.0, 1.0).astype(np.float32)
+
+    def _env_step(self, k: int, action: np.ndarray) -> None:
+        slot = self.slots[k]
+        obs2, r, terminated, truncated, _info = slot.env.step(action)
+        self.buffer.add(k, slot.obs, action, r, obs2, terminated)    # truncation bootstraps (SB3: timeouts)
+        slot.ep_return += float(r)
+        if terminated or truncated:
+            slot.recent.append(slot.ep_return)
+            slot.episodes += 1
+            slot.ep_return = 0.0
+            slot.obs, _ = slot.env.reset(seed=int(slot.rng.integers(2**31)))
+        else:
+            slot.obs = obs2
+        slot.steps += 1
+
+    def step(self) -> None:
+        live = [k for k in range(self.k) if self.slots[k] is not None]
+        policy = [k for k in live if self.slots[k].steps >= self.slots[k].cfg.learning_starts]
+        actions = None
+        if policy:
+            obs = np.zeros((self.k, self.dims[0]), np.float32)
+            for k in live:
+                obs[k] = self.slots[k].obs
+            actions = self.model.act(obs)
+        for k in live:
+            slot = self.slots[k]
+            a = actions[k] if k in policy else self._warmup_action(slot)
+            self._guarded(k, self.index[k], lambda: (self._env_step(k, a), self._after_step(k)))
+        self._update()
+
+    def _update(self) -> None:
+        import torch
+
+        todo = np.zeros(self.k, np.int64)
+        for k, slot in enumerate(self.slots):
+            if slot is not None and slot.steps > slot.cfg.learning_starts and slot.steps % slot.train_freq == 0:
+                todo[k] = slot.gradient_steps
+        rngs = [s.rng if s is not None else _IDLE_RNG for s in self.slots]
+        for g in range(int(todo.max(initial=0))):
+            mask = todo > g
+            active = None if mask.all() else torch.from_numpy(mask)
+            self.model.update(self.buffer.sample(self.batch_size, rngs), active)
+
+    def run(self) -> list[dict]:
+        self.fill()
+        try:
+            while any(s is not None for s in self.slots):
+                try:
+                    self.step()
+                except Exception as e:  # noqa: BLE001 - the batched update: every live piece fails
+                    for k in range(self.k):
+                        if self.slots[k] is not None:
+                            self._finish(k, self.index[k], worker._result(
+                                self.jobs[self.index[k]], status="failed", error=f"{type(e).__name__}: {e}",
+                                traceback=traceback.format_exc(), wall_s=self.slots[k].run.wall()))
+                self.fill()
+        finally:
+            for slot in self.slots:
+                if slot is not None:
+                    slot.close()
+        return [r for r in self.results if r is not None]
+
+
+_IDLE_RNG = np.random.default_rng(0)
+
+
+def train_group(jobs: Sequence[SegmentJob], resume: bool = False, slots: int | None = None) -> list[dict]:
+    """Train ``jobs`` (same robot, observation size, ``net`` and ``batch_size``) ``slots`` at a
+    time (default all) in lockstep; returns their result records in job order (see the module
+    doc and worker.py for the files each piece writes)."""
+    jobs = list(jobs)
+    if not jobs:
+        return []
+    k = len(jobs) if slots is None else max(1, min(int(slots), len(jobs)))
+    return _Group(jobs, resume, k).run()

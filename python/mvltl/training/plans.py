@@ -1,0 +1,116 @@
+"""Train the policies of a plan into a training folder: the one entry point of ``mvltl train``,
+``mvltl finetune`` (``handovers.py``) and the experiments (``mvltl.experiments.runs``).
+
+``train_plan(plan, spec, robot, reward, config, out_dir, ...)`` saves the plan, makes the jobs
+(``tasks.jobs_for_plan``), trains them (``pool.train_jobs``: the batched trainer by default) and
+writes ``train.json`` (``manifest.py``). ``train_plans`` does the same for several folders at
+once, all their jobs in one pool (the experiments train many runs together). A ``PlanTraining``
+may bring its own jobs (fine-tuning: jobs that start from a trained policy) and results of jobs
+that are kept as they are rather than trained.
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+from .config import TrainConfig
+from .manifest import MANIFEST, write_manifest
+from .tasks import SegmentJob, jobs_for_plan
+
+__all__ = ["PlanTraining", "train_plan", "train_plans"]
+
+
+@dataclass
+class PlanTraining:
+    """One training folder to write. ``segments``: train only these segment indices and keep the
+    other jobs of an earlier ``train.json`` of the same plan in ``out_dir``. ``jobs``: the jobs,
+    instead of ``jobs_for_plan``'s; ``kept``: {job key: result} of those of them not to train
+    (their files are already in place). ``extra``: more keys for ``train.json``."""
+
+    plan: object
+    spec: object
+    robot: str
+    reward: str
+    config: TrainConfig
+    out_dir: str | Path
+    seed: int = 0
+    laps: int = 1
+    segments: list[int] | None = None
+    jobs: list[SegmentJob] | None = None
+    kept: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict)
+
+    def make_jobs(self) -> list[SegmentJob]:
+        if self.jobs is not None:
+            return list(self.jobs)
+        from mvltl.planning import load_spec
+
+        spec = load_spec(self.spec) if isinstance(self.spec, (str, Path)) else self.spec
+        return jobs_for_plan(self.plan, spec, self.robot, self.reward, self.config, str(Path(self.out_dir).resolve()),
+                             seed=self.seed, laps=self.laps, segments=self.segments)
+
+
+def train_plans(requests: Sequence[PlanTraining], *, workers: int = 2, backend: str = "process",
+                address: str | None = None, resume: bool = False, progress: bool = True,
+                trainer: str = "batched", slots: int | None = None) -> list[dict]:
+    """Train every request's jobs in one pool (``pool.train_jobs``'s options) and write each
+    folder's ``plan.json`` and ``train.json``; returns the manifests, in order."""
+    from .pool import train_jobs
+
+    made = []
+    for r in requests:
+        out = Path(r.out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        r.plan.save(out / "plan.json")
+        made.append(r.make_jobs())
+    todo = [j for r, jobs in zip(requests, made) for j in jobs if j.key not in r.kept]
+    t0 = time.monotonic()
+    trained = train_jobs(todo, workers=workers, backend=backend, address=address, resume=resume,
+                         progress=progress, trainer=trainer, slots=slots) if todo else []
+    by_dir = {r.get("out_dir"): r for r in trained}
+    wall = time.monotonic() - t0
+    manifests = []
+    for r, jobs in zip(requests, made):
+        entries = [dict(job=asdict(j)) for j in jobs]
+        results = [r.kept[j.key] if j.key in r.kept else
+                   by_dir.get(j.out_dir, dict(name=j.name, status="failed", error="no result")) for j in jobs]
+        if r.segments is not None:
+            entries, results = _merge_with_earlier(Path(r.out_dir) / MANIFEST, r.plan, entries, results)
+        manifests.append(write_manifest(r.out_dir, entries, results, robot=r.robot, reward=r.reward, laps=r.laps,
+                                        backend=backend, workers=workers, wall_s=wall, config=r.config.to_dict(),
+                                        trainer=trainer, **r.extra))
+    return manifests
+
+
+def train_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_dir, *, workers: int = 2,
+               backend: str = "process", address: str | None = None, resume: bool = False,
+               laps: int = 1, seed: int = 0, segments: list[int] | None = None, progress: bool = True,
+               trainer: str = "batched", slots: int | None = None) -> dict:
+    """Train the policies of ``plan`` (one per segment piece, or one for the lasso) into
+    ``out_dir``; writes ``train.json`` and returns it as a dict (``results``: one record per job)."""
+    request = PlanTraining(plan, spec, robot, reward, config, out_dir, seed=seed, laps=laps, segments=segments)
+    return train_plans([request], workers=workers, backend=backend, address=address, resume=resume,
+                       progress=progress, trainer=trainer, slots=slots)[0]
+
+
+def _merge_with_earlier(manifest_file: Path, plan, entries: list[dict], results: list[dict]):
+    """``--segments`` retrains some jobs: keep the other jobs of an earlier run of the same plan."""
+    if not manifest_file.exists():
+        return entries, results
+    try:
+        old = json.loads(manifest_file.read_text())
+        old_jobs = old["jobs"]
+        same_plan = all(e["job"]["plan_json"] == plan.to_json(None) for e in old_jobs)
+    except (json.JSONDecodeError, KeyError, TypeError):
+        return entries, results
+    if not same_plan:
+        return entries, results
+    new = {(e["job"]["index"], e["job"]["piece"]) for e in entries}
+    kept = [(e, r) for e, r in zip(old_jobs, old.get("results", [{}] * len(old_jobs)))
+            if (e["job"]["index"], e["job"].get("piece", 0)) not in new]
+    merged = sorted([(e, r) for e, r in zip(entries, results)] + kept,
+                    key=lambda er: (er[0]["job"]["index"], er[0]["job"].get("piece", 0)))
+    return [e for e, _ in merged], [r for _, r in merged]
