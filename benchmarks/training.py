@@ -1,37 +1,42 @@
 #!/usr/bin/env python3
-"""SAC training cost on one core: throughput, its FLOP floor, and steps to 90 % success.
+"""SAC training cost on one core and on two: the batched trainer against today's SB3 path,
+the FLOP floor, and steps to 90 % success.
 
-Three measurements, all on the same real training env: the first piece (``segment_00_0``) of
-segment 0 of the plan of ``examples/demo_car.yaml`` (seed 0, clearance 0.1), car robot.
+All on real training envs: the pieces of the plan of ``examples/demo_car.yaml`` (seed 0,
+clearance 0.1), car, tube reward, our defaults (``TrainConfig()``: 64x64 nets, batch 256, one
+update per env step, lr 1e-3); the SB3 path on its first piece (``segment_00_0``).
 
-1. **Throughput** of our defaults (``TrainConfig()``: 64x64 nets, batch 256, 0.5 updates per
-   env step, lr 1e-3) against SB3's SAC defaults (``TrainConfig.sb3_defaults()``: 256x256, one
-   update per step), the baseline of the ratios. Per config: pure env steps/s (uniform random
-   actions, resets included), SAC gradient updates/s (``model.train(gradient_steps=N)`` after
-   the replay buffer holds ``learning_starts`` steps), and end-to-end training steps/s
-   (``model.learn``: env steps + updates + SB3's bookkeeping, after ``learning_starts``).
-   The time of a training step is split into env (``1 / env_rate``), updates
-   (``utd / update_rate``) and the rest (SB3's per-step policy forward for the action, replay
-   buffer writes, callbacks), so the table says which part dominates.
-2. **FLOP floor** of one gradient update. One SB3 SAC update runs, at batch B: the actor forward
-   on s' and the two target critics on (s', a') (forward only), the two critics forward+backward
-   for the critic loss, and the actor forward+backward through the two critics for the actor loss.
-   With a forward pass costing 2 * (weights) * B FLOPs and a backward about twice that:
-   ``FLOPs/update ~ (4 * W_actor + 14 * W_q) * 2 * B`` (W_q: one Q network). The machine's
-   single-thread matmul rate is measured in the same run on the layers' own shapes (B x in @ in x
-   out), and on a large square matmul for reference; ``update floor = FLOPs / rate`` is the time an
-   update would take if only its matmuls cost anything. The ratio measured/ceiling says how much
-   of an update is overhead (Python, autograd, optimiser, small-kernel launch), not arithmetic.
-3. **Steps to 90 % success** with the tube reward against the NED reward (the baseline), same
-   piece, same config (our defaults), several seeds; training stops at the first evaluation with
-   success >= 0.9 or at the step cap. Runs that do not reach 90 % are reported as such (and the
-   median is then "not reached" when more than half did not reach it).
+1. **SB3 path** (``--trainer sb3``, one SB3 SAC per piece per process; with ``--sb3-defaults``
+   also SB3's own SAC defaults, ``TrainConfig.sb3_defaults()``, for reference): pure env steps/s (uniform random actions,
+   resets included), SAC gradient updates/s (``model.train(gradient_steps=N)`` after the replay
+   buffer holds ``learning_starts`` steps), and end-to-end training steps/s (``model.learn``).
+2. **Batched trainer** (``group.py``) with K = 1, 4, 8, 16 pieces in one process (the plan's
+   first K pieces; K = 16 repeats the plan's 12): aggregate gradient updates/s (K x batched
+   ``BatchedSAC.update`` calls/s on a filled buffer) and aggregate training steps/s (the
+   lockstep loop itself: K env steps, one batched action forward, replay writes, one batched
+   update per step; evaluations and checkpoints off), after every slot's warm-up; ``repeats``
+   timings of the same warmed-up group.
+3. **FLOP floor** of one piece's gradient update, at batch B: the actor forward on s' and the two
+   target critics on (s', a') (forward only), the two critics forward+backward for the critic
+   loss, and the actor forward+backward through the two critics for the actor loss. With a
+   forward pass costing 2 * (weights) * B FLOPs and a backward about twice that:
+   ``FLOPs/update ~ (4 * W_actor + 14 * W_q) * 2 * B`` (W_q: one Q network; the batched update
+   skips the critics' weight gradients of the actor loss, 2 W_q of the 14, so it does a little
+   less than this). The machine's single-thread matmul rate is measured in the same run on the
+   layers' own shapes (B x in @ in x out, one piece at a time), and on a large square matmul for
+   reference; ``floor = rate / FLOPs`` (updates/s). measured / floor says how much of an update
+   is overhead (Python, autograd, optimiser, small kernels), not arithmetic.
+4. **Two cores**: two worker processes at once, as ``mvltl train --workers 2`` runs them: the
+   SB3 path (one piece each) against the batched trainer (a group of K2 = 6 pieces each, the
+   demo plan's 12 split between the two); aggregate training steps/s of both.
+5. **Steps to 90 % success** with the tube reward against the NED reward (the baseline), on
+   ``segment_00_0``, several seeds (``--skip success`` to leave it out).
 
-Everything runs in this process, one thread (``OMP_NUM_THREADS=1``, ``torch.set_num_threads(1)``);
-medians of ``repeats`` runs. ``--budget small`` takes about 10 minutes on one core; ``paper`` is
-larger (more repeats, 5 seeds, the default 60,000-step cap).
+Everything runs with one thread per process (``OMP_NUM_THREADS=1``, ``torch.set_num_threads(1)``);
+medians of ``repeats`` runs. The machine load (``os.getloadavg``) is printed with the results:
+on a shared machine compare the ratios measured in the same run, not numbers across runs.
 
-    OMP_NUM_THREADS=1 taskset -c 1 .venv/bin/python benchmarks/training.py --budget small
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/training.py --budget small --skip success
 """
 from __future__ import annotations
 
@@ -68,14 +73,18 @@ class Budget:
     cap: int              # step cap per training run
     eval_every: int
     eval_episodes: int
+    batched_s: float      # seconds per batched measurement (updates, then training steps)
+    two_core_s: float     # seconds of the two-process measurement, per trainer
 
 
 BUDGETS = {
     "small": Budget(repeats=3, env_steps=3000, updates=400, learn_steps=3000, seeds=3, cap=15_000,
-                    eval_every=2500, eval_episodes=10),
+                    eval_every=2500, eval_episodes=10, batched_s=6.0, two_core_s=30.0),
     "paper": Budget(repeats=5, env_steps=10_000, updates=2000, learn_steps=10_000, seeds=5, cap=60_000,
-                    eval_every=2500, eval_episodes=20),
+                    eval_every=2500, eval_episodes=20, batched_s=15.0, two_core_s=60.0),
 }
+K_VALUES = (1, 4, 8, 16)
+K_TWO_CORES = 6
 
 
 def log(msg: str) -> None:
@@ -90,6 +99,17 @@ def median(xs):
 def make_plan():
     spec = mvltl.load_spec(SPEC)
     return spec, mvltl.plan(spec, seed=0, clearance=0.1)
+
+
+def plan_jobs(spec, plan, k: int, cfg: TrainConfig, out_dir: str, first: int = 0) -> list:
+    """``k`` jobs of the plan's pieces (from piece ``first``, cycling), each in its own folder,
+    with evaluations, checkpoints, early stops and restarts off (throughput only)."""
+    import dataclasses
+
+    quiet = cfg.replace(steps=10**9, eval_every=10**9, checkpoint_every=10**9, restart_after=0, target_success=None)
+    jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", quiet, out_dir)
+    return [dataclasses.replace(jobs[(first + i) % len(jobs)], out_dir=os.path.join(out_dir, f"slot{first + i}"),
+                                seed=first + i) for i in range(k)]
 
 
 def piece_job(spec, plan, reward: str, cfg: TrainConfig, out_dir: str, seed: int = 0):
@@ -150,6 +170,105 @@ def measure_throughput(spec, plan, configs: dict, b: Budget, tmp: str) -> dict:
         results[name] = dict(cfg=cfg, model=runs[-1]["model"],
                              **{k: [run[k] for run in runs] for k in ("env", "learn", "updates")})
     return results
+
+
+# 1b. The batched trainer ------------------------------------------------------------------------
+def timed(fn, min_s: float, at_least: int = 20) -> float:
+    """Calls of ``fn`` per second over at least ``min_s`` seconds and ``at_least`` calls."""
+    n, t0 = 0, time.perf_counter()
+    while n < at_least or time.perf_counter() - t0 < min_s:
+        fn()
+        n += 1
+    return n / (time.perf_counter() - t0)
+
+
+def warm_group(jobs):
+    """A ``group._Group`` of ``jobs`` with every slot past its warm-up (buffers filled)."""
+    from mvltl.training.group import _Group
+
+    g = _Group(jobs, resume=False, slots=len(jobs))
+    g.fill()
+    while min(s.steps for s in g.slots) <= max(s.cfg.learning_starts for s in g.slots):
+        g.step()
+    return g
+
+
+def batched_runs(spec, plan, k: int, cfg: TrainConfig, b: Budget, tmp: str) -> dict:
+    """Aggregate gradient updates/s and training steps/s of one group of ``k`` pieces, each
+    timed ``b.repeats`` times after one warm-up."""
+    g = warm_group(plan_jobs(spec, plan, k, cfg, os.path.join(tmp, f"batched{k}")))
+    rngs = [s.rng for s in g.slots]
+    out = dict(updates=[], learn=[])
+    for _ in range(b.repeats):
+        out["updates"].append(k * timed(lambda: g.model.update(g.buffer.sample(g.batch_size, rngs)), b.batched_s / 2))
+        out["learn"].append(k * timed(g.step, b.batched_s / 2))
+    for slot in g.slots:
+        slot.close()
+    return out
+
+
+def measure_batched(spec, plan, cfg: TrainConfig, b: Budget, tmp: str) -> dict:
+    out = {}
+    for k in K_VALUES:
+        out[k] = batched_runs(spec, plan, k, cfg, b, tmp)
+        log(f"batched K={k}: updates {median(out[k]['updates']):.0f}/s, train steps {median(out[k]['learn']):.0f}/s "
+            f"(load {load()})")
+    return out
+
+
+# 1c. Two cores ---------------------------------------------------------------------------------
+def _two_core_worker(trainer: str, first: int, b: Budget, seconds: float, queue) -> None:
+    torch.set_num_threads(1)
+    spec, plan = make_plan()
+    cfg = TrainConfig()
+    with tempfile.TemporaryDirectory(prefix="bench_2c_") as tmp:
+        if trainer == "sb3":
+            job = plan_jobs(spec, plan, 1, cfg, tmp, first)[0]
+            env = tasks.make_training_env(job)
+            model = new_sac(env, cfg, seed=first)
+            model.learn(cfg.learning_starts, progress_bar=False)
+            queue.put("ready")
+            n, t0 = 0, time.perf_counter()
+            while time.perf_counter() - t0 < seconds:
+                model.learn(200, reset_num_timesteps=False, progress_bar=False)
+                n += 200
+            rate = n / (time.perf_counter() - t0)
+            env.close()
+        else:
+            g = warm_group(plan_jobs(spec, plan, K_TWO_CORES, cfg, tmp, first))
+            queue.put("ready")
+            rate = K_TWO_CORES * timed(g.step, seconds)
+            for slot in g.slots:
+                slot.close()
+    queue.put(rate)
+
+
+def measure_two_cores(b: Budget) -> dict:
+    """Aggregate training steps/s of two worker processes running at once, per trainer (each
+    process's rate is timed after its own warm-up; the two are started together)."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    out = {}
+    for trainer in ("sb3", "batched"):
+        q = [ctx.Queue() for _ in range(2)]
+        procs = [ctx.Process(target=_two_core_worker, args=(trainer, w * K_TWO_CORES, b, b.two_core_s, q[w]))
+                 for w in range(2)]
+        for p in procs:
+            p.start()
+        for w in range(2):
+            q[w].get()
+        rates = [q[w].get() for w in range(2)]
+        for p in procs:
+            p.join()
+        out[trainer] = rates
+        log(f"two cores, {trainer}: {' + '.join(f'{r:.0f}' for r in rates)} = {sum(rates):.0f} train steps/s "
+            f"(load {load()})")
+    return out
+
+
+def load() -> str:
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 # 2. FLOPs and the matmul rate ------------------------------------------------------------------
@@ -268,6 +387,28 @@ def flop_table(floor: dict, thr: dict) -> str:
                  rows)
 
 
+def batched_table(res: dict, thr: dict, floor: dict) -> str:
+    """Aggregate rates per K, against the SB3 path (ours, one piece) and the floor."""
+    sb3_upd, sb3_learn = median(thr["ours"]["updates"]), median(thr["ours"]["learn"])
+    f = floor["ours"]
+    ceiling = median(f["gflops"]) * 1e9 / f["flops"]
+    rows = [["SB3 path (1 piece)", fmt(sb3_upd), "1.00x", f"{sb3_upd / ceiling:.1%}", fmt(sb3_learn), "1.00x"]]
+    for k, r in res.items():
+        upd, learn = median(r["updates"]), median(r["learn"])
+        rows.append([f"batched K = {k}", fmt(upd), f"{upd / sb3_upd:.2f}x", f"{upd / ceiling:.1%}", fmt(learn),
+                     f"{learn / sb3_learn:.2f}x"])
+    return table(["trainer (one core)", "updates/s (all pieces)", "vs SB3", f"of the floor ({fmt(ceiling)}/s)",
+                  "train steps/s (all pieces)", "vs SB3"], rows)
+
+
+def two_core_table(res: dict) -> str:
+    base = sum(res["sb3"])
+    rows = [[name, " + ".join(fmt(r) for r in rates), fmt(sum(rates)), f"{sum(rates) / base:.2f}x"]
+            for name, rates in (("SB3 path, 1 piece per worker", res["sb3"]),
+                                (f"batched, {K_TWO_CORES} pieces per worker", res["batched"]))]
+    return table(["two workers", "train steps/s per worker", "aggregate", "vs SB3"], rows)
+
+
 def success_table(res: dict, cap: int, base: str = "ned") -> str:
     def cell(v, unit=""):
         if v is None:
@@ -305,23 +446,37 @@ def main(argv=None) -> int:
                                  epilog="See the module docstring / docs/benchmarks.md for what each number means.")
     ap.add_argument("--budget", choices=sorted(BUDGETS), default="small",
                     help="small: ~10 min on one core; paper: more repeats, 5 seeds, 60k-step cap")
-    ap.add_argument("--skip", choices=["throughput", "success"], action="append", default=[],
-                    help="skip a measurement (the FLOP floor needs the throughput one)")
+    ap.add_argument("--skip", choices=["throughput", "batched", "two-cores", "success"], action="append", default=[],
+                    help="skip a measurement (the FLOP floor and the batched table need the throughput one)")
+    ap.add_argument("--sb3-defaults", action="store_true",
+                    help="also measure the SB3 path with SB3's own SAC defaults (256x256; slow)")
     args = ap.parse_args(argv)
     b = BUDGETS[args.budget]
     torch.set_num_threads(1)
     t_start = time.monotonic()
     spec, plan = make_plan()
-    configs = {"ours": (TrainConfig(), 1.0), "sb3": (TrainConfig.sb3_defaults(), 0.25)}
+    configs = {"ours": (TrainConfig(), 1.0)}
+    if args.sb3_defaults:
+        configs["sb3"] = (TrainConfig.sb3_defaults(), 0.25)
+    base = "sb3" if args.sb3_defaults else "ours"
     out = []
     with tempfile.TemporaryDirectory(prefix="bench_train_") as tmp:
         if "throughput" not in args.skip:
             thr = measure_throughput(spec, plan, configs, b, tmp)
             floor = measure_flop_floor(thr, b.repeats)
-            out.append(f"Throughput on {PIECE} (car, tube reward), median of {b.repeats}; base = sb3 defaults\n\n"
-                       + throughput_table(thr, "sb3"))
+            out.append(f"SB3 path: throughput on {PIECE} (car, tube reward), median of {b.repeats}; base = {base} "
+                       f"(load {load()})\n\n" + throughput_table(thr, base))
             out.append(f"FLOP floor of one gradient update (FLOPs = (4 W_actor + 14 W_q) * 2 * batch); "
-                       f"1024^3 matmul: {median(floor['_square']):.1f} GFLOP/s\n\n" + flop_table(floor, thr))
+                       f"1024^3 matmul: {median(floor['_square']):.1f} GFLOP/s (load {load()})\n\n"
+                       + flop_table(floor, thr))
+            if "batched" not in args.skip:
+                bat = measure_batched(spec, plan, configs["ours"][0], b, tmp)
+                out.append(f"Batched trainer on one core: K pieces of the demo plan in one process, median of "
+                           f"{b.repeats}; base = the SB3 path (ours) above (load {load()})\n\n"
+                           + batched_table(bat, thr, floor))
+        if "two-cores" not in args.skip:
+            two = measure_two_cores(b)
+            out.append(f"Two workers at once, {b.two_core_s:.0f} s each (load {load()})\n\n" + two_core_table(two))
         if "success" not in args.skip:
             succ = measure_steps_to_90(spec, plan, b, tmp)
             out.append(f"Steps to 90 % success on {PIECE} (car, our defaults, {b.seeds} seeds, cap {b.cap:,}, "
@@ -330,6 +485,7 @@ def main(argv=None) -> int:
     print("\n\n".join(out))
     print()
     print(machine_line())
+    print(f"load average at the end: {load()}")
     print(f"budget {args.budget}: {time.monotonic() - t_start:.0f} s")
     return 0
 

@@ -539,6 +539,20 @@ def test_retraining_some_segments_keeps_the_others(trained, tmp_path):
     assert ChainedPolicy.load(copy).order()        # still a whole chain
 
 
+def test_cli_train_with_the_sb3_reference_trainer(tiny, tmp_path):
+    from mvltl.cli import main
+
+    spec_file, _, plan = tiny
+    plan.save(tmp_path / "plan.json")
+    (tmp_path / "cfg.json").write_text(json.dumps(dict(TINY_CONFIG, steps=300, eval_every=300, checkpoint_every=300)))
+    assert main(["train", str(tmp_path / "plan.json"), str(spec_file), "--robot", "car", "--segments", "0",
+                 "--trainer", "sb3", "--config", str(tmp_path / "cfg.json"), "--quiet", "--workers", "1",
+                 "--out", str(tmp_path / "t")]) == 0
+    manifest = json.loads((tmp_path / "t" / "train.json").read_text())
+    assert manifest["trainer"] == "sb3" and {r["trainer"] for r in manifest["results"]} == {"sb3"}
+    assert checkpoint.load_checkpoint(next((tmp_path / "t").glob("segment_00*")))["trainer"] == "sb3"
+
+
 def test_malformed_manifest_is_a_clear_error(tmp_path):
     (tmp_path / "train.json").write_text('{"jobs": [{"nojob": 1}]}')
     with pytest.raises(ValueError, match="train.json: malformed"):
