@@ -80,12 +80,13 @@ class _Net:
             out.append((w, b))
         return out
 
-    def forward(self, x: torch.Tensor, flat: torch.Tensor) -> torch.Tensor:
-        layers = self.layers(flat)
+    def forward(self, x: torch.Tensor, flat) -> torch.Tensor:
+        """The MLP at ``x`` (G, B, in) with the weights ``flat`` (G, P), or their ``layers``."""
+        layers = self.layers(flat) if isinstance(flat, torch.Tensor) else flat
         for j, (w, b) in enumerate(layers):
             x = torch.baddbmm(b, x, w)
             if j < len(layers) - 1:
-                x = torch.relu(x)
+                x = x.relu_()          # in place: baddbmm's backward does not need its output
         return x
 
     def init_(self, rows: slice | list[int] | torch.Tensor, generators: Sequence[torch.Generator]) -> None:
@@ -100,14 +101,16 @@ class _Net:
 
 
 class _Adam:
-    """torch.optim.Adam (single-tensor path) over a ``(G, P)`` tensor, one step count per row."""
+    """torch.optim.Adam (single-tensor path) over a ``(G, P)`` tensor, one step count per row.
+    The bias corrections are computed on the host as torch does; when every row has the same
+    step count and learning rate (the usual case) the update is torch's own five in-place ops."""
 
     def __init__(self, like: torch.Tensor):
         self.exp_avg = torch.zeros_like(like)
         self.exp_avg_sq = torch.zeros_like(like)
-        self.step = torch.zeros(like.shape[0], 1, dtype=torch.float64)
+        self.step = np.zeros(like.shape[0], np.float64)
 
-    def update(self, param: torch.Tensor, grad: torch.Tensor, lr: torch.Tensor, active: torch.Tensor | None) -> None:
+    def update(self, param: torch.Tensor, grad: torch.Tensor, lr: np.ndarray, active: np.ndarray | None) -> None:
         b1, b2 = BETAS
         with torch.no_grad():
             if active is None:
@@ -115,27 +118,32 @@ class _Adam:
                 self.exp_avg.lerp_(grad, 1 - b1)
                 self.exp_avg_sq.mul_(b2).addcmul_(grad, grad, value=1 - b2)
             else:
-                mask = active.view(-1, 1)
-                self.step += mask.to(self.step.dtype)
+                self.step += active
+                mask = torch.from_numpy(active).view(-1, 1)
                 self.exp_avg.copy_(torch.where(mask, self.exp_avg.lerp(grad, 1 - b1), self.exp_avg))
                 self.exp_avg_sq.copy_(torch.where(mask, self.exp_avg_sq * b2 + (1 - b2) * grad * grad,
                                                   self.exp_avg_sq))
-            step = self.step.clamp(min=1)
-            step_size = (lr.view(-1, 1).double() / (1 - b1 ** step)).float()
-            bc2_sqrt = (1 - b2 ** step).sqrt().float()
-            delta = self.exp_avg / (self.exp_avg_sq.sqrt() / bc2_sqrt + ADAM_EPS) * step_size
+            step = np.maximum(self.step, 1.0)
+            step_size = lr / (1 - b1 ** step)
+            bc2_sqrt = np.sqrt(1 - b2 ** step)
+            if active is None and (step == step[0]).all() and (step_size == step_size[0]).all():
+                denom = (self.exp_avg_sq.sqrt() / float(bc2_sqrt[0])).add_(ADAM_EPS)
+                param.addcdiv_(self.exp_avg, denom, value=-float(step_size[0]))
+                return
+            rows = lambda a: torch.from_numpy(a.astype(np.float32)).view(-1, 1)  # noqa: E731
+            delta = self.exp_avg / (self.exp_avg_sq.sqrt() / rows(bc2_sqrt) + ADAM_EPS) * rows(step_size)
             if active is not None:
                 delta = delta * mask
             param.sub_(delta)
 
     def rows(self, idx) -> dict:
         return dict(exp_avg=self.exp_avg[idx].clone(), exp_avg_sq=self.exp_avg_sq[idx].clone(),
-                    step=self.step[idx].clone())
+                    step=self.step[idx].copy())
 
     def set_rows(self, idx, state: dict) -> None:
         self.exp_avg[idx] = state["exp_avg"]
         self.exp_avg_sq[idx] = state["exp_avg_sq"]
-        self.step[idx] = state["step"]
+        self.step[idx] = np.asarray(state["step"], np.float64).reshape(-1)
 
     def clear_rows(self, idx) -> None:
         self.exp_avg[idx] = 0
@@ -160,13 +168,17 @@ class BatchedSAC:
         self.log_alpha = torch.zeros(k, 1)
         self.actor_opt, self.critic_opt, self.alpha_opt = (_Adam(self.actor.flat), _Adam(self.critic.flat),
                                                            _Adam(self.log_alpha))
-        self.lr = torch.full((k,), 1e-3)
+        self.lr = np.full(k, 1e-3)
         self.gamma = torch.full((k, 1, 1), 0.99)
         self.tau = torch.full((k, 1), 0.005)
         self.target_entropy = torch.full((k, 1, 1), -float(act_dim))
         self.learn_alpha = torch.ones(k, dtype=torch.bool)
         self.fixed_alpha = torch.zeros(k, 1)
         self.generators = [torch.Generator().manual_seed(s) for s in range(k)]
+        # Views of the weights for the passes without gradients (they follow in-place updates).
+        self._actor_fixed = self.actor.layers(self.actor.flat.detach())
+        self._critic_fixed = self.critic.layers(self.critic.flat.detach())
+        self._target_fixed = self.critic.layers(self.target)
 
     # ------------------------------------------------------------------ slots
     def configure(self, k: int, *, learning_rate: float, gamma: float, tau: float, ent_coef) -> None:
@@ -217,36 +229,37 @@ class BatchedSAC:
             - torch.log(1 - action.pow(2) + SQUASH_EPS).sum(-1, keepdim=True)
         return action, logp
 
-    def _q(self, obs: torch.Tensor, actions: torch.Tensor, flat: torch.Tensor) -> torch.Tensor:
-        """min over the two critics of Q(obs, actions): (K, B, 1); and both: (2, K, B, 1)."""
+    def _q(self, obs: torch.Tensor, actions: torch.Tensor, flat) -> torch.Tensor:
+        """Q(obs, actions) of both critics of every slot: (2, K, B, 1)."""
         x = torch.cat([obs, actions], -1).repeat(2, 1, 1)
         q = self.critic.forward(x, flat).view(2, self.k, -1, 1)
         return q
 
-    def noise(self, batch: int) -> torch.Tensor:
-        """Standard normal (K, batch, A), each slot's from its own generator."""
-        return torch.stack([torch.randn(batch, self.act_dim, generator=g) for g in self.generators])
+    def noise(self, batch: int, draws: int = 1) -> torch.Tensor:
+        """Standard normal (draws, K, batch, A), each slot's from its own generator."""
+        return torch.stack([torch.randn(draws, batch, self.act_dim, generator=g) for g in self.generators], 1)
 
     @torch.no_grad()
     def act(self, obs: np.ndarray | torch.Tensor, deterministic: bool = False) -> np.ndarray:
         """Actions (K, A) for one observation per slot (K, D): one batched forward."""
         x = torch.as_tensor(obs, dtype=torch.float32).view(self.k, 1, self.obs_dim)
-        out = self.actor.forward(x, self.actor.flat)
-        mu = out[..., :self.act_dim]
         if deterministic:
+            mu = self.actor.forward(x, self._actor_fixed)[..., :self.act_dim]
             return torch.tanh(mu).view(self.k, self.act_dim).numpy()
-        action, _ = self._actor(x, self.actor.flat, self.noise(1))
+        action, _ = self._actor(x, self._actor_fixed, self.noise(1)[0])
         return action.view(self.k, self.act_dim).numpy()
 
     # ------------------------------------------------------------------ the update
-    def update(self, b: Batch, active: torch.Tensor | None = None, eps: tuple | None = None) -> None:
+    def update(self, b: Batch, active: np.ndarray | None = None, eps: tuple | None = None) -> None:
         """One SAC gradient step for every slot (``active``: bool (K,), None for all), in place.
         ``eps``: the two noise tensors (actions at s, at s'), drawn from the slots' generators
         when None."""
         batch = b.obs.shape[1]
-        eps_pi, eps_next = eps if eps is not None else (self.noise(batch), self.noise(batch))
-        weight = None if active is None else active.to(torch.float32).view(-1, 1, 1)
-        crit_active = None if active is None else active.repeat(2)
+        eps_pi, eps_next = eps if eps is not None else self.noise(batch, 2).unbind(0)
+        if active is not None:
+            active = np.asarray(active, bool)
+        weight = None if active is None else torch.from_numpy(active.astype(np.float32))
+        crit_active = None if active is None else np.tile(active, 2)
         actor_flat = self.actor.flat.requires_grad_(True)
         # 1. actions at s (graph kept for the actor loss)
         a_pi, logp = self._actor(b.obs, actor_flat, eps_pi)
@@ -254,24 +267,24 @@ class BatchedSAC:
         alpha = torch.where(self.learn_alpha.view(-1, 1), self.log_alpha.exp(), self.fixed_alpha).view(-1, 1, 1)
         with torch.no_grad():
             grad_alpha = -(logp.detach() + self.target_entropy).mean(dim=(1, 2)).view(-1, 1)
-            alpha_active = self.learn_alpha if active is None else self.learn_alpha & active
-            self.alpha_opt.update(self.log_alpha, grad_alpha, self.lr, None if bool(alpha_active.all()) else alpha_active)
+            alpha_active = self.learn_alpha.numpy() if active is None else self.learn_alpha.numpy() & active
+            self.alpha_opt.update(self.log_alpha, grad_alpha, self.lr, None if alpha_active.all() else alpha_active)
             # 3. the TD target from the target critics
-            a_next, logp_next = self._actor(b.next_obs, self.actor.flat.detach(), eps_next)
-            q_next = self._q(b.next_obs, a_next, self.target).min(0).values - alpha * logp_next
+            a_next, logp_next = self._actor(b.next_obs, self._actor_fixed, eps_next)
+            q_next = self._q(b.next_obs, a_next, self._target_fixed).min(0).values - alpha * logp_next
             y = b.rewards + (1 - b.dones) * self.gamma * q_next
         # 4. critics
         critic_flat = self.critic.flat.requires_grad_(True)
         q = self._q(b.obs, b.actions, critic_flat)
         per_slot = 0.5 * (q - y.unsqueeze(0)).pow(2).mean(dim=(2, 3)).sum(0)      # (K,)
-        loss = per_slot.sum() if weight is None else (per_slot * weight.view(-1)).sum()
+        loss = per_slot.sum() if weight is None else (per_slot * weight).sum()
         (g_critic,) = torch.autograd.grad(loss, critic_flat)
         critic_flat.requires_grad_(False)
-        self.critic_opt.update(self.critic.flat, g_critic, self.lr.repeat(2), crit_active)
+        self.critic_opt.update(self.critic.flat, g_critic, np.tile(self.lr, 2), crit_active)
         # 5. actor, through the updated critics with their weights held fixed
-        q_pi = self._q(b.obs, a_pi, self.critic.flat.detach()).min(0).values
+        q_pi = self._q(b.obs, a_pi, self._critic_fixed).min(0).values
         per_slot = (alpha * logp - q_pi).mean(dim=(1, 2))
-        loss = per_slot.sum() if weight is None else (per_slot * weight.view(-1)).sum()
+        loss = per_slot.sum() if weight is None else (per_slot * weight).sum()
         (g_actor,) = torch.autograd.grad(loss, actor_flat)
         actor_flat.requires_grad_(False)
         self.actor_opt.update(self.actor.flat, g_actor, self.lr, active)
@@ -279,7 +292,7 @@ class BatchedSAC:
         with torch.no_grad():
             tau = self.tau.repeat(2, 1)
             if crit_active is not None:
-                tau = tau * crit_active.view(-1, 1)
+                tau = tau * torch.from_numpy(crit_active).view(-1, 1)
             self.target.mul_(1 - tau).add_(self.critic.flat * tau)
 
     # ------------------------------------------------------------------ SB3 models
@@ -329,7 +342,7 @@ class BatchedSAC:
                           [p for c in critics for lin in c for p in (lin.weight, lin.bias)])
         if model.ent_coef_optimizer is not None:
             st = self.alpha_opt.rows([k])
-            self._set_adam_state(model.ent_coef_optimizer, model.log_ent_coef, st["step"][0, 0],
+            self._set_adam_state(model.ent_coef_optimizer, model.log_ent_coef, st["step"][0],
                                  st["exp_avg"][0].view(1), st["exp_avg_sq"][0].view(1))
 
     def _actor_param_order(self, model) -> list:
@@ -363,7 +376,7 @@ class BatchedSAC:
         split = self._split_actor if net is self.actor else self._split_critic
         m = [t for r in rows for t in split(opt.exp_avg[r])]
         v = [t for r in rows for t in split(opt.exp_avg_sq[r])]
-        step = float(opt.step[rows[0], 0])
+        step = float(opt.step[rows[0]])
         for p, mi, vi in zip(params, m, v, strict=True):
             self._set_adam_state(sb3_opt, p, step, mi, vi)
 
@@ -386,7 +399,7 @@ class BatchedSAC:
             st = model.ent_coef_optimizer.state.get(model.log_ent_coef)
             if st:
                 self.alpha_opt.set_rows([k], dict(exp_avg=st["exp_avg"].view(1, 1), exp_avg_sq=st["exp_avg_sq"].view(1, 1),
-                                                  step=torch.tensor([[float(st["step"])]], dtype=torch.float64)))
+                                                  step=[float(st["step"])]))
             else:
                 self.alpha_opt.clear_rows([k])
 

@@ -294,8 +294,6 @@ class _Group:
         self._update()
 
     def _update(self) -> None:
-        import torch
-
         todo = np.zeros(self.k, np.int64)
         for k, slot in enumerate(self.slots):
             if slot is not None and slot.steps > slot.cfg.learning_starts and slot.steps % slot.train_freq == 0:
@@ -303,8 +301,7 @@ class _Group:
         rngs = [s.rng if s is not None else _IDLE_RNG for s in self.slots]
         for g in range(int(todo.max(initial=0))):
             mask = todo > g
-            active = None if mask.all() else torch.from_numpy(mask)
-            self.model.update(self.buffer.sample(self.batch_size, rngs), active)
+            self.model.update(self.buffer.sample(self.batch_size, rngs), None if mask.all() else mask)
 
     def run(self) -> list[dict]:
         self.fill()
