@@ -27,8 +27,8 @@ update per env step, lr 1e-3); the SB3 path on its first piece (``segment_00_0``
    reference; ``floor = rate / FLOPs`` (updates/s). measured / floor says how much of an update
    is overhead (Python, autograd, optimiser, small kernels), not arithmetic.
 4. **Two cores**: two worker processes at once, as ``mvltl train --workers 2`` runs them: the
-   SB3 path (one piece each) against the batched trainer (a group of K2 = 6 pieces each, the
-   demo plan's 12 split between the two); aggregate training steps/s of both.
+   SB3 path (one piece each) against the batched trainer (a group of 6 pieces each, the demo
+   plan's 12 split between the two, and of 8 each); aggregate training steps/s.
 5. **Steps to 90 % success** with the tube reward against the NED reward (the baseline), on
    ``segment_00_0``, several seeds (``--skip success`` to leave it out).
 
@@ -84,7 +84,7 @@ BUDGETS = {
                     eval_every=2500, eval_episodes=20, batched_s=15.0, two_core_s=60.0),
 }
 K_VALUES = (1, 4, 8, 16)
-K_TWO_CORES = 6
+K_TWO_CORES = (6, 8)      # pieces per worker: the demo plan's 12 split in two; 16 pieces in two
 
 
 def log(msg: str) -> None:
@@ -217,7 +217,7 @@ def measure_batched(spec, plan, cfg: TrainConfig, b: Budget, tmp: str) -> dict:
 
 
 # 1c. Two cores ---------------------------------------------------------------------------------
-def _two_core_worker(trainer: str, first: int, b: Budget, seconds: float, queue) -> None:
+def _two_core_worker(trainer: str, k: int, first: int, seconds: float, queue) -> None:
     torch.set_num_threads(1)
     spec, plan = make_plan()
     cfg = TrainConfig()
@@ -235,9 +235,9 @@ def _two_core_worker(trainer: str, first: int, b: Budget, seconds: float, queue)
             rate = n / (time.perf_counter() - t0)
             env.close()
         else:
-            g = warm_group(plan_jobs(spec, plan, K_TWO_CORES, cfg, tmp, first))
+            g = warm_group(plan_jobs(spec, plan, k, cfg, tmp, first))
             queue.put("ready")
-            rate = K_TWO_CORES * timed(g.step, seconds)
+            rate = k * timed(g.step, seconds)
             for slot in g.slots:
                 slot.close()
     queue.put(rate)
@@ -250,9 +250,9 @@ def measure_two_cores(b: Budget) -> dict:
 
     ctx = mp.get_context("spawn")
     out = {}
-    for trainer in ("sb3", "batched"):
+    for trainer, k in [("sb3", 1)] + [("batched", k) for k in K_TWO_CORES]:
         q = [ctx.Queue() for _ in range(2)]
-        procs = [ctx.Process(target=_two_core_worker, args=(trainer, w * K_TWO_CORES, b, b.two_core_s, q[w]))
+        procs = [ctx.Process(target=_two_core_worker, args=(trainer, k, w * k, b.two_core_s, q[w]))
                  for w in range(2)]
         for p in procs:
             p.start()
@@ -261,8 +261,8 @@ def measure_two_cores(b: Budget) -> dict:
         rates = [q[w].get() for w in range(2)]
         for p in procs:
             p.join()
-        out[trainer] = rates
-        log(f"two cores, {trainer}: {' + '.join(f'{r:.0f}' for r in rates)} = {sum(rates):.0f} train steps/s "
+        out[(trainer, k)] = rates
+        log(f"two cores, {trainer} K={k}: {' + '.join(f'{r:.0f}' for r in rates)} = {sum(rates):.0f} train steps/s "
             f"(load {load()})")
     return out
 
@@ -402,10 +402,10 @@ def batched_table(res: dict, thr: dict, floor: dict) -> str:
 
 
 def two_core_table(res: dict) -> str:
-    base = sum(res["sb3"])
-    rows = [[name, " + ".join(fmt(r) for r in rates), fmt(sum(rates)), f"{sum(rates) / base:.2f}x"]
-            for name, rates in (("SB3 path, 1 piece per worker", res["sb3"]),
-                                (f"batched, {K_TWO_CORES} pieces per worker", res["batched"]))]
+    base = sum(res[("sb3", 1)])
+    rows = [[("SB3 path, 1 piece per worker" if trainer == "sb3" else f"batched, {k} pieces per worker"),
+             " + ".join(fmt(r) for r in rates), fmt(sum(rates)), f"{sum(rates) / base:.2f}x"]
+            for (trainer, k), rates in res.items()]
     return table(["two workers", "train steps/s per worker", "aggregate", "vs SB3"], rows)
 
 

@@ -410,11 +410,21 @@ def test_numpy_actor_is_the_deterministic_sb3_policy():
 
     from mvltl.training.batched import NumpyActor
 
-    m = SAC("MlpPolicy", _Spaces(7, 3), seed=0, buffer_size=10, policy_kwargs=dict(net_arch=[8, 8]), device="cpu")
+    from mvltl.training.batched import BatchedSAC
+
+    models = [SAC("MlpPolicy", _Spaces(7, 3), seed=s, buffer_size=10, policy_kwargs=dict(net_arch=[8, 8]), device="cpu")
+              for s in range(2)]
     obs = np.random.default_rng(0).uniform(-1, 1, (5, 7)).astype(np.float32)
-    fast = NumpyActor.from_sb3(m)
+    fast = NumpyActor.from_sb3(models[0])
     for o in obs:
-        assert np.allclose(fast.predict(o)[0], m.predict(o, deterministic=True)[0], atol=1e-6)
+        assert np.allclose(fast.predict(o)[0], models[0].predict(o, deterministic=True)[0], atol=1e-6)
+    batched = BatchedSAC(2, 7, 3, [8, 8])       # and its per-step action: both slots in one forward
+    for k, m in enumerate(models):
+        batched.from_sb3(k, m)
+    want = np.stack([m.predict(o, deterministic=True)[0] for m, o in zip(models, obs[:2])])
+    assert np.allclose(batched.act(obs[:2]), want, atol=1e-6)
+    sampled = batched.act(obs[:2], [np.random.default_rng(1), np.random.default_rng(2)])
+    assert sampled.shape == (2, 3) and np.all(np.abs(sampled) < 1) and not np.allclose(sampled, want)
 
 
 # ----------------------------------------------------------------------------- train -> chain -> monitor

@@ -179,6 +179,8 @@ class BatchedSAC:
         self._actor_fixed = self.actor.layers(self.actor.flat.detach())
         self._critic_fixed = self.critic.layers(self.critic.flat.detach())
         self._target_fixed = self.critic.layers(self.target)
+        # NumPy views of the actor's weights, for the per-step action (batch 1 per slot).
+        self._actor_np = [(w.numpy(), b.numpy()) for w, b in self._actor_fixed]
 
     # ------------------------------------------------------------------ slots
     def configure(self, k: int, *, learning_rate: float, gamma: float, tau: float, ent_coef) -> None:
@@ -239,15 +241,22 @@ class BatchedSAC:
         """Standard normal (draws, K, batch, A), each slot's from its own generator."""
         return torch.stack([torch.randn(draws, batch, self.act_dim, generator=g) for g in self.generators], 1)
 
-    @torch.no_grad()
-    def act(self, obs: np.ndarray | torch.Tensor, deterministic: bool = False) -> np.ndarray:
-        """Actions (K, A) for one observation per slot (K, D): one batched forward."""
-        x = torch.as_tensor(obs, dtype=torch.float32).view(self.k, 1, self.obs_dim)
-        if deterministic:
-            mu = self.actor.forward(x, self._actor_fixed)[..., :self.act_dim]
-            return torch.tanh(mu).view(self.k, self.act_dim).numpy()
-        action, _ = self._actor(x, self._actor_fixed, self.noise(1)[0])
-        return action.view(self.k, self.act_dim).numpy()
+    def act(self, obs: np.ndarray, rngs: Sequence[np.random.Generator] | None = None) -> np.ndarray:
+        """Actions (K, A) for one observation per slot (K, D): one batched forward, in NumPy (at
+        batch 1 per slot, torch's per-op cost would be most of it). With ``rngs`` (one per slot)
+        a sample of the squashed Gaussian, each slot's noise from its generator; else tanh(mean)."""
+        x = np.asarray(obs, np.float32).reshape(self.k, 1, self.obs_dim)
+        for j, (w, b) in enumerate(self._actor_np):
+            x = np.matmul(x, w) + b
+            if j < len(self._actor_np) - 1:
+                np.maximum(x, 0.0, out=x)
+        x = x.reshape(self.k, 2 * self.act_dim)
+        mu = x[:, :self.act_dim]
+        if rngs is None:
+            return np.tanh(mu)
+        log_std = np.clip(x[:, self.act_dim:], LOG_STD_MIN, LOG_STD_MAX)
+        eps = np.stack([rng.standard_normal(self.act_dim) for rng in rngs]).astype(np.float32)
+        return np.tanh(mu + eps * np.exp(log_std)).astype(np.float32)
 
     # ------------------------------------------------------------------ the update
     def update(self, b: Batch, active: np.ndarray | None = None, eps: tuple | None = None) -> None:

@@ -15,8 +15,8 @@ A checkpoint of a piece is ``ckpt_<steps>_state.pt``: its slot's weights, target
 states, entropy coefficient, replay contents, random generators and counters. ``resume=True``
 continues every piece from its own checkpoint (the episode in progress then is lost, as in the
 SB3 path). One piece failing (a bad config, an env error) does not stop the others; its
-``result.json`` says why. Every slot has its own generators (torch for the policy noise, NumPy for
-minibatches, warm-up and resets), so a piece's run does not depend on its slot or group.
+``result.json`` says why. Every slot has its own generators (torch for the update's policy noise,
+NumPy for the acting noise, minibatches, warm-up and resets), so a piece's run does not depend on its slot or group.
 """
 from __future__ import annotations
 
@@ -286,7 +286,7 @@ class _Group:
             obs = np.zeros((self.k, self.dims[0]), np.float32)
             for k in live:
                 obs[k] = self.slots[k].obs
-            actions = self.model.act(obs)
+            actions = self.model.act(obs, [s.rng if s is not None else _IDLE_RNG for s in self.slots])
         for k in live:
             slot = self.slots[k]
             a = actions[k] if k in policy else self._warmup_action(slot)
