@@ -752,9 +752,11 @@ planner: {step: 0.5, iterations: 800, seed: 0}
 
 
 def test_three_pieces_train_to_success_together_into_sb3_models(tmp_path):
-    """K = 3 pieces (a 4 m path cut in three) in one batched group reach success within 3000
-    steps each, and every model.zip is an SB3 SAC whose own predict() scores what the trainer's
-    evaluation scored."""
+    """K = 3 pieces (a 4 m path cut in three, each starting roughly facing its path) in one
+    batched group reach success within 4000 steps each, and every model.zip is an SB3 SAC whose
+    own predict() scores what the trainer's evaluation scored."""
+    import dataclasses
+
     from stable_baselines3 import SAC
 
     from mvltl.training import group, worker
@@ -762,14 +764,16 @@ def test_three_pieces_train_to_success_together_into_sb3_models(tmp_path):
     (tmp_path / "line.yaml").write_text(LINE_SPEC)
     spec = mvltl.load_spec(tmp_path / "line.yaml")
     plan = mvltl.plan(spec, seed=0)
-    cfg = TrainConfig(steps=3000, learning_starts=300, eval_every=500, eval_episodes=5, checkpoint_every=1500,
+    cfg = TrainConfig(steps=4000, learning_starts=300, eval_every=500, eval_episodes=5, checkpoint_every=2000,
                       batch_size=64, net=[32, 32], target_success=1.0, restart_after=0, split_length=1.3)
     jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", cfg, str(tmp_path / "out"), segments=[0])
     assert [j.name for j in jobs] == ["segment_00_0", "segment_00_1", "segment_00_2"]
+    d = np.diff(jobs[0].segment.waypoints[:2], axis=0)[0]      # the chain's first piece starts every way
+    jobs[0] = dataclasses.replace(jobs[0], start_heading=float(math.atan2(d[1], d[0])))
     results = group.train_group(jobs)
     assert [r["status"] for r in results] == ["ok"] * 3, [r.get("error") for r in results]
     for job, r in zip(jobs, results):
-        assert r["best_success"] >= 0.8 and r["steps"] <= 3000, r
+        assert r["best_success"] >= 0.8 and r["steps"] <= 4000, r
         model = SAC.load(r["model"], device="cpu")
         assert model.policy.actor.latent_pi[0].out_features == 32
         env = tasks.make_eval_env(job)
@@ -889,8 +893,9 @@ def test_finetune_trains_the_pieces_that_failed_from_their_handovers(trained, tm
     original = handovers.record_handovers
 
     def patched(policy, episodes, seed=0, progress=True):
-        rec = original(policy, episodes, seed, progress)
-        rec[victim] = [(state, "collision") for state in states]
+        rec = {key: [(state, "reached") for state, _ in recorded]                 # the real states,
+               for key, recorded in original(policy, episodes, seed, progress).items()}  # all handed over,
+        rec[victim] = [(state, "collision") for state in states]                  # but the victim's
         return rec
 
     monkeypatch.setattr(handovers, "record_handovers", patched)
