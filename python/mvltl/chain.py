@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .monitor import TraceMonitor, plan_violation_for_laps
-from .training.manifest import MANIFEST, read_manifest
+from .training.manifest import MANIFEST, model_path, read_manifest
 from .training.tasks import SegmentJob, job_step_limit, make_eval_env, segment_reward
 
 __all__ = ["ChainedPolicy", "Episode", "evaluate_chain", "model_path", "summary_line"]
@@ -69,10 +69,16 @@ class Episode:
         return atomic_write_text(path, json.dumps(self.to_dict(), indent=1) + "\n")
 
 
-def model_path(train_dir: str | Path, job: SegmentJob) -> Path:
-    """Where ``job``'s ``model.zip`` is: in the job's sub-folder of ``train_dir`` (a training
-    folder is self-contained: a copy runs its own models, never the original's)."""
-    return Path(train_dir).resolve() / Path(job.out_dir).name / "model.zip"
+def _fast(model):
+    """The model's deterministic policy as NumPy matmuls (``training.batched.NumpyActor``, the
+    same actions as ``model.predict(obs, deterministic=True)``, ~50x cheaper at batch 1), or the
+    model itself when its actor has another form (gSDE)."""
+    from .training.batched import NumpyActor
+
+    try:
+        return NumpyActor.from_sb3(model)
+    except (AttributeError, ValueError):
+        return model
 
 
 class ChainedPolicy:
@@ -92,7 +98,7 @@ class ChainedPolicy:
         self.laps = int(laps)
         self.plan = jobs[0].plan
         self.whole_task = jobs[0].index < 0
-        self.by_key = {j.key: (j, m) for j, m in zip(jobs, models)}
+        self.by_key = {j.key: (j, _fast(m)) for j, m in zip(jobs, models)}
         if not self.whole_task:
             missing = sorted({s.index for s in self.plan.segments} - {j.index for j in jobs})
             if missing:

@@ -176,9 +176,9 @@ def test_a_copied_training_folder_runs_its_own_models(trained, tmp_path, capsys)
 
 
 def test_progress_json_holds_a_number_after_resume(trained, tmp_path):
+    from mvltl.training.group import train_group
     from mvltl.training.manifest import read_manifest
     from mvltl.training.tasks import SegmentJob
-    from mvltl.training.worker import train_segment
 
     out, _, _ = trained
     copy = tmp_path / "again"
@@ -186,7 +186,7 @@ def test_progress_json_holds_a_number_after_resume(trained, tmp_path):
     job = SegmentJob(**read_manifest(copy)["jobs"][0]["job"])
     # Resume a finished job: nothing is left to train, progress.json is written from log.csv
     # (before: its success was the CSV text "1.0").
-    assert train_segment(job, resume=True)["status"] == "ok"
+    assert train_group([job], resume=True)[0]["status"] == "ok"   # the trainer that wrote it
     progress = json.loads((Path(job.out_dir) / "progress.json").read_text())
     assert isinstance(progress["success"], float), progress
 

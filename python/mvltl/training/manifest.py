@@ -14,7 +14,7 @@ import json
 import os
 from pathlib import Path
 
-__all__ = ["MANIFEST", "read_manifest", "write_manifest"]
+__all__ = ["MANIFEST", "model_path", "read_manifest", "write_manifest"]
 
 MANIFEST = "train.json"
 
@@ -94,3 +94,9 @@ def _result_path(path: str, folder: Path) -> str:
         return str(folder / p)
     # older train.json: <training folder>/<job>/<file> or <training folder>/<job>
     return str(folder / p.parent.name / p.name) if p.suffix else str(folder / p.name)
+
+
+def model_path(train_dir: str | Path, job) -> Path:
+    """Where ``job``'s ``model.zip`` is: in the job's sub-folder of ``train_dir`` (a training
+    folder is self-contained: a copy runs its own models, never the original's)."""
+    return Path(train_dir).resolve() / Path(job.out_dir).name / "model.zip"
