@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .monitor import TraceMonitor, plan_violation_for_laps
+from .pieces import hops_after
 from .training.manifest import MANIFEST, model_path, read_manifest
 from .training.tasks import SegmentJob, job_step_limit, make_eval_env, segment_reward
 
@@ -212,7 +213,8 @@ class ChainedPolicy:
                 if k > 0:
                     handovers[-1][2] = outcome
                 if outcome == "reached" and job.index >= 0 and job.final_piece:
-                    goals.append(self.plan.segments[job.index].goal)
+                    # (and the hops after it, whose transitions its goal test also took)
+                    goals += [s.goal for s in [self.plan.segments[job.index]] + hops_after(self.plan, job.index)]
                 segments.append(dict(index=job.index, piece=job.piece, first_step=first, last_step=steps,
                                      outcome=outcome))
                 if key in suffix:

@@ -6,6 +6,8 @@ policy (``mvltl.chain``) and the experiments count and order the pieces with the
 * ``pieces_for`` / ``split_segment``: segments longer than ``split_length`` are cut at waypoints
   into pieces of about equal path length; only the last piece carries the automaton transition;
 * ``chain_units``: (segment, piece, pieces) of every policy of the chain, in execution order;
+  a *hop* (``is_hop``: a segment of no real motion, the planner's stay-put edge after arriving
+  in a region) gets no policy: the segment before it ends where both transitions are taken;
 * ``start_noises`` / ``arrival_headings``: where and facing which way each piece starts (the
   hand-over ball of the piece before it, the direction the chain arrives from);
 * ``thin_waypoints``: drop bunched-up waypoints from a piece's tube;
@@ -19,11 +21,43 @@ from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["FIRST_SEGMENT_NOISE", "arrival_headings", "chain_units", "extend_into_goal", "pieces_for",
-           "segment_goal_test", "split_segment", "start_noises", "thin_waypoints"]
+__all__ = ["FIRST_SEGMENT_NOISE", "HOP_LENGTH", "arrival_headings", "chain_units", "extend_into_goal", "hops_after",
+           "is_hop", "pieces_for", "segment_goal_test", "split_segment", "start_noises", "thin_waypoints"]
 
 #: Start spread (m) of a segment that nothing hands over to (the plan's first segment).
 FIRST_SEGMENT_NOISE = 0.05
+
+#: Path length (m) up to which a segment can be a hop (``is_hop``): well under a goal ball's
+#: radius and a control step's travel, so the robot is where the segment ends when it starts.
+HOP_LENGTH = 0.05
+
+
+def is_hop(plan, segment) -> bool:
+    """Whether ``segment`` is a hop: the automaton moves on (``q -> q_next``) while the robot
+    stays where the segment before it ended, with the same goal label (e.g. arriving in a region
+    takes one transition and the next, to the accepting state, is read at the same place: the
+    planner's stay-put edges). A hop is at most ``HOP_LENGTH`` long, is not the plan's first
+    segment nor the suffix's first (which two segments hand over to), and follows a segment with
+    the same goal label. No policy is trained for it: ``segment_goal_test`` of the segment before
+    it also asks for the hop's transition, and the chain goes on to the next segment from there
+    (a policy trained for a 4 mm segment learns slowly from starts spread around its ball)."""
+    i = int(segment.index)
+    if i <= 0 or segment.length > HOP_LENGTH:
+        return False
+    before = plan.segments[i - 1]
+    if before.part != segment.part:          # the suffix's first segment
+        return False
+    return set(before.goal_label) == set(segment.goal_label)
+
+
+def hops_after(plan, index: int) -> list:
+    """The hops (``is_hop``) right after segment ``index``, in order."""
+    out = []
+    for segment in plan.segments[int(index) + 1:]:
+        if not is_hop(plan, segment):
+            break
+        out.append(segment)
+    return out
 
 
 def pieces_for(segment, split_length: float) -> int:
@@ -63,8 +97,10 @@ def split_segment(segment, pieces: int) -> list:
 
 
 def chain_units(plan, split_length: float) -> list[tuple[int, int, int]]:
-    """(segment index, piece, pieces) of every policy of the chain, in execution order."""
-    return [(s.index, k, n) for s in plan.segments for n in [pieces_for(s, split_length)] for k in range(n)]
+    """(segment index, piece, pieces) of every policy of the chain, in execution order (hops,
+    ``is_hop``, have none)."""
+    return [(s.index, k, n) for s in plan.segments if not is_hop(plan, s)
+            for n in [pieces_for(s, split_length)] for k in range(n)]
 
 
 def _default_goal_radius(segment) -> float:
@@ -176,16 +212,21 @@ def extend_into_goal(plan, segment, labeler, obstacle_label: str | None = None):
 
 def segment_goal_test(plan, segment, labeler: Callable[[Any], Any]) -> Callable[[np.ndarray], bool]:
     """x -> whether the label at x lets the automaton take ``segment.q -> segment.q_next`` at no
-    more than the cost of the planned label (``segment.goal_label``)."""
+    more than the cost of the planned label (``segment.goal_label``), and, for a segment's final
+    piece, each transition of the hops after it (``hops_after``) at no more than theirs."""
     automaton = plan.automaton
-    q, q2 = int(segment.q), int(segment.q_next)
-    allowed = float(automaton.violation(sorted(segment.goal_label), q, q2))
+    steps = [segment]
+    if int(segment.q_next) == int(plan.segments[int(segment.index)].q_next):    # the final piece
+        steps += hops_after(plan, segment.index)
+    allowed = [(int(s.q), int(s.q_next), float(automaton.violation(sorted(s.goal_label), int(s.q), int(s.q_next))))
+               for s in steps]
     cache: dict[frozenset, bool] = {}
 
     def test(x: np.ndarray) -> bool:
         label = frozenset(labeler(x))
         ok = cache.get(label)
         if ok is None:
-            ok = cache[label] = float(automaton.violation(sorted(label), q, q2)) <= allowed
+            names = sorted(label)
+            ok = cache[label] = all(float(automaton.violation(names, q, q2)) <= cost for q, q2, cost in allowed)
         return ok
     return test

@@ -27,6 +27,8 @@ from mvltl.rewards import labeler_from_spec
 from mvltl.training import checkpoint, tasks
 from mvltl.training.config import TrainConfig, load_config
 
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
 TINY_SPEC = """
 dimension: 2
 bounds: [[0, 4], [0, 4]]
@@ -227,6 +229,38 @@ def test_goal_needs_the_label_of_the_transition(tiny, tmp_path):
     test = pieces.segment_goal_test(plan, seg, labeler_from_spec(spec))
     assert test(np.array([2.6, 1.0]))          # inside a
     assert not test(np.array([1.0, 1.0]))      # outside: the transition would cost a violation
+
+
+def test_hops_get_no_policy_and_the_segment_before_takes_their_transition(tmp_path):
+    # demo_car's plan: arriving in ginit takes q3 -> q4, and the accepting q4 -> q0 is read at
+    # the same place (4 mm and 11 mm "segments", the planner's stay-put edges).
+    spec = mvltl.load_spec(EXAMPLES / "demo_car.yaml")
+    plan = mvltl.plan(spec, seed=0, clearance=0.1)
+    hops = [s for s in plan.segments if pieces.is_hop(plan, s)]
+    assert hops and all(s.length <= pieces.HOP_LENGTH for s in hops)
+    units = pieces.chain_units(plan, 2.5)
+    assert {i for i, _k, _n in units} == {s.index for s in plan.segments} - {s.index for s in hops}
+    jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(), str(tmp_path))
+    assert [(j.index, j.piece) for j in jobs] == [(i, k) for i, k, _n in units]
+    labeler = labeler_from_spec(spec)
+    automaton = plan.automaton
+    for hop in hops:
+        before = plan.segments[hop.index - 1]
+        assert pieces.hops_after(plan, before.index)[0].index == hop.index
+        last = pieces.split_segment(before, pieces.pieces_for(before, 2.5))[-1]
+        test = pieces.segment_goal_test(plan, last, labeler)
+        end = np.asarray(before.waypoints[-1])
+        assert test(end)
+        # where the test passes, the hop's own transition costs no more than planned
+        rng = np.random.default_rng(0)
+        for x in end + rng.uniform(-1.0, 1.0, size=(200, 2)):
+            if test(x):
+                label = sorted(labeler(x))
+                for seg in (hop, before):
+                    planned = automaton.violation(sorted(seg.goal_label), seg.q, seg.q_next)
+                    assert automaton.violation(label, seg.q, seg.q_next) <= planned
+    with pytest.raises(ValueError, match=rf"segment {hops[0].index} is a hop"):
+        tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(), str(tmp_path), segments=[hops[0].index])
 
 
 # ----------------------------------------------------------------------------- envs for the chain

@@ -158,6 +158,10 @@ def jobs_for_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_
         if not 0 <= i < len(plan.segments):
             raise ValueError(f"segment {i} does not exist (the plan has {len(plan.segments)})")
     units = chain_units(plan, config.split_length)
+    hops = sorted(set(wanted) - {i for i, _k, _n in units})
+    if segments is not None and hops:
+        raise ValueError(f"segment {hops[0]} is a hop (no motion: pieces.is_hop): it has no policy of its own, "
+                         f"segment {hops[0] - 1}'s policy takes its transition")
     noise = start_noises(plan, units)
     headings = arrival_headings(plan, units, config.heading_noise)
     jobs = []
