@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 
@@ -13,25 +14,29 @@ namespace {
 
 using geometry::Point;
 
-// D_V(letter, q -> q') for every pair, computed once per distinct letter.
+// D_V(letter, t) for every transition t of the product (RelaxedProduct's sparse ids), one
+// row per distinct letter: linear in the transitions, not |Q|^2 per letter (issue 16).
 class ViolationTable {
  public:
-  explicit ViolationTable(const RelaxedProduct& product) : product_(product), nq_(product.num_states()) {}
+  explicit ViolationTable(const RelaxedProduct& product) : product_(product) {}
   int id(std::uint64_t letter) {
     auto [it, fresh] = ids_.emplace(letter, static_cast<int>(rows_.size()));
     if (fresh) {
-      std::vector<int> row(static_cast<std::size_t>(nq_ * nq_));
-      for (int q = 0; q < nq_; ++q)
-        for (int q2 = 0; q2 < nq_; ++q2) row[static_cast<std::size_t>(q * nq_ + q2)] = product_.violation(letter, q, q2);
+      std::vector<int> row(static_cast<std::size_t>(product_.num_transitions()));
+      for (int t = 0; t < product_.num_transitions(); ++t) row[static_cast<std::size_t>(t)] = product_.transition_violation(letter, t);
       rows_.push_back(std::move(row));
     }
     return it->second;
   }
-  int at(int id, int q, int q2) const { return rows_[static_cast<std::size_t>(id)][static_cast<std::size_t>(q * nq_ + q2)]; }
+  int at(int id, int t) const { return rows_[static_cast<std::size_t>(id)][static_cast<std::size_t>(t)]; }
+  /// D_V(letter of `id`, q -> q), -1 without self-loop.
+  int stay(int id, int q) const {
+    const int t = product_.self_loop(q);
+    return t < 0 ? -1 : at(id, t);
+  }
 
  private:
   const RelaxedProduct& product_;
-  int nq_;
   std::map<std::uint64_t, int> ids_;
   std::vector<std::vector<int>> rows_;
 };
@@ -143,6 +148,9 @@ ViolationBound violation_lower_bound(const FreeSpace& space, const RelaxedProduc
   if (start_zone < 0) return result;  // the start is not free in the decomposition: no bound
 
   const int nq = product.num_states();
+  // Product nodes are ints: a product beyond that (a huge automaton on a fine decomposition)
+  // gets no bound rather than an overflow.
+  if (static_cast<std::int64_t>(nz) * nq > std::numeric_limits<int>::max()) return result;
   ViolationTable table(product);
   std::vector<int> zone_row(static_cast<std::size_t>(nz));
   for (int z = 0; z < nz; ++z) zone_row[static_cast<std::size_t>(z)] = table.id(zone_letter[static_cast<std::size_t>(z)]);
@@ -150,8 +158,9 @@ ViolationBound violation_lower_bound(const FreeSpace& space, const RelaxedProduc
   // possibly staying in z). Reading it on q -> q' costs D_V.
   auto succ = [&](int node, auto&& emit) {
     const int z = node / nq, q = node % nq;
-    for (int q2 : product.successors(q)) {
-      const int v = table.at(zone_row[static_cast<std::size_t>(z)], q, q2);
+    for (int t = product.first_transition(q); t < product.first_transition(q + 1); ++t) {
+      const int q2 = product.target(t);
+      const int v = table.at(zone_row[static_cast<std::size_t>(z)], t);
       if (v < 0 || (!product.relax() && v > 0)) continue;
       emit(z * nq + q2, Cost{v, 0.0});
       for (int z2 : adjacent[static_cast<std::size_t>(z)]) emit(z2 * nq + q2, Cost{v, 0.0});
@@ -178,10 +187,12 @@ WitnessPath witness_lasso(const FreeSpace& space, const RelaxedProduct& product,
                           const Objective& objective, double suffix_weight, const ViolationBound& bound) {
   const auto& cells = space.cells();
   const int nq = product.num_states();
-  struct Edge { int to; double length; int inner; };  // inner: row of crossing costs, -1 none
+  struct Edge { int to; double length; int inner; };  // inner: its trace in `traces`, -1: none crossed
   std::vector<Point> position{start};
   std::vector<std::vector<Edge>> edges(1);
-  std::vector<std::vector<int>> inner_rows;
+  // Label traces of the edges that cross labels inside; their violation in q' is computed
+  // when read (O(labels)), not stored per automaton state (that was |edges| x |Q|).
+  std::vector<std::vector<std::uint64_t>> traces;
   auto add_vertex = [&](const Point& p) {
     position.push_back(p);
     edges.emplace_back();
@@ -202,10 +213,8 @@ WitnessPath witness_lasso(const FreeSpace& space, const RelaxedProduct& product,
       for (const auto& span : labeler.trace(x, y)) trace.push_back(span.mask);
       int inner = -1;
       if (trace.size() > 2) {
-        std::vector<int> row(static_cast<std::size_t>(nq));
-        for (int q = 0; q < nq; ++q) row[static_cast<std::size_t>(q)] = product.crossing_violation(trace, q);
-        inner_rows.push_back(std::move(row));
-        inner = static_cast<int>(inner_rows.size()) - 1;
+        traces.push_back(std::move(trace));
+        inner = static_cast<int>(traces.size()) - 1;
       }
       const double len = (y - x).norm();
       edges[static_cast<std::size_t>(from)].push_back({to, len, inner});
@@ -266,6 +275,7 @@ WitnessPath witness_lasso(const FreeSpace& space, const RelaxedProduct& product,
     }
   }
 
+  if (static_cast<std::int64_t>(position.size()) * nq > std::numeric_limits<int>::max()) return {};  // see above
   ViolationTable table(product);
   std::vector<int> row(position.size());
   std::vector<std::uint64_t> label(position.size());
@@ -278,16 +288,17 @@ WitnessPath witness_lasso(const FreeSpace& space, const RelaxedProduct& product,
   auto succ = [&](int node, auto&& emit) {
     const int v = node / nq, q = node % nq;
     for (const Edge& e : edges[static_cast<std::size_t>(v)])
-      for (int q2 : product.successors(q)) {
-        const int first = table.at(row[static_cast<std::size_t>(v)], q, q2);
-        const int inner = e.inner < 0 ? 0 : inner_rows[static_cast<std::size_t>(e.inner)][static_cast<std::size_t>(q2)];
+      for (int t = product.first_transition(q); t < product.first_transition(q + 1); ++t) {
+        const int q2 = product.target(t);
+        const int first = table.at(row[static_cast<std::size_t>(v)], t);
+        const int inner = e.inner < 0 ? 0 : product.crossing_violation(traces[static_cast<std::size_t>(e.inner)], q2);
         if (first < 0 || inner < 0 || (!product.relax() && first + inner > 0)) continue;
         emit(e.to * nq + q2, Cost{first + inner, e.length});
       }
   };
   auto trivial = [&](int node) -> std::optional<Cost> {  // stay put on a self-loop
     const int v = node / nq, q = node % nq;
-    const int d = table.at(row[static_cast<std::size_t>(v)], q, q);
+    const int d = table.stay(row[static_cast<std::size_t>(v)], q);
     if (d < 0 || (!product.relax() && d > 0)) return std::nullopt;
     return Cost{d, 0.0};
   };

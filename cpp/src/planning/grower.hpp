@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <random>
 #include <vector>
@@ -64,7 +65,9 @@ struct LazySegment {
   bool checked = false;
   bool usable = false;     // collision-free and of positive length
   SegmentInfo info;
-  std::vector<int> inner;  // per q': violation of the labels crossed inside, read in q' (-1: invalid)
+  // Violation of the labels crossed inside, read in q' (-1: invalid); computed per q' asked
+  // (O(labels crossed)), not for every automaton state.
+  int inner(const RelaxedProduct& product, int q2) const { return product.crossing_violation(info.labels, q2); }
 };
 
 // One TL-RRT* tree growing toward automaton states with distance 0 in `target_dist`.
@@ -120,7 +123,6 @@ class Grower {
     // cost): candidates are visited in order of a lower bound of their cost (the labels
     // crossed inside a segment only add violation), and a segment is checked only when
     // its candidate could still win.
-    const int nq = product_.num_states();
     std::vector<LazySegment> in(near.size());
     auto ensure = [&](std::size_t i) -> const LazySegment& {
       LazySegment& l = in[i];
@@ -128,35 +130,44 @@ class Grower {
       l.checked = true;
       l.info = world_.segment(tree_.position(near[i]).x, x_new);
       l.usable = l.info.free && l.info.length > 1e-12;
-      if (!l.usable) return l;
-      l.inner.resize(static_cast<std::size_t>(nq));
-      for (int q2 = 0; q2 < nq; ++q2) l.inner[static_cast<std::size_t>(q2)] = product_.crossing_violation(l.info.labels, q2);
       return l;
     };
     std::vector<double> length(near.size());
     for (std::size_t i = 0; i < near.size(); ++i) length[i] = (tree_.position(near[i]).x - x_new).norm();
+    // The product edges into x_new: from each node (near position, q) along each transition
+    // q -> q' (issue 16, item 5: the successors of the near nodes' states, not all |Q|^2
+    // pairs), grouped by q' and, within q', in the order (near position, q).
+    struct Entry { int q2; std::size_t i; int node; int first; };
+    std::vector<Entry> entries;
+    for (std::size_t i = 0; i < near.size(); ++i) {
+      if (length[i] <= 1e-12) continue;
+      for (const auto& [q, v] : tree_.nodes_at(near[i]))
+        for (int t = product_.first_transition(q); t < product_.first_transition(q + 1); ++t) {
+          const int first = tree_.leave(near[i], t);
+          if (!product_.relax() && first > 0) continue;
+          entries.push_back({product_.target(t), i, v, first});
+        }
+    }
+    std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.q2 < b.q2; });
     struct Candidate { Cost bound; std::size_t i; int node; int first; };
     std::vector<std::pair<int, std::pair<int, Cost>>> chosen;  // q -> (parent, cost)
     std::vector<Candidate> cands;
-    for (int q2 = 0; q2 < nq; ++q2) {
+    for (std::size_t g = 0; g < entries.size();) {
+      const int q2 = entries[g].q2;
       cands.clear();
-      for (std::size_t i = 0; i < near.size(); ++i) {
-        if (length[i] <= 1e-12) continue;
+      for (; g < entries.size() && entries[g].q2 == q2;) {
         // All nodes at one position share the segment (its collision check and crossed
         // labels): only the cheapest of them can be the parent through it.
-        const Position& from = tree_.position(near[i]);
+        const std::size_t i = entries[g].i;
         Candidate best_here{Cost{}, i, -1, 0};
-        for (int q = 0; q < nq; ++q) {
-          const int first = from.leave[static_cast<std::size_t>(q * nq + q2)];
-          if (first < 0 || (!product_.relax() && first > 0)) continue;
-          const int v = tree_.node_at(near[i], q);
-          if (v < 0) continue;
+        for (; g < entries.size() && entries[g].q2 == q2 && entries[g].i == i; ++g) {
+          const int v = entries[g].node, first = entries[g].first;
           const Cost bound = tree_.node(v).cost + Cost{first, length[i]};
           if (best_here.node < 0 || objective_.less(bound, best_here.bound) ||
               (!objective_.less(best_here.bound, bound) && v < best_here.node))
             best_here = {bound, i, v, first};
         }
-        if (best_here.node >= 0) cands.push_back(best_here);
+        cands.push_back(best_here);
       }
       // A heap: usually only the first few candidates are popped.
       auto worse = [&](const Candidate& x, const Candidate& y) {
@@ -174,7 +185,7 @@ class Grower {
         if (best_parent >= 0 && !objective_.less(c.bound, best)) break;
         const LazySegment& seg = ensure(c.i);
         if (!seg.usable) continue;
-        const int mid = seg.inner[static_cast<std::size_t>(q2)];
+        const int mid = seg.inner(product_, q2);
         if (mid < 0 || (!product_.relax() && mid > 0)) continue;
         const Cost cost = c.bound + Cost{mid, 0.0};
         if (best_parent < 0 || objective_.less(cost, best)) { best_parent = c.node; best = cost; }
@@ -215,18 +226,23 @@ class Grower {
   void join(int from, int to) {
     const SegmentInfo seg = world_.segment(tree_.position(from).x, tree_.position(to).x);
     if (!seg.free || seg.length <= 1e-12) return;
-    const int nq = product_.num_states();
-    for (int q2 = 0; q2 < nq; ++q2) {
+    // Transitions out of the nodes at `from`, grouped by q' (increasing), each group in
+    // increasing q: the order of the loops over all state pairs this replaces.
+    struct Entry { int q2; int node; int violation; };
+    std::vector<Entry> entries;
+    for (const auto& [q, v] : tree_.nodes_at(from))
+      for (int t = product_.first_transition(q); t < product_.first_transition(q + 1); ++t)
+        if (const auto violation = product_.edge_violation(seg.labels, q, product_.target(t)))
+          entries.push_back({product_.target(t), v, *violation});
+    std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.q2 < b.q2; });
+    for (std::size_t g = 0; g < entries.size();) {
+      const int q2 = entries[g].q2;
       int parent = -1;
       Cost best;
-      for (int q = 0; q < nq; ++q) {
-        const int v = tree_.node_at(from, q);
-        const auto violation = v < 0 ? std::nullopt : product_.edge_violation(seg.labels, q, q2);
-        if (!violation) continue;
-        const Cost c = tree_.node(v).cost + Cost{*violation, seg.length};
-        if (parent < 0 || objective_.less(c, best)) parent = v, best = c;
+      for (; g < entries.size() && entries[g].q2 == q2; ++g) {  // costs read now: a reparent above may change them
+        const Cost c = tree_.node(entries[g].node).cost + Cost{entries[g].violation, seg.length};
+        if (parent < 0 || objective_.less(c, best)) parent = entries[g].node, best = c;
       }
-      if (parent < 0) continue;
       const int w = tree_.node_at(to, q2);
       if (w < 0) tree_.add_node(to, q2, parent, best);
       else if (w != parent && objective_.less(best, tree_.node(w).cost) && !tree_.descends(parent, w)) tree_.reparent(w, parent, best);
@@ -250,19 +266,7 @@ class Grower {
   // distance alone would spread violation (in the relaxed product every state is reached at
   // once, by violating).
   bool biased(Point& from, Point& target, bool least) {
-    std::vector<int> pareto;
-    for (int q = 0; q < product_.num_states(); ++q) {
-      const int d = target_dist_[static_cast<std::size_t>(q)];
-      if (d <= 0 || tree_.nodes_in(q).empty()) continue;
-      bool dominated = false;
-      for (int r = 0; r < product_.num_states() && !dominated; ++r) {
-        const int dr = target_dist_[static_cast<std::size_t>(r)];
-        if (r == q || dr <= 0 || tree_.nodes_in(r).empty()) continue;
-        const int v = tree_.best_violation(q), vr = tree_.best_violation(r);
-        dominated = vr <= v && dr <= d && (vr < v || dr < d);
-      }
-      if (!dominated) pareto.push_back(q);
-    }
+    const std::vector<int>& pareto = pareto_states();
     if (pareto.empty()) return false;
     int best_q = pareto[std::uniform_int_distribution<std::size_t>(0, pareto.size() - 1)(rng_)];
     if (least)
@@ -320,6 +324,37 @@ class Grower {
     return true;
   }
 
+  // The states with nodes and a positive distance to the target that no other such state
+  // dominates in (least violation, distance), increasing. O(k log k) in the states with
+  // nodes, and recomputed only when the tree's epoch changed (a state's first node or a
+  // lower least violation): not a loop over all pairs of automaton states per sample.
+  const std::vector<int>& pareto_states() {
+    if (pareto_epoch_ == tree_.epoch() && pareto_valid_) return pareto_;
+    pareto_valid_ = true;
+    pareto_epoch_ = tree_.epoch();
+    struct Key { int v, d, q; };
+    std::vector<Key> keys;
+    for (int q : tree_.occupied()) {
+      const int d = target_dist_[static_cast<std::size_t>(q)];
+      if (d > 0) keys.push_back({tree_.best_violation(q), d, q});
+    }
+    std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) { return a.v != b.v ? a.v < b.v : a.d < b.d; });
+    // q is dominated by a state of less violation and no larger distance, or of equal
+    // violation and a smaller distance.
+    pareto_.clear();
+    int least_d_before = std::numeric_limits<int>::max();  // over the states of smaller violation
+    for (std::size_t g = 0; g < keys.size();) {
+      const int v = keys[g].v, group_d = keys[g].d;  // the group's least distance (sorted)
+      std::size_t h = g;
+      for (; h < keys.size() && keys[h].v == v; ++h)
+        if (keys[h].d == group_d && keys[h].d < least_d_before) pareto_.push_back(keys[h].q);
+      least_d_before = std::min(least_d_before, group_d);
+      g = h;
+    }
+    std::sort(pareto_.begin(), pareto_.end());
+    return pareto_;
+  }
+
   Point uniform_point() {
     Point p = Point::Zero();
     for (int i = 0; i < world_.dim; ++i)
@@ -343,31 +378,42 @@ class Grower {
     return len <= step() ? to : Point(from + d * (step() / len));
   }
 
-  // rewire: route near nodes through the new ones when that is cheaper.
+  // rewire: route near nodes through the new ones when that is cheaper. Visits the pairs
+  // (near node in state q, new node u) joined by a transition u.q -> q, per near position
+  // by increasing q, then in the order of `added` (found from the new nodes' successors:
+  // no loop over all automaton states).
   template <class Ensure>
   void rewire(int pos, const std::vector<int>& added, const std::vector<int>& near, const std::vector<double>& length,
               Ensure&& ensure) {
-    const int nq = product_.num_states();
-    const Position& from = tree_.position(pos);
+    struct Pair { int q; std::size_t k; int first; };
+    std::vector<Pair> pairs;
     for (std::size_t i = 0; i < near.size(); ++i) {
       if (length[i] <= 1e-12) continue;
-      for (int q = 0; q < nq; ++q) {
-        const int w = tree_.node_at(near[i], q);
-        if (w < 0 || tree_.node(w).parent < 0) continue;
-        for (int u : added) {
-          const Node& un = tree_.node(u);
-          const int first = from.leave[static_cast<std::size_t>(un.q * nq + q)];
-          if (first < 0 || (!product_.relax() && first > 0)) continue;
-          const Cost bound = un.cost + Cost{first, length[i]};
-          if (!objective_.less(bound, tree_.node(w).cost)) continue;
-          // x_new -> near crosses the same labels as near -> x_new, read in q.
-          const auto& seg = ensure(i);
-          if (!seg.usable) break;
-          const int mid = seg.inner[static_cast<std::size_t>(q)];
-          if (mid < 0 || (!product_.relax() && mid > 0)) continue;
-          const Cost c = bound + Cost{mid, 0.0};
-          if (objective_.less(c, tree_.node(w).cost)) tree_.reparent(w, u, c);
+      pairs.clear();
+      for (std::size_t k = 0; k < added.size(); ++k) {
+        const int uq = tree_.node(added[k]).q;
+        for (int t = product_.first_transition(uq); t < product_.first_transition(uq + 1); ++t) {
+          const int q = product_.target(t);
+          if (tree_.node_at(near[i], q) < 0) continue;
+          const int first = tree_.leave(pos, t);
+          if (!product_.relax() && first > 0) continue;
+          pairs.push_back({q, k, first});
         }
+      }
+      std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.q != b.q ? a.q < b.q : a.k < b.k; });
+      for (const Pair& pr : pairs) {
+        const int w = tree_.node_at(near[i], pr.q);
+        if (tree_.node(w).parent < 0) continue;
+        const int u = added[pr.k];
+        const Cost bound = tree_.node(u).cost + Cost{pr.first, length[i]};
+        if (!objective_.less(bound, tree_.node(w).cost)) continue;
+        // x_new -> near crosses the same labels as near -> x_new, read in q.
+        const auto& seg = ensure(i);
+        if (!seg.usable) break;
+        const int mid = seg.inner(product_, pr.q);
+        if (mid < 0 || (!product_.relax() && mid > 0)) continue;
+        const Cost c = bound + Cost{mid, 0.0};
+        if (objective_.less(c, tree_.node(w).cost)) tree_.reparent(w, u, c);
       }
     }
   }
@@ -386,6 +432,9 @@ class Grower {
   std::vector<int> target_dist_;
   std::function<bool(int, int)> feasible_;  // transitions some point can enable
   Tree tree_;
+  std::vector<int> pareto_;  // pareto_states(), valid for tree epoch pareto_epoch_
+  std::uint64_t pareto_epoch_ = 0;
+  bool pareto_valid_ = false;
   double gamma_ = 1.0;
   std::uniform_real_distribution<double> u01_{0.0, 1.0};
 };

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <limits>
 #include <nanoflann.hpp>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "mvltl/geometry/collision_checker.hpp"
@@ -20,7 +22,37 @@ using geometry::Point;
 struct Position {
   Point x;
   std::uint64_t label = 0;
-  std::vector<std::int8_t> leave;  // D_V(label, q -> q') for all pairs (q * |Q| + q'); -1: none
+  int row = 0;  // the label's row of the tree's LabelViolations
+};
+
+// D_V(label, t) of the product's transitions t, one row per distinct label, each entry
+// computed on first use (issue 16, item 5): many positions share a label, so the rows are
+// few, and one row is linear in the transitions (the dense |Q| x |Q| table per position it
+// replaces took 22 s and gigabytes before the first iteration on 10,000-20,000 states).
+class LabelViolations {
+ public:
+  explicit LabelViolations(const RelaxedProduct& product) : product_(product) {}
+  int row(std::uint64_t label) {
+    const auto [it, fresh] = ids_.emplace(label, static_cast<int>(labels_.size()));
+    if (fresh) {
+      labels_.push_back(label);
+      rows_.emplace_back(static_cast<std::size_t>(product_.num_transitions()), kUnknown);
+    }
+    return it->second;
+  }
+  /// D_V(label of `row`, transition t) (>= 0: t exists).
+  int at(int row, int t) {
+    std::int8_t& v = rows_[static_cast<std::size_t>(row)][static_cast<std::size_t>(t)];
+    if (v == kUnknown) v = static_cast<std::int8_t>(product_.transition_violation(labels_[static_cast<std::size_t>(row)], t));
+    return v;
+  }
+
+ private:
+  static constexpr std::int8_t kUnknown = -1;  // D_V <= 64 APs
+  const RelaxedProduct& product_;
+  std::unordered_map<std::uint64_t, int> ids_;
+  std::vector<std::uint64_t> labels_;
+  std::vector<std::vector<std::int8_t>> rows_;
 };
 
 // Segment facts computed once per pair of positions and reused for every automaton state.
@@ -77,20 +109,16 @@ class PositionCloud {
 class Tree {
  public:
   Tree(const World& world, const RelaxedProduct& product, const Objective& objective)
-      : world_(world), product_(product), objective_(objective), cloud_(positions_),
+      : world_(world), product_(product), objective_(objective), violations_(product), cloud_(positions_),
         index_(world.dim, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(10), kMaxPositions) {}
   Tree(const Tree&) = delete;
   Tree& operator=(const Tree&) = delete;
 
+  // O(log positions): nothing here depends on the automaton's size.
   int add_position(const Point& x) {
-    Position p{x, world_.labeler.mask(x), {}};
-    const int nq = product_.num_states();
-    p.leave.resize(static_cast<std::size_t>(nq * nq));
-    for (int q = 0; q < nq; ++q)
-      for (int q2 = 0; q2 < nq; ++q2)
-        p.leave[static_cast<std::size_t>(q * nq + q2)] = static_cast<std::int8_t>(std::min(product_.violation(p.label, q, q2), 127));
-    positions_.push_back(std::move(p));
-    by_pos_.emplace_back(static_cast<std::size_t>(product_.num_states()), -1);
+    const std::uint64_t label = world_.labeler.mask(x);
+    positions_.push_back(Position{x, label, violations_.row(label)});
+    by_pos_.emplace_back();
     const int id = static_cast<int>(positions_.size()) - 1;
     if (positions_.size() > kMaxPositions) throw std::length_error("planner: more than 2^26 positions in one tree");
     index_.addPoints(static_cast<std::uint32_t>(id), static_cast<std::uint32_t>(id));
@@ -99,14 +127,28 @@ class Tree {
   int add_node(int pos, int q, int parent, Cost cost) {
     nodes_.push_back(Node{pos, q, parent, cost, {}});
     const int id = static_cast<int>(nodes_.size()) - 1;
-    by_pos_[static_cast<std::size_t>(pos)][static_cast<std::size_t>(q)] = id;
+    auto& at = by_pos_[static_cast<std::size_t>(pos)];
+    const auto it = std::lower_bound(at.begin(), at.end(), q, [](const auto& e, int v) { return e.first < v; });
+    if (it != at.end() && it->first == q) it->second = id;
+    else at.insert(it, {q, id});
     if (parent >= 0) nodes_[static_cast<std::size_t>(parent)].children.push_back(id);
-    by_q_.resize(static_cast<std::size_t>(product_.num_states()));
-    best_violation_.resize(static_cast<std::size_t>(product_.num_states()), std::numeric_limits<int>::max());
-    by_q_[static_cast<std::size_t>(q)].push_back(id);
+    if (by_q_.empty()) {  // once per tree: O(|Q|)
+      by_q_.resize(static_cast<std::size_t>(product_.num_states()));
+      best_violation_.resize(static_cast<std::size_t>(product_.num_states()), std::numeric_limits<int>::max());
+      frontier_.resize(best_violation_.size());
+    }
+    auto& in_q = by_q_[static_cast<std::size_t>(q)];
+    if (in_q.empty()) {
+      occupied_.insert(std::lower_bound(occupied_.begin(), occupied_.end(), q), q);
+      ++epoch_;
+    }
+    in_q.push_back(id);
     note_violation(q, cost.violation, id);
     return id;
   }
+
+  /// D_V(L(position p), transition t): the violation of leaving p on t (t exists: >= 0).
+  int leave(int p, int t) { return violations_.at(positions_[static_cast<std::size_t>(p)].row, t); }
 
   /// The least violation of any node in automaton state q (costs only decrease, so a
   /// running minimum is exact); INT_MAX when q has no node.
@@ -129,7 +171,19 @@ class Tree {
 
   const Position& position(int p) const { return positions_[static_cast<std::size_t>(p)]; }
   const Node& node(int n) const { return nodes_[static_cast<std::size_t>(n)]; }
-  int node_at(int pos, int q) const { return by_pos_[static_cast<std::size_t>(pos)][static_cast<std::size_t>(q)]; }
+  /// The node of (position, q), -1 when none. O(log nodes at the position).
+  int node_at(int pos, int q) const {
+    const auto& at = by_pos_[static_cast<std::size_t>(pos)];
+    const auto it = std::lower_bound(at.begin(), at.end(), q, [](const auto& e, int v) { return e.first < v; });
+    return it != at.end() && it->first == q ? it->second : -1;
+  }
+  /// The (q, node) pairs at a position, by increasing q.
+  const std::vector<std::pair<int, int>>& nodes_at(int pos) const { return by_pos_[static_cast<std::size_t>(pos)]; }
+  /// The automaton states that have nodes, increasing.
+  const std::vector<int>& occupied() const { return occupied_; }
+  /// Changes whenever a state gets its first node or a lower best_violation (what the biased
+  /// sampler's choice of states depends on).
+  std::uint64_t epoch() const { return epoch_; }
   const std::vector<int>& nodes_in(int q) const {
     static const std::vector<int> none;
     return static_cast<std::size_t>(q) < by_q_.size() ? by_q_[static_cast<std::size_t>(q)] : none;
@@ -190,20 +244,22 @@ class Tree {
   }
   void note_violation(int q, int v, int node) {
     auto& b = best_violation_[static_cast<std::size_t>(q)];
-    frontier_.resize(best_violation_.size());
     auto& f = frontier_[static_cast<std::size_t>(q)];
-    if (v < b) { b = v; f.clear(); }
+    if (v < b) { b = v; f.clear(); ++epoch_; }
     if (v == b) f.push_back(node);
   }
   std::vector<int> best_violation_;
   std::vector<std::vector<int>> frontier_;  // per q: nodes whose violation is best_violation_[q]
+  std::vector<int> occupied_;               // states with nodes, increasing
+  std::uint64_t epoch_ = 0;
 
 
   const World& world_;
   const RelaxedProduct& product_;
   const Objective& objective_;
   std::vector<Position> positions_;
-  std::vector<std::vector<int>> by_pos_;  // position -> node per automaton state (-1: none)
+  LabelViolations violations_;
+  std::vector<std::vector<std::pair<int, int>>> by_pos_;  // position -> (q, node), by increasing q
   std::vector<std::vector<int>> by_q_;
   std::vector<Node> nodes_;
   static constexpr std::size_t kMaxPositions = std::size_t{1} << 26;

@@ -180,8 +180,7 @@ class TlRrtPlanner {
     for (std::size_t i = 1; i + 1 < witness_.suffix.size(); ++i) cycle.push_back(witness_.suffix[i].x);
     const int end = cycle.empty() ? s.root : s.grower->add_chain(s.grower->tree().node(s.root).pos, cycle);
     if (end < 0) return;
-    for (int q = 0; q < nba_.num_states(); ++q)
-      if (const int n = s.grower->tree().node_at(end, q); n >= 0) try_close(s, n);
+    for (const auto& [q, n] : s.grower->tree().nodes_at(end)) try_close(s, n);
   }
 
   // ---- grow_prefix (TL-RRT* phase 1): the prefix tree alone, `iterations` times. Accepting
@@ -203,8 +202,8 @@ class TlRrtPlanner {
   }
 
   void offer_best_accepting() {
-    for (int q = 0; q < nba_.num_states(); ++q) {
-      if (!product_.accepting(q) || prefix_tree().nodes_in(q).empty()) continue;
+    for (int q : prefix_tree().occupied()) {  // the states with nodes, increasing
+      if (!product_.accepting(q)) continue;
       int best_node = -1;
       for (int m : prefix_tree().frontier(q))
         if (best_node < 0 || objective_.less(prefix_tree().node(m).cost, prefix_tree().node(best_node).cost)) best_node = m;
@@ -216,7 +215,7 @@ class TlRrtPlanner {
   // that each gets the full budget from a root of least violation; the best lasso so far stays.
   void seed_suffixes() {
     std::vector<int> roots;
-    for (int q = 0; q < nba_.num_states(); ++q)
+    for (int q : prefix_tree().occupied())
       if (product_.accepting(q))
         for (int m : prefix_tree().nodes_in(q)) roots.push_back(m);
     std::sort(roots.begin(), roots.end(), [&](int a, int b) {
@@ -295,7 +294,7 @@ class TlRrtPlanner {
   void adopt_stay_put() {
     int best_trivial = -1;
     Cost best_cost;
-    for (int q = 0; q < nba_.num_states(); ++q) {
+    for (int q : prefix_tree().occupied()) {
       if (!product_.accepting(q)) continue;
       for (int n : prefix_tree().nodes_in(q)) {
         const int v = product_.violation(prefix_tree().position(prefix_tree().node(n).pos).label, q, q);

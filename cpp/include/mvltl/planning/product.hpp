@@ -40,7 +40,12 @@ class Objective {
   std::optional<double> beta_;
 };
 
-/// Automaton side of the product: per state pair, the guards of q -> q'.
+/// Automaton side of the product: the transitions q -> q' of the NBA, each with the guard
+/// of all its NBA edges, stored sparsely (issue 16, item 5): memory and every query are
+/// linear in the number of distinct transitions, never in |Q|^2. Transitions have ids
+/// 0..num_transitions()-1, numbered state by state: those of q are
+/// [first_transition(q), first_transition(q + 1)), in the order of successors(q) (the order
+/// in which the NBA's edges first name them).
 class RelaxedProduct {
  public:
   /// `nba` must be state-based (automata::to_state_based); relax = false: no violation allowed.
@@ -50,12 +55,24 @@ class RelaxedProduct {
   int num_states() const { return nba_.num_states(); }
   bool relax() const { return relax_; }
   bool accepting(int q) const { return accepting_[static_cast<std::size_t>(q)]; }
-  bool has_transition(int q, int q2) const { return !guard(q, q2).is_false(); }
-  const automata::Guard& guard(int q, int q2) const { return guards_[index(q, q2)]; }
+  bool has_transition(int q, int q2) const { return transition(q, q2) >= 0; }
+  /// The guard of q -> q' (false without transition). O(log out-degree of q).
+  const automata::Guard& guard(int q, int q2) const;
   const std::vector<int>& successors(int q) const { return succ_[static_cast<std::size_t>(q)]; }
+
+  int num_transitions() const { return static_cast<int>(target_.size()); }
+  int first_transition(int q) const { return first_[static_cast<std::size_t>(q)]; }
+  int target(int t) const { return target_[static_cast<std::size_t>(t)]; }
+  const automata::Guard& transition_guard(int t) const { return guards_[static_cast<std::size_t>(t)]; }
+  /// The id of q -> q', -1 without transition. O(log out-degree of q).
+  int transition(int q, int q2) const;
+  /// The id of the self-loop q -> q, -1 without one. O(1).
+  int self_loop(int q) const { return self_[static_cast<std::size_t>(q)]; }
 
   /// D_V(label, q -> q'), -1 without transition.
   int violation(std::uint64_t label, int q, int q2) const;
+  /// D_V(label, t) of transition t.
+  int transition_violation(std::uint64_t label, int t) const { return transition_guard(t).distance(label); }
 
   /// Violation of reading the labels strictly inside a segment's trace (all but the first
   /// and the last) while staying in q; -1 when one is read and q has no self-loop.
@@ -67,16 +84,20 @@ class RelaxedProduct {
 
   /// BFS distance (in transitions) from each state to `targets`; -1 when unreachable.
   /// Only transitions q -> q' (q != q') with `usable(q, q')` count; by default all.
+  /// O(|Q| + transitions).
   std::vector<int> distances_to(const std::vector<bool>& targets,
                                 const std::function<bool(int, int)>& usable = {}) const;
   /// Distance to an accepting state that lies on a cycle (the prefix tree's goal).
   const std::vector<int>& distance_to_acceptance() const { return dist_accept_; }
 
  private:
-  std::size_t index(int q, int q2) const { return static_cast<std::size_t>(q) * static_cast<std::size_t>(nba_.num_states()) + static_cast<std::size_t>(q2); }
   automata::Buchi nba_;
   bool relax_;
-  std::vector<automata::Guard> guards_;
+  std::vector<int> first_;               // per state, its first transition id (|Q| + 1 entries)
+  std::vector<int> target_;              // per transition, q'
+  std::vector<automata::Guard> guards_;  // per transition, the union of its edges' guards
+  std::vector<int> by_target_;           // per state's range, its transition ids sorted by q'
+  std::vector<int> self_;                // per state, its self-loop's id or -1
   std::vector<std::vector<int>> succ_;
   std::vector<bool> accepting_;
   std::vector<int> dist_accept_;
