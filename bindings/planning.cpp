@@ -12,6 +12,7 @@
 
 #include "mvltl/planning/plan_json.hpp"
 #include "mvltl/planning/task.hpp"
+#include "mvltl/planning/tlrrt.hpp"
 #include "mvltl/spec/spec.hpp"
 
 namespace py = pybind11;
@@ -25,6 +26,20 @@ constexpr auto kProgressPeriod = std::chrono::milliseconds(100);
 }  // namespace
 
 void bind_planning(py::module_& m) {
+  // PlannerOptions::max_automaton_states exceeded: a ValueError (bad input) with the limit's
+  // key, the size and the bound as attributes.
+  static py::exception<pl::PlannerLimit> planner_limit(m, "PlannerLimitError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const pl::PlannerLimit& e) {
+      py::object err = py::reinterpret_borrow<py::object>(planner_limit.ptr())(py::str(e.what()));
+      err.attr("limit") = e.limit();
+      err.attr("size") = e.size();
+      err.attr("bound") = e.bound();
+      PyErr_SetObject(planner_limit.ptr(), err.ptr());
+    }
+  });
   m.def(
       "plan",
       [](const sp::Spec& spec_in, std::optional<std::string> task, std::optional<std::string> nba_hoa,
@@ -84,5 +99,6 @@ void bind_planning(py::module_& m) {
       "override the spec's planner keys (beta=inf: lexicographic); task / nba_hoa (HOA text) replace its task. "
       "progress(done, budget, solved) is called about 10 times a second; when it returns true, planning stops and "
       "the best plan so far is returned. The GIL is released while planning. "
-      "Raises SpecError / LtlSyntaxError / ValueError on bad input.");
+      "Raises SpecError / LtlSyntaxError / ValueError on bad input, PlannerLimitError (a ValueError) when the "
+      "automaton has more states than the planner option max_automaton_states.");
 }

@@ -19,15 +19,15 @@ __version__ = "0.1.0"
 
 #: public name -> the submodule that defines it
 _FROM = {
-    **dict.fromkeys(["Buchi", "Edge", "Formula", "LtlSyntaxError", "TranslationLimitError", "nnf_formula",
+    **dict.fromkeys(["Buchi", "Edge", "Formula", "LtlSyntaxError", "PlannerLimitError", "TranslationLimitError", "nnf_formula",
                      "parse_formula", "simplify_formula", "translate"], "._core"),
     **dict.fromkeys(["Plan", "Segment", "Spec", "SpecError", "load_spec", "parse_spec", "plan"], ".planning"),
 }
 _SUBMODULES = ("envs", "rewards", "experiments", "plotting")
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs
-    from ._core import (Buchi, Edge, Formula, LtlSyntaxError, TranslationLimitError, nnf_formula, parse_formula,
-                        simplify_formula, translate)
+    from ._core import (Buchi, Edge, Formula, LtlSyntaxError, PlannerLimitError, TranslationLimitError, nnf_formula,
+                        parse_formula, simplify_formula, translate)
     from .planning import Plan, Segment, Spec, SpecError, load_spec, parse_spec, plan
 
 

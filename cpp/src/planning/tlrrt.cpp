@@ -71,12 +71,31 @@ void validate(const spec::PlannerOptions& o) {
   if (!(o.refine_goal_bias >= 0 && o.refine_goal_bias <= 1)) bad("refine_goal_bias must be in [0, 1]");
 }
 
+// PlannerOptions::max_automaton_states, checked on the automaton as given and on its
+// state-based form (which may have up to twice the states) before anything is built for it.
+void check_size(const automata::Buchi& nba, const spec::PlannerOptions& o, const char* which) {
+  if (o.max_automaton_states <= 0 || nba.num_states() <= o.max_automaton_states) return;
+  throw PlannerLimit("max_automaton_states", nba.num_states(), o.max_automaton_states,
+                     std::string("the ") + which + " has " + std::to_string(nba.num_states()) +
+                         " states, more than the planner option max_automaton_states = " +
+                         std::to_string(o.max_automaton_states) +
+                         " (a smaller automaton or formula, or a larger max_automaton_states in the spec's planner: "
+                         "section; 0: no limit)");
+}
+
+automata::Buchi state_based_within_budget(const automata::Buchi& nba, const spec::PlannerOptions& o) {
+  check_size(nba, o, "automaton");
+  automata::Buchi sb = automata::to_state_based(nba);
+  check_size(sb, o, "state-based automaton");
+  return sb;
+}
+
 class TlRrtPlanner {
  public:
   TlRrtPlanner(const spec::Spec& spec, const automata::Buchi& nba_in, const spec::PlannerOptions& options,
                const geometry::CollisionChecker& checker, const Termination& stop, const Progress& progress)
       : t0_(std::chrono::steady_clock::now()), spec_(spec), options_(options),
-        nba_(automata::to_state_based(nba_in)), product_(nba_, options.relax), objective_(options.beta),
+        nba_(state_based_within_budget(nba_in, options)), product_(nba_, options.relax), objective_(options.beta),
         world_(spec.workspace, checker, nba_.aps(), *options.step),
         stop_(options.time_limit ? (stop || Termination::after_seconds(*options.time_limit)) : stop),
         progress_(progress), rng_(options.seed), feasible_(detail::geometric_feasibility(product_, spec.workspace)) {

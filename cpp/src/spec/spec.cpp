@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -374,7 +375,8 @@ PlannerOptions Parser::planner(const YAML::Node& n, const std::string& path) con
   if (n.IsNull()) return o;
   check_map(n, path,
             {"step", "iterations", "seed", "beta", "time_limit", "goal_bias", "rewire_factor", "suffix_weight", "relax",
-             "certify", "bound_resolution", "bound_iterations", "suffix_trees", "prefix_time_share", "refine_goal_bias"},
+             "certify", "bound_resolution", "bound_iterations", "suffix_trees", "prefix_time_share", "refine_goal_bias",
+             "max_automaton_states"},
             "planner settings");
   for (auto it = n.begin(); it != n.end(); ++it) {
     const std::string key = it->first.Scalar();
@@ -423,6 +425,11 @@ PlannerOptions Parser::planner(const YAML::Node& n, const std::string& path) con
       const long long i = integer(v, p);
       if (i < 1 || i > 64) fail(v, p, "must be in [1, 64], got " + std::to_string(i));
       o.suffix_trees = static_cast<int>(i);
+    } else if (key == "max_automaton_states") {
+      const long long i = integer(v, p);
+      if (i < 0 || i > std::numeric_limits<int>::max())
+        fail(v, p, "must be in [0, " + std::to_string(std::numeric_limits<int>::max()) + "] (0: no limit), got " + std::to_string(i));
+      o.max_automaton_states = static_cast<int>(i);
     } else if (key == "prefix_time_share" || key == "refine_goal_bias") {
       const double x = number(v, p);
       if (x < 0.0 || x > 1.0) fail(v, p, "must be in [0, 1], got " + num(x));
@@ -651,7 +658,8 @@ bool operator==(const Spec& a, const Spec& b) {
          p.goal_bias == q.goal_bias && p.rewire_factor == q.rewire_factor && p.suffix_weight == q.suffix_weight &&
          p.relax == q.relax && p.certify == q.certify && p.bound_resolution == q.bound_resolution &&
          p.bound_iterations == q.bound_iterations && p.suffix_trees == q.suffix_trees &&
-         p.prefix_time_share == q.prefix_time_share && p.refine_goal_bias == q.refine_goal_bias;
+         p.prefix_time_share == q.prefix_time_share && p.refine_goal_bias == q.refine_goal_bias &&
+         p.max_automaton_states == q.max_automaton_states;
 }
 
 Spec parse_spec(const std::string& text, const std::string& source_name) { return Parser(source_name).parse(text); }
@@ -746,6 +754,8 @@ void check_planner_options(const Spec& spec) {
     bad("time_limit must be a number of seconds > 0 and at most " + limit + ", got " + num(*o.time_limit));
   if (!(o.goal_bias >= 0 && o.goal_bias <= 1)) bad("goal_bias must be in [0, 1], got " + num(o.goal_bias));
   if (!(o.rewire_factor > 0 && in_range(o.rewire_factor))) bad("rewire_factor must be > 0 and at most " + limit + ", got " + num(o.rewire_factor));
+  if (o.max_automaton_states < 0)
+    bad("max_automaton_states must be >= 0 (0: no limit), got " + std::to_string(o.max_automaton_states));
   if (!(o.suffix_weight >= 0 && in_range(o.suffix_weight))) bad("suffix_weight must be >= 0 and at most " + limit + ", got " + num(o.suffix_weight));
   const int d = spec.workspace.dimension;
   const double least = kMinStepFraction * (spec.workspace.bounds.max - spec.workspace.bounds.min).head(d).maxCoeff();

@@ -88,6 +88,7 @@ std::string spec_to_json(const Spec& spec, int indent) {
   planner["suffix_trees"] = p.suffix_trees;
   planner["prefix_time_share"] = p.prefix_time_share;
   planner["refine_goal_bias"] = p.refine_goal_bias;
+  planner["max_automaton_states"] = p.max_automaton_states;
   j["planner"] = planner;
   return j.dump(indent);
 }

@@ -14,6 +14,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "mvltl/automata/buchi.hpp"
@@ -37,6 +38,23 @@ class Termination {
   std::function<bool()> stop_;
 };
 
+/// The automaton is larger than a planner budget (PlannerOptions::max_automaton_states,
+/// issue 16): thrown by plan_tlrrt before anything is built for it. An input error like
+/// the other std::invalid_argument of plan_tlrrt (mvplan: exit 2; Python: PlannerLimitError,
+/// a ValueError).
+class PlannerLimit : public std::invalid_argument {
+ public:
+  PlannerLimit(std::string limit, std::int64_t size, std::int64_t bound, const std::string& message)
+      : std::invalid_argument(message), limit_(std::move(limit)), size_(size), bound_(bound) {}
+  const std::string& limit() const { return limit_; }  ///< the option's key, e.g. "max_automaton_states"
+  std::int64_t size() const { return size_; }           ///< what was measured (states)
+  std::int64_t bound() const { return bound_; }         ///< the option's value
+
+ private:
+  std::string limit_;
+  std::int64_t size_, bound_;
+};
+
 /// Called now and then from solve(): iterations done, the budget, and whether a lasso exists.
 using Progress = std::function<void(std::int64_t done, std::int64_t budget, bool solved)>;
 
@@ -44,7 +62,10 @@ using Progress = std::function<void(std::int64_t done, std::int64_t budget, bool
 /// internally; plan q indices refer to that automaton, written to Plan::automaton_hoa).
 /// Collisions are decided by `checker` (FCL's, geometry/fcl_collision_checker.hpp, in the
 /// overload without it). Throws std::invalid_argument on bad options (step <= 0, NaN, ...)
-/// and when the start is not collision-free.
+/// and when the start is not collision-free, PlannerLimit when the automaton (given, or
+/// state-based) has more than options.max_automaton_states states. Memory and time per
+/// iteration grow with the tree and with the out-degree of the automaton states its nodes
+/// are in, not with the automaton's total size (docs/planner.md, "Data structures").
 Plan plan_tlrrt(const spec::Spec& spec, const automata::Buchi& nba, const spec::PlannerOptions& options,
                 const geometry::CollisionChecker& checker, const Termination& stop = Termination::never(),
                 const Progress& progress = {});

@@ -76,6 +76,10 @@ struct PlannerOptions {
   double prefix_time_share = 1.0 / 3.0;
   /// goal_bias of the prefix tree once the suffix trees grow (it then only shortens paths).
   double refine_goal_bias = 0.1;
+  /// Size budget (issue 16): planning stops with planning::PlannerLimit before any tree is
+  /// grown when the automaton, or its state-based form, has more states; 0: no limit. The
+  /// same default as the translator's TranslateOptions::max_states.
+  int max_automaton_states = 20000;
 };
 
 /// See PlannerOptions::step.
