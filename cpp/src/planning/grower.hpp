@@ -380,29 +380,31 @@ class Grower {
 
   // rewire: route near nodes through the new ones when that is cheaper. Visits the pairs
   // (near node in state q, new node u) joined by a transition u.q -> q, per near position
-  // by increasing q, then in the order of `added` (found from the new nodes' successors:
-  // no loop over all automaton states).
+  // by increasing q, then in the order of `added`: the new nodes' transitions, sorted once,
+  // merged with each near position's (q, node) list (no loop over all automaton states).
   template <class Ensure>
   void rewire(int pos, const std::vector<int>& added, const std::vector<int>& near, const std::vector<double>& length,
               Ensure&& ensure) {
     struct Pair { int q; std::size_t k; int first; };
     std::vector<Pair> pairs;
+    for (std::size_t k = 0; k < added.size(); ++k) {
+      const int uq = tree_.node(added[k]).q;
+      for (int t = product_.first_transition(uq); t < product_.first_transition(uq + 1); ++t) {
+        const int first = tree_.leave(pos, t);
+        if (!product_.relax() && first > 0) continue;
+        pairs.push_back({product_.target(t), k, first});
+      }
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.q != b.q ? a.q < b.q : a.k < b.k; });
     for (std::size_t i = 0; i < near.size(); ++i) {
       if (length[i] <= 1e-12) continue;
-      pairs.clear();
-      for (std::size_t k = 0; k < added.size(); ++k) {
-        const int uq = tree_.node(added[k]).q;
-        for (int t = product_.first_transition(uq); t < product_.first_transition(uq + 1); ++t) {
-          const int q = product_.target(t);
-          if (tree_.node_at(near[i], q) < 0) continue;
-          const int first = tree_.leave(pos, t);
-          if (!product_.relax() && first > 0) continue;
-          pairs.push_back({q, k, first});
-        }
-      }
-      std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.q != b.q ? a.q < b.q : a.k < b.k; });
+      const auto& at = tree_.nodes_at(near[i]);  // by increasing q; rewiring adds no node
+      std::size_t j = 0;
       for (const Pair& pr : pairs) {
-        const int w = tree_.node_at(near[i], pr.q);
+        while (j < at.size() && at[j].first < pr.q) ++j;
+        if (j == at.size()) break;
+        if (at[j].first != pr.q) continue;
+        const int w = at[j].second;
         if (tree_.node(w).parent < 0) continue;
         const int u = added[pr.k];
         const Cost bound = tree_.node(u).cost + Cost{pr.first, length[i]};
