@@ -19,8 +19,8 @@ __version__ = "0.1.0"
 
 #: public name -> the submodule that defines it
 _FROM = {
-    **dict.fromkeys(["Buchi", "Edge", "Formula", "LtlSyntaxError", "PlannerLimitError", "TranslationLimitError", "nnf_formula",
-                     "parse_formula", "simplify_formula", "translate"], "._core"),
+    **dict.fromkeys(["Buchi", "Edge", "Formula", "LtlSyntaxError", "PlannerLimitError", "TranslationLimitError",
+                     "nnf_formula", "parse_formula", "simplify_formula", "translate"], "._core"),
     **dict.fromkeys(["Plan", "Segment", "Spec", "SpecError", "load_spec", "parse_spec", "plan"], ".planning"),
 }
 _SUBMODULES = ("envs", "rewards", "experiments", "plotting")

@@ -265,6 +265,60 @@ def test_train_records_a_forced_plan_and_run_checks_the_folder(trained, tmp_path
     assert ChainedPolicy.load(copy).models
 
 
+# ----------------------------------------------------------------------------- 5: size budget, sparse planner
+
+def ring_hoa(n: int, path: Path) -> Path:
+    """A state-based n-state automaton over the spec's APs a, b, o: a ring whose step q -> q+1
+    needs a or b, a jump q -> 3q+1, self-loops on !o; every 10th state accepting."""
+    with path.open("w") as f:
+        f.write(f'HOA: v1\nname: "ring {n}"\nStates: {n}\nStart: 0\nAP: 3 "a" "b" "o"\nacc-name: Buchi\n'
+                "Acceptance: 1 Inf(0)\nproperties: trans-labels explicit-labels state-acc\n--BODY--\n")
+        for q in range(n):
+            f.write(f"State: {q}{' {0}' if q % 10 == 9 else ''}\n[!2] {q}\n[{q % 2}&!2] {(q + 1) % n}\n"
+                    f"[{(q + 1) % 2}&!2] {(3 * q + 1) % n}\n")
+        f.write("--END--\n")
+    return path
+
+
+def test_an_automaton_above_max_automaton_states_is_a_clear_error(spec_file, tmp_path, capsys):
+    """200,000 states (before: std::bad_alloc, exit 1 / a MemoryError traceback): exit 2 in both
+    CLIs and PlannerLimitError in Python, naming the limit and the size; the key sets it."""
+    hoa = ring_hoa(200_000, tmp_path / "huge.hoa")
+    r = mvplan("plan", spec_file, "--nba", hoa, "--quiet", timeout=120)
+    assert r.returncode == 2, (r.returncode, r.stderr[-500:])
+    assert "200000 states" in r.stderr and "max_automaton_states = 20000" in r.stderr, r.stderr
+    assert main(["plan", str(spec_file), "--nba", str(hoa), "--out", str(tmp_path / "p.json")]) == 2
+    err = capsys.readouterr().err
+    assert "max_automaton_states = 20000" in err and "Traceback" not in err, err
+    small = ring_hoa(300, tmp_path / "small.hoa")
+    spec = mvltl.parse_spec(spec_text(planner=dict(step=0.5, iterations=50, max_automaton_states=100)), "w.yaml")
+    with pytest.raises(mvltl.PlannerLimitError) as e:
+        mvltl.plan(spec, nba=small.read_text())
+    assert isinstance(e.value, ValueError)
+    assert (e.value.limit, e.value.size, e.value.bound) == ("max_automaton_states", 300, 100)
+    assert "300 states" in str(e.value)
+    spec = mvltl.parse_spec(spec_text(planner=dict(step=0.5, iterations=50, max_automaton_states=0)), "w.yaml")
+    assert mvltl.plan(spec, nba=small.read_text()).found is not None  # 0: no limit
+    with pytest.raises(mvltl.SpecError, match="max_automaton_states"):
+        mvltl.parse_spec(spec_text(planner=dict(max_automaton_states=-1)), "w.yaml")
+
+
+def test_a_large_automaton_plans_in_little_memory(spec_file, tmp_path):
+    """4,000 states, 300 iterations under a 512 MB address-space limit. Before issue 16 every
+    tree position held a 4,000 x 4,000 table (16 MB): this run needed gigabytes."""
+    hoa = ring_hoa(4000, tmp_path / "big.hoa")
+    out = tmp_path / "plan.json"
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (512 << 20, 512 << 20))
+
+    r = mvplan("plan", spec_file, "--nba", hoa, "--iterations", 300, "--no-certify", "--quiet", "--out", out,
+               preexec_fn=limit, timeout=300)
+    assert r.returncode in (0, 3, 4), (r.returncode, r.stderr[-500:])
+    stats = json.loads(out.read_text())["stats"]
+    assert stats["prefix_iterations"] >= 300, stats
+
+
 # ----------------------------------------------------------------------------- 6: atomic mvplan --out
 
 def test_mvplan_out_is_replaced_atomically(spec_file, tmp_path):
@@ -363,8 +417,11 @@ def test_truncated_plan_json_names_the_file(spec_file, tmp_path, capsys):
 def test_out_of_memory_is_exit_2_with_a_message(spec_file, tmp_path):
     """A 400,000-state automaton (11 MB of HOA) under an address-space limit that the small spec
     plans within: std::bad_alloc in mvplan, MemoryError in Python; both exit 2 naming the
-    problem (before: exit 1 with a bare std::bad_alloc, and a Python traceback)."""
+    problem (before: exit 1 with a bare std::bad_alloc, and a Python traceback). The size
+    budget is lifted (max_automaton_states: 0) so that memory, not the budget, ends it."""
     n = 400_000
+    unlimited = tmp_path / "unlimited.yaml"
+    unlimited.write_text(spec_text(planner=dict(SPEC_DATA["planner"], max_automaton_states=0)))
     hoa = tmp_path / "huge.hoa"
     with hoa.open("w") as f:
         f.write(f'HOA: v1\nStates: {n}\nStart: 0\nAP: 1 "a"\nacc-name: Buchi\nAcceptance: 1 Inf(0)\n'
@@ -379,7 +436,7 @@ def test_out_of_memory_is_exit_2_with_a_message(spec_file, tmp_path):
 
         r = run(*["plan", spec_file, "--iterations", 100, "--quiet"], preexec_fn=limit, timeout=180)
         assert r.returncode == 0, ("the small spec must plan under the limit", r.stderr[-500:])
-        r = run(*["plan", spec_file, "--nba", hoa, "--iterations", 100, "--quiet"], preexec_fn=limit, timeout=180)
+        r = run(*["plan", unlimited, "--nba", hoa, "--iterations", 100, "--quiet"], preexec_fn=limit, timeout=180)
         assert r.returncode == 2, (r.returncode, r.stderr[-500:])
         assert message in r.stderr and "Traceback" not in r.stderr, r.stderr[-500:]
 
