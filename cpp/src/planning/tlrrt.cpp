@@ -71,12 +71,31 @@ void validate(const spec::PlannerOptions& o) {
   if (!(o.refine_goal_bias >= 0 && o.refine_goal_bias <= 1)) bad("refine_goal_bias must be in [0, 1]");
 }
 
+// PlannerOptions::max_automaton_states, checked on the automaton as given and on its
+// state-based form (which may have up to twice the states) before anything is built for it.
+void check_size(const automata::Buchi& nba, const spec::PlannerOptions& o, const char* which) {
+  if (o.max_automaton_states <= 0 || nba.num_states() <= o.max_automaton_states) return;
+  throw PlannerLimit("max_automaton_states", nba.num_states(), o.max_automaton_states,
+                     std::string("the ") + which + " has " + std::to_string(nba.num_states()) +
+                         " states, more than the planner option max_automaton_states = " +
+                         std::to_string(o.max_automaton_states) +
+                         " (a smaller automaton or formula, or a larger max_automaton_states in the spec's planner: "
+                         "section; 0: no limit)");
+}
+
+automata::Buchi state_based_within_budget(const automata::Buchi& nba, const spec::PlannerOptions& o) {
+  check_size(nba, o, "automaton");
+  automata::Buchi sb = automata::to_state_based(nba);
+  check_size(sb, o, "state-based automaton");
+  return sb;
+}
+
 class TlRrtPlanner {
  public:
   TlRrtPlanner(const spec::Spec& spec, const automata::Buchi& nba_in, const spec::PlannerOptions& options,
                const geometry::CollisionChecker& checker, const Termination& stop, const Progress& progress)
       : t0_(std::chrono::steady_clock::now()), spec_(spec), options_(options),
-        nba_(automata::to_state_based(nba_in)), product_(nba_, options.relax), objective_(options.beta),
+        nba_(state_based_within_budget(nba_in, options)), product_(nba_, options.relax), objective_(options.beta),
         world_(spec.workspace, checker, nba_.aps(), *options.step),
         stop_(options.time_limit ? (stop || Termination::after_seconds(*options.time_limit)) : stop),
         progress_(progress), rng_(options.seed), feasible_(detail::geometric_feasibility(product_, spec.workspace)) {
@@ -180,8 +199,7 @@ class TlRrtPlanner {
     for (std::size_t i = 1; i + 1 < witness_.suffix.size(); ++i) cycle.push_back(witness_.suffix[i].x);
     const int end = cycle.empty() ? s.root : s.grower->add_chain(s.grower->tree().node(s.root).pos, cycle);
     if (end < 0) return;
-    for (int q = 0; q < nba_.num_states(); ++q)
-      if (const int n = s.grower->tree().node_at(end, q); n >= 0) try_close(s, n);
+    for (const auto& [q, n] : s.grower->tree().nodes_at(end)) try_close(s, n);
   }
 
   // ---- grow_prefix (TL-RRT* phase 1): the prefix tree alone, `iterations` times. Accepting
@@ -203,8 +221,8 @@ class TlRrtPlanner {
   }
 
   void offer_best_accepting() {
-    for (int q = 0; q < nba_.num_states(); ++q) {
-      if (!product_.accepting(q) || prefix_tree().nodes_in(q).empty()) continue;
+    for (int q : prefix_tree().occupied()) {  // the states with nodes, increasing
+      if (!product_.accepting(q)) continue;
       int best_node = -1;
       for (int m : prefix_tree().frontier(q))
         if (best_node < 0 || objective_.less(prefix_tree().node(m).cost, prefix_tree().node(best_node).cost)) best_node = m;
@@ -216,7 +234,7 @@ class TlRrtPlanner {
   // that each gets the full budget from a root of least violation; the best lasso so far stays.
   void seed_suffixes() {
     std::vector<int> roots;
-    for (int q = 0; q < nba_.num_states(); ++q)
+    for (int q : prefix_tree().occupied())
       if (product_.accepting(q))
         for (int m : prefix_tree().nodes_in(q)) roots.push_back(m);
     std::sort(roots.begin(), roots.end(), [&](int a, int b) {
@@ -295,7 +313,7 @@ class TlRrtPlanner {
   void adopt_stay_put() {
     int best_trivial = -1;
     Cost best_cost;
-    for (int q = 0; q < nba_.num_states(); ++q) {
+    for (int q : prefix_tree().occupied()) {
       if (!product_.accepting(q)) continue;
       for (int n : prefix_tree().nodes_in(q)) {
         const int v = product_.violation(prefix_tree().position(prefix_tree().node(n).pos).label, q, q);
