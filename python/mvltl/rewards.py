@@ -23,7 +23,10 @@ __all__ = [
     "NedReward",
     "TlReward",
     "TubeReward",
+    "goal_regions",
     "labeler_from_spec",
+    "nearest_in_shape",
+    "region_shapes_from_spec",
     "theorem1_min_r_plus_plus",
 ]
 
@@ -137,9 +140,11 @@ class TubeReward:
     - ``N`` = number of distinct positive Dist values: each r+ strictly lowers D_min to one of
       them (0 pays r++ instead), so an episode collects at most N r+ (the paper's "N balls";
       N = len(waypoints) - 1 when waypoints are distinct).
-    - ``n_bar`` (the paper's "maximum number of steps reaching the goal"): ``max_steps`` when
-      given (the env's step limit: a goal-reaching episode is at most that long), else
-      ``ceil(L / step_length)`` with L = ``cost_to_go[0]`` and ``step_length`` defaulting to r / 2.
+    - ``n_bar`` (the paper's "maximum number of steps reaching the goal"): ``n_bar`` when given
+      (training passes the segment's nominal steps, L / (v_max dt), the paper's choice, or the
+      env's step limit, ``TrainConfig.n_bar``), else ``max_steps`` when given (the env's step
+      limit: a goal-reaching episode is at most that long), else ``ceil(L / step_length)`` with
+      L = ``cost_to_go[0]`` and ``step_length`` defaulting to r / 2.
     - ``r_plus = 1``; ``r_plus_plus = 1.1 * theorem1_min_r_plus_plus(r_plus, gamma, N, n_bar,
       terminal=True)`` (the goal ends the episode, see that function; this also satisfies the
       paper's r++ >= r+ (1 - gamma^N) / gamma^n_bar); ``r_minus = -r_plus_plus``.
@@ -161,18 +166,19 @@ class TubeReward:
         max_steps: int | None = None,
         step_length: float | None = None,
         goal_test: Callable[[np.ndarray], bool] | None = None,
+        n_bar: int | None = None,
     ) -> None:
         self.goal_test = goal_test
         self._init_path(
             getattr(segment, "waypoints", None),
             getattr(segment, "cost_to_go", None),
             radius, r_plus, r_plus_plus, r_minus, gamma, goal_radius, max_steps, step_length,
-            what=f"segment {getattr(segment, 'index', '?')}",
+            what=f"segment {getattr(segment, 'index', '?')}", n_bar=n_bar,
         )
 
     # Shared with GrrtReward.
     def _init_path(self, waypoints, cost_to_go, radius, r_plus, r_plus_plus, r_minus, gamma,
-                   goal_radius, max_steps, step_length, what) -> None:
+                   goal_radius, max_steps, step_length, what, n_bar=None) -> None:
         if waypoints is None:
             raise ValueError(f"{what}: needs .waypoints (and .cost_to_go)")
         self.waypoints, self.dist = _path_arrays(waypoints, cost_to_go, what)
@@ -186,7 +192,11 @@ class TubeReward:
         self.goal_radius = self.radius if goal_radius is None else _positive(goal_radius, "goal_radius")
         self.N = int(np.unique(self.dist[self.dist > 0]).size)
         length = float(self.dist[0])
-        if max_steps is not None:
+        if n_bar is not None:
+            if int(n_bar) < 1:
+                raise ValueError(f"n_bar must be >= 1, got {n_bar}")
+            self.n_bar = int(n_bar)
+        elif max_steps is not None:
             if int(max_steps) < 1:
                 raise ValueError(f"max_steps must be >= 1, got {max_steps}")
             self.n_bar = int(max_steps)
@@ -277,25 +287,114 @@ class TubeReward:
         return 0.0, False
 
 
+# ----------------------------------------------------------------------------- regions
+
+def nearest_in_shape(shape: Mapping[str, Any], x: Any) -> np.ndarray:
+    """The point of the closed ``shape`` (a spec shape: box, sphere, cylinder, convex polygon or
+    prism) nearest to ``x`` (``x`` itself inside). ``|x - nearest_in_shape(shape, x)|`` is the
+    Euclidean distance to the shape, 0 inside."""
+    p = np.asarray(x, dtype=float).reshape(-1)
+    kind = shape["type"]
+    if kind == "box":
+        return np.clip(p, np.asarray(shape["min"], float)[: p.size], np.asarray(shape["max"], float)[: p.size])
+    if kind == "sphere":
+        c, r = np.asarray(shape["center"], float)[: p.size], float(shape["radius"])
+        d = float(np.linalg.norm(p - c))
+        return p.copy() if d <= r else c + (p - c) * (r / d)
+    out = p.copy()
+    if kind == "cylinder":
+        c, r = np.asarray(shape["center"], float)[:2], float(shape["radius"])
+        d = float(np.linalg.norm(p[:2] - c))
+        if d > r:
+            out[:2] = c + (p[:2] - c) * (r / d)
+        z0, z1 = map(float, shape["height"])
+        out[2] = min(max(p[2], z0), z1)
+        return out
+    if kind == "polygon":
+        v = np.asarray(shape["vertices"], float)
+        if not _shape_contains(dict(shape, height=None), 2)(p[:2]):
+            best, best_d = None, math.inf
+            for a, b in zip(v, np.roll(v, -1, axis=0)):
+                ab = b - a
+                t = float(np.clip(np.dot(p[:2] - a, ab) / max(float(np.dot(ab, ab)), 1e-18), 0.0, 1.0))
+                q = a + t * ab
+                d = float(np.linalg.norm(p[:2] - q))
+                if d < best_d:
+                    best, best_d = q, d
+            out[:2] = best
+        height = shape.get("height")
+        if height is not None and p.size > 2:
+            out[2] = min(max(p[2], float(height[0])), float(height[1]))
+        return out
+    raise ValueError(f"unknown shape type {kind!r}")
+
+
+def _spec_dict(spec: Any) -> dict:
+    if hasattr(spec, "to_json"):
+        spec = spec.to_json()
+    return json.loads(spec) if isinstance(spec, str) else dict(spec)
+
+
+def region_shapes_from_spec(spec: Any) -> dict[str, dict]:
+    """AP name -> shape of every labelled region of a spec (``regions`` and the ``start_label``
+    ball around ``start``); obstacles are left out (no reward leads into them)."""
+    data = _spec_dict(spec)
+    out = {name: dict(shape) for name, shape in (data.get("regions") or {}).items()}
+    start_label = data.get("start_label")
+    if start_label and isinstance(data.get("start"), list):
+        out[start_label["name"]] = {"type": "sphere", "center": data["start"], "radius": start_label["radius"]}
+    return out
+
+
+def goal_regions(spec: Any, goal_label: Iterable[str]) -> list[dict]:
+    """The shapes of the regions named in ``goal_label`` (a segment's planned goal label): the
+    segment's goal region is where all of them hold. Empty when the label names no region (the
+    transition is taken on a label without a region, e.g. a violating skip)."""
+    shapes = region_shapes_from_spec(spec)
+    return [shapes[ap] for ap in sorted(goal_label) if ap in shapes]
+
+
+def _region_distance(shapes: list[dict], x: np.ndarray) -> tuple[float, np.ndarray]:
+    """(distance, target): the largest distance from x to one of ``shapes`` (0 iff x is in all
+    of them, closed; a lower bound of the distance to their intersection) and the nearest point
+    of that farthest shape."""
+    best_d, best_p = -1.0, x
+    for shape in shapes:
+        p = nearest_in_shape(shape, x)
+        d = float(np.linalg.norm(x - p))
+        if d > best_d:
+            best_d, best_p = d, p
+    return max(best_d, 0.0), best_p
+
+
 # ----------------------------------------------------------------------------- NED
 
 class NedReward:
-    """Baseline "NED" (Sec. V): reward = -|x - goal| (Euclidean, goal = the segment's last
-    waypoint), per segment ("D-NED" when trained per segment, as the paper does in 5.6).
+    """Baseline "NED" (Sec. V): reward = minus the Euclidean distance to the goal, per segment
+    ("D-NED" when trained per segment, as the paper does in 5.6).
+
+    The goal is the segment's *goal region* when ``goal_region`` is given (a list of spec shapes,
+    ``goal_regions(spec, segment.goal_label)``: the paper's "distance between the robot and
+    destination"): reward ``-dist(x, region)`` (0 inside; the largest distance to one of the
+    shapes when the label names several), reached on entering it. Without ``goal_region`` (a
+    piece that ends inside a segment, a goal label that names no region) the goal is the
+    segment's last waypoint: reward ``-|x - x_N|``, reached within ``goal_radius`` of it. The
+    intermediate waypoints never enter the reward.
 
     Goal and collision use the same priorities as eq. 8 (collision first). Our choice of the
-    terminal values (the paper gives none): with ``D = max_j |x_j - goal|`` (the farthest the
-    plan goes from the goal, at least ``goal_radius``), ``r_plus_plus = +D / (1 - gamma)`` on
-    reaching ``|x - goal| <= goal_radius`` (``reached = True``) and ``r_minus = -D / (1 - gamma)``
-    on collision: colliding is never better than staying at distance D forever, and reaching
-    the goal is worth at least as much as any stream of distance penalties avoided.
+    terminal values (the paper gives none): with ``D`` = the largest distance of a waypoint to the
+    goal (at least ``goal_radius``), ``r_plus_plus = +D / (1 - gamma)`` on reaching the goal
+    (``reached = True``, and ``goal_test(x)`` when given) and ``r_minus = -D / (1 - gamma)`` on
+    collision: colliding is never better than staying at distance D forever, and reaching the
+    goal is worth at least as much as any stream of distance penalties avoided.
     ``goal_radius`` defaults to ``TubeReward``'s default radius of the same segment.
-    ``extra_dim = 0``.
+    ``extra_dim = 0``. ``targets(k)``: the goal's nearest point to the robot, ``k`` times.
     """
 
     def __init__(self, segment: Any, gamma: float = 0.99, goal_radius: float | None = None,
                  r_plus_plus: float | None = None, r_minus: float | None = None,
-                 goal_test: Callable[[np.ndarray], bool] | None = None) -> None:
+                 goal_test: Callable[[np.ndarray], bool] | None = None,
+                 goal_region: list[Mapping[str, Any]] | None = None) -> None:
         self.goal_test = goal_test
         w, _ = _path_arrays(getattr(segment, "waypoints", None), None, "NED segment") \
             if getattr(segment, "waypoints", None) is not None else (None, None)
@@ -304,37 +403,53 @@ class NedReward:
         self.waypoints = w
         self.dim = w.shape[1]
         self.goal = w[-1].copy()
+        self.goal_region = [dict(r) for r in goal_region] if goal_region else None
         self.gamma = _check_gamma(gamma)
         if goal_radius is None:
             spacing = np.linalg.norm(np.diff(w, axis=0), axis=1)
             goal_radius = max(0.75 * float(spacing.max()) if spacing.size else 0.0, MIN_DEFAULT_RADIUS)
         self.goal_radius = _positive(goal_radius, "goal_radius")
-        scale = max(float(np.linalg.norm(w - self.goal, axis=1).max()), self.goal_radius)
+        scale = max(max(self.distance(p) for p in w), self.goal_radius)
         self.r_plus_plus = scale / (1 - self.gamma) if r_plus_plus is None else float(r_plus_plus)
         self.r_minus = -scale / (1 - self.gamma) if r_minus is None else float(r_minus)
         self.extra_dim = 0
+        self._x = w[0].copy()
         self._started = False
 
+    def distance(self, x: Any) -> float:
+        """Distance from x to the goal (the region, or the last waypoint)."""
+        x = _position(x, self.dim, "x")
+        if self.goal_region is None:
+            return float(np.linalg.norm(x - self.goal))
+        return _region_distance(self.goal_region, x)[0]
+
     def reset(self, x: Any) -> None:
-        _position(x, self.dim, "x")
+        self._x = _position(x, self.dim, "x")
         self._started = True
 
     def extra(self) -> np.ndarray:
         return np.zeros(0, dtype=np.float32)
 
     def targets(self, k: int) -> np.ndarray:
-        """The goal, ``k`` times (NED knows only the goal), for the envs' ``lookahead``."""
-        return np.repeat(self.goal[None, :], int(k), axis=0)
+        """The goal's point nearest to the robot (the region's, or the last waypoint), ``k``
+        times (NED knows only the goal), for the envs' ``lookahead`` and warm-up prior."""
+        goal = self.goal if self.goal_region is None else _region_distance(self.goal_region, self._x)[1]
+        return np.repeat(np.asarray(goal, float)[None, :], int(k), axis=0)
+
+    def _reached(self, x: np.ndarray, dist: float) -> bool:
+        inside = dist <= self.goal_radius if self.goal_region is None else dist == 0.0
+        return inside and (self.goal_test is None or bool(self.goal_test(x)))
 
     def __call__(self, x_prev: Any, x: Any, collided: bool) -> tuple[float, bool]:
         if not self._started:
             raise RuntimeError("call reset(x) before stepping the reward")
         _position(x_prev, self.dim, "x_prev")
         x = _position(x, self.dim, "x")
+        self._x = x
         if collided:
             return self.r_minus, False
-        dist = float(np.linalg.norm(x - self.goal))
-        if dist <= self.goal_radius and (self.goal_test is None or self.goal_test(x)):
+        dist = self.distance(x)
+        if self._reached(x, dist):
             return self.r_plus_plus, True
         return -dist, False
 
@@ -453,11 +568,20 @@ class TlReward:
     the one-hot of q (``extra_dim = num_states``). ``reached`` is True on an accepting visit only
     when ``terminate_on_accept`` (default False: infinite-horizon tasks go on).
     ``total_violation`` and ``accepting_visits`` accumulate over the episode.
+
+    ``regions`` (AP name -> spec shape, ``region_shapes_from_spec``): when given, the reward has
+    ``targets(k)`` (for the envs' warm-up prior and ``lookahead``): the nearest point of the
+    *next progress region*, the region(s) of the first edge on the automaton's shortest path
+    from q to acceptance (edge weights as ``d``; edges without a region literal are followed)
+    that names one. This is what TL knows (the automaton and the labels), not the plan. With no
+    such edge (q accepting with only a self-loop) the target is the robot's own position, and
+    the envs' ``heuristic_action`` falls back to a uniform random action. Without ``regions``
+    the reward has no ``targets``.
     """
 
     def __init__(self, plan: Any, labeler: Callable[[Any], Iterable[str]], lam: float = 1.5,
                  progress: float = 1.0, accept_bonus: float = 10.0, r_minus: float = -10.0,
-                 terminate_on_accept: bool = False) -> None:
+                 terminate_on_accept: bool = False, regions: Mapping[str, Mapping[str, Any]] | None = None) -> None:
         self.automaton = plan.automaton
         self.labeler = labeler
         self.lam = _positive(lam, "lam")
@@ -481,6 +605,37 @@ class TlReward:
         self.total_violation = 0
         self.accepting_visits = 0
         self._started = False
+        self._x = np.zeros(self.dim)
+        self.regions = None if regions is None else {k: dict(v) for k, v in regions.items()}
+        if self.regions is not None:
+            self._next = [self._next_regions(q) for q in range(n)]
+            self.targets = self._targets     # only a TL reward that knows the regions has targets
+
+    def _next_regions(self, q: int) -> list[dict]:
+        """The shapes of the next progress region from automaton state q (see the class doc)."""
+        best_edge: dict[int, tuple[float, int, tuple]] = {}
+        for e in self.automaton.edges:
+            src, dst = int(e.src), int(e.dst)
+            if src == dst or not e.cubes:
+                continue
+            pos = min((tuple(p) for p, _neg in e.cubes), key=len)
+            key = (1.0 + 10.0 * max(0, len(pos) - 1) + self._finite(self.distance[dst]), dst, pos)
+            if src not in best_edge or key < best_edge[src]:
+                best_edge[src] = key
+        seen = set()
+        while q in best_edge and q not in seen:
+            seen.add(q)
+            _cost, dst, pos = best_edge[q]
+            named = [self.regions[ap] for ap in sorted(pos) if ap in self.regions]
+            if named:
+                return named
+            q = dst
+        return []
+
+    def _targets(self, k: int) -> np.ndarray:
+        shapes = self._next[self.q]
+        goal = _region_distance(shapes, self._x)[1] if shapes else self._x
+        return np.repeat(np.asarray(goal, float)[None, :], int(k), axis=0)
 
     def _finite(self, d: float) -> float:
         return d if math.isfinite(d) else 1e9
@@ -499,7 +654,7 @@ class TlReward:
         return best[1], best[2]
 
     def reset(self, x: Any) -> None:
-        _position(x, self.dim, "x")
+        self._x = _position(x, self.dim, "x")
         self.q = int(self.automaton.initial)
         self.total_violation = 0
         self.accepting_visits = 0
@@ -514,7 +669,7 @@ class TlReward:
         if not self._started:
             raise RuntimeError("call reset(x) before stepping the reward")
         x_prev = _position(x_prev, self.dim, "x_prev")
-        _position(x, self.dim, "x")
+        self._x = _position(x, self.dim, "x")
         q = self.q
         q2, v = self.step_automaton(self.labeler(x_prev))
         reward = 0.0
@@ -556,7 +711,7 @@ class GrrtReward(TubeReward):
                  r_plus_plus: float | None = None, r_minus: float | None = None,
                  gamma: float = 0.99, goal_radius: float | None = None, *,
                  laps: int = 1, horizon: float | None = None, max_steps: int | None = None,
-                 step_length: float | None = None) -> None:
+                 step_length: float | None = None, n_bar: int | None = None) -> None:
         pre = np.asarray(plan.points("prefix"), dtype=float)
         suf = np.asarray(plan.points("suffix"), dtype=float)
         if pre.shape[0] == 0:
@@ -567,7 +722,7 @@ class GrrtReward(TubeReward):
         parts = [pre] + ([suf[1:]] * self.laps if suf.shape[0] > 1 else [])
         full = np.concatenate(parts, axis=0)
         self._init_path(full, None, radius, r_plus, r_plus_plus, r_minus, gamma, goal_radius,
-                        max_steps, step_length, what="G-RRT* path")
+                        max_steps, step_length, what="G-RRT* path", n_bar=n_bar)
         self.horizon = 4 * self.radius if horizon is None else _positive(horizon, "horizon")
 
     def ball_distance(self, x: Any) -> tuple[float, int]:

@@ -406,6 +406,13 @@ class SegmentEnv(gym.Env):
         """``ceil(time_slack L / (v_max dt)) + extra_steps`` for this robot."""
         return int(np.ceil(time_slack * length / (cls.v_max * cls.dt))) + int(extra_steps)
 
+    @classmethod
+    def nominal_steps_for(cls, length: float) -> int:
+        """``ceil(L / (v_max dt))`` (at least 1): the control steps to cover path length ``L`` at
+        the robot's top speed, the nominal step count of a segment (Theorem 1's n-bar as the
+        paper sets it; ``TrainConfig.n_bar = "nominal"``)."""
+        return max(1, int(np.ceil(float(length) / (cls.v_max * cls.dt) - 1e-9)))
+
     def set_segment(self, segment, reward, max_steps: int | None = None) -> np.ndarray:
         """Switch to another segment without touching the robot (chained policies, eq. 9): new
         waypoints and reward (reset at the current position), the step counter restarts and the
@@ -441,10 +448,13 @@ class SegmentEnv(gym.Env):
     def heuristic_action(self) -> np.ndarray:
         """A naive action toward the reward's next target (``reward.targets(1)``), for exploration
         priors: no model of the dynamics, only what each action component commands. Uniform
-        random when the reward has no targets."""
-        if not hasattr(self.reward, "targets"):
+        random when the reward has no targets or the target is the robot's own position (TL
+        with no region ahead, NED inside its goal)."""
+        rel = None
+        if hasattr(self.reward, "targets"):
+            rel = np.asarray(self.reward.targets(1), float).reshape(-1)[: self.dim] - self._x
+        if rel is None or float(np.linalg.norm(rel)) < 1e-9:
             return self.np_random.uniform(-1.0, 1.0, size=self.action_space.shape).astype(np.float32)
-        rel = np.asarray(self.reward.targets(1), float).reshape(-1)[: self.dim] - self._x
         return np.clip(self._toward(rel), -1.0, 1.0).astype(np.float32)
 
     def _toward(self, rel: np.ndarray) -> np.ndarray:

@@ -13,7 +13,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-__all__ = ["TrainConfig", "load_config"]
+__all__ = ["N_BAR_CHOICES", "TrainConfig", "load_config"]
+
+#: ``TrainConfig.n_bar``: the env's step limit (the default), or the nominal steps (the paper's).
+N_BAR_CHOICES = ("step-limit", "nominal")
 
 
 @dataclass
@@ -49,6 +52,9 @@ class TrainConfig:
     radius of the segment that hands over, see pieces.start_noises). ``heading_noise``: initial
     heading spread (rad) around the direction the chain arrives from (pieces.arrival_headings);
     the chain's first unit starts in every direction.
+    ``n_bar``: Theorem 1's step count n-bar that sets the tube's r++ (tube, G-RRT*):
+    ``"step-limit"``, the env's step limit (about 3x the nominal steps + 100), or ``"nominal"``,
+    the segment's nominal steps L / (v_max dt) (the paper's choice; the experiments' default).
     ``handover_share``: when a job carries recorded hand-over states (``mvltl finetune``), the
     share of its training and evaluation starts drawn from them.
     ``snapshot_every``: also keep the current policy every that many steps as
@@ -88,6 +94,7 @@ class TrainConfig:
     time_slack: float = 3.0
     snapshot_every: int = 0
     handover_share: float = 0.5
+    n_bar: str = "step-limit"
 
     def __post_init__(self) -> None:
         if isinstance(self.net, (str, bytes)) or not hasattr(self.net, "__iter__"):
@@ -153,6 +160,8 @@ class TrainConfig:
         if self.target_success is not None and not (0.0 < float(self.target_success) <= 1.0):
             raise ValueError(f"training config: target_success must be in (0, 1] or null, "
                              f"got {self.target_success!r}")
+        if self.n_bar not in N_BAR_CHOICES:
+            raise ValueError(f"training config: n_bar must be one of {', '.join(N_BAR_CHOICES)}, got {self.n_bar!r}")
         if not (isinstance(self.handover_share, (int, float)) and 0.0 <= self.handover_share <= 1.0):
             raise ValueError(f"training config: handover_share must be in [0, 1], got {self.handover_share!r}")
         if self.pos_noise is not None and (not math.isfinite(self.pos_noise) or self.pos_noise < 0):

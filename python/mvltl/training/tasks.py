@@ -37,6 +37,7 @@ __all__ = [
     "make_training_env",
     "segment_reward",
     "job_step_limit",
+    "theorem1_steps",
 ]
 
 PER_SEGMENT_REWARDS = ("tube", "ned")
@@ -170,8 +171,23 @@ def jobs_for_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_
     return jobs
 
 
+def theorem1_steps(job: SegmentJob, env_max_steps: int) -> int:
+    """Theorem 1's n-bar for ``job`` (sets the tube's and G-RRT*'s r++): the nominal steps of its
+    path, ``L / (v_max dt)`` (``n_bar = "nominal"``, the paper's choice), or the env's step
+    limit ``env_max_steps`` (``"step-limit"``)."""
+    from mvltl import envs
+
+    if job.train_config.n_bar == "nominal":
+        return envs.env_class(job.robot).nominal_steps_for(job.segment.length)
+    return int(env_max_steps)
+
+
 def segment_reward(job: SegmentJob, env_max_steps: int):
-    """The job's reward, its Theorem-1 horizon set to the env's step limit ``env_max_steps``."""
+    """The job's reward: tube / G-RRT* with n-bar = ``theorem1_steps``; NED toward the segment's
+    goal region on the piece that ends the segment (``rewards.goal_regions`` of its goal label;
+    the last waypoint when the label names no region) and toward the piece's last waypoint on
+    the others (only when ``split_length`` cuts the segment); TL over the automaton, its
+    warm-up / lookahead target the next progress region (``TlReward(regions=...)``)."""
     from mvltl import rewards
 
     segment = job.segment
@@ -181,14 +197,16 @@ def segment_reward(job: SegmentJob, env_max_steps: int):
         test = segment_goal_test(job.plan, segment, labeler) if job.final_piece else None
         k = job.train_config.collision_penalty
         if job.reward == "tube":
-            r = rewards.TubeReward(segment, gamma=gamma, max_steps=env_max_steps, goal_test=test)
+            r = rewards.TubeReward(segment, gamma=gamma, n_bar=theorem1_steps(job, env_max_steps), goal_test=test)
         else:
-            r = rewards.NedReward(segment, gamma=gamma, goal_test=test)
+            region = rewards.goal_regions(job.spec_json, segment.goal_label) if job.final_piece else []
+            r = rewards.NedReward(segment, gamma=gamma, goal_test=test, goal_region=region or None)
         r.r_minus = -k * r.r_plus_plus
         return r
     if job.reward == "g-rrt":
-        return rewards.GrrtReward(job.plan, gamma=gamma, laps=job.laps, max_steps=env_max_steps)
-    return rewards.TlReward(job.plan, rewards.labeler_from_spec(job.spec_json))
+        return rewards.GrrtReward(job.plan, gamma=gamma, laps=job.laps, n_bar=theorem1_steps(job, env_max_steps))
+    return rewards.TlReward(job.plan, rewards.labeler_from_spec(job.spec_json),
+                            regions=rewards.region_shapes_from_spec(job.spec_json))
 
 
 def _env(job: SegmentJob, render_mode: str | None = None):
@@ -197,7 +215,7 @@ def _env(job: SegmentJob, render_mode: str | None = None):
     cfg = job.train_config
     segment = job.segment
     noise = cfg.pos_noise if cfg.pos_noise is not None else job.start_noise
-    lookahead = 0 if job.reward == "tl" else cfg.lookahead    # TL's reward knows no path
+    lookahead = cfg.lookahead    # every reward has targets (TL: its next progress region)
     max_steps = job_step_limit(job)
     heading_kw = {} if job.start_heading is None else dict(heading=job.start_heading,
                                                             heading_noise=cfg.heading_noise)
