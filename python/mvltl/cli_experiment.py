@@ -12,7 +12,15 @@ from . import experiments
 
 
 def _budget(args: argparse.Namespace):
-    return experiments.budget(args.budget, seeds=args.seeds, steps=args.steps)
+    methods = None
+    if getattr(args, "methods", None):
+        methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
+    return experiments.budget(args.budget, seeds=args.seeds, steps=args.steps, methods=methods)
+
+
+def _protocol(args: argparse.Namespace):
+    return experiments.protocol(args.protocol, split_length=args.split_length, lookahead=args.lookahead,
+                                n_bar=args.n_bar)
 
 
 def _cmd_infeasibility(args: argparse.Namespace) -> int:
@@ -75,10 +83,12 @@ PRINTERS = {"learning-curves": _print_learning, "feasibility": _print_feasibilit
 
 
 def _run_one(name: str, args: argparse.Namespace, budget) -> dict:
-    print(f"== experiment {name} (budget {budget.name})", flush=True)
+    protocol = _protocol(args)
+    print(f"== experiment {name} (budget {budget.name}, protocol {protocol.tag})", flush=True)
     t0 = time.monotonic()
     result = experiments.EXPERIMENTS[name](budget, root=args.out, results_md=None if args.no_report else args.results_md,
-                                           figures=args.figures, workers=args.workers, progress=not args.quiet)
+                                           figures=args.figures, workers=args.workers, progress=not args.quiet,
+                                           protocol=protocol)
     PRINTERS[name](result)
     print(f"== {name}: {time.monotonic() - t0:.0f} s", flush=True)
     return result
@@ -117,6 +127,18 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--figures", default="docs/figures", help="folder of the PNG figures (default docs/figures)")
     p.add_argument("--no-report", action="store_true", help="do not touch the report")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
+    g = p.add_argument_group("protocol (the same for every method; docs/experiments.md)")
+    g.add_argument("--protocol", choices=list(experiments.PROTOCOLS), default="paper",
+                   help="paper: the paper's segments, no lookahead, nominal n-bar (default); pieces: segments cut "
+                        "into 2.5 m pieces and lookahead 2, for every method")
+    g.add_argument("--split-length", type=float, help="cut segments into pieces of about this length, m (0: no split; "
+                                                      "overrides --protocol)")
+    g.add_argument("--lookahead", type=int, help="reward targets in every method's observation (overrides --protocol)")
+    g.add_argument("--n-bar", choices=["nominal", "step-limit"],
+                   help="Theorem 1's n-bar for r++: the segment's nominal steps (the paper's) or the env's step "
+                        "limit (ablation; overrides --protocol)")
+    g.add_argument("--methods", help="comma-separated methods of the learning curves (default all: "
+                                     + ",".join(experiments.METHODS) + ")")
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:

@@ -24,16 +24,18 @@ from .feasibility import feasibility
 from .infeasibility import (TrialWorld, bound_factor, infeasibility, make_trial, phi3_fin, phi3_inf, print_summary,
                             summarize, write_report)
 from .runs import Run, evaluate_snapshots, plan_world, train_runs
-from .scenarios import BUDGETS, METHODS, Budget, Scenario, budget, scenarios_for
+from .scenarios import BUDGETS, METHODS, PROTOCOLS, Budget, Protocol, Scenario, budget, protocol, scenarios_for
 
 __all__ = [
-    "BUDGETS", "METHODS", "Budget", "Scenario", "budget", "scenarios_for", "Run", "plan_world", "train_runs",
+    "BUDGETS", "METHODS", "PROTOCOLS", "Budget", "Protocol", "Scenario", "budget", "protocol", "scenarios_for",
+    "Run", "plan_world", "train_runs",
     "evaluate_snapshots", "learning_curves", "feasibility", "efficiency", "accepting_sets", "exact_accepting_visits",
     "infeasibility", "TrialWorld", "make_trial", "phi3_fin", "phi3_inf", "bound_factor", "summarize", "write_report",
     "print_summary", "EXPERIMENTS",
 ]
 
-#: Name on the command line -> function(budget, root=..., results_md=..., figures=..., workers=..., progress=...).
+#: Name on the command line -> function(budget, root=..., results_md=..., figures=..., workers=..., progress=...,
+#: protocol=...).
 EXPERIMENTS = {
     "learning-curves": learning_curves,
     "feasibility": feasibility,

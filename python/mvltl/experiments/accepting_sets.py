@@ -20,7 +20,7 @@ import numpy as np
 
 from .report import machine_line, write_section
 from .runs import Run, plan_world, train_runs, world_spec
-from .scenarios import Budget, Scenario, scenarios_for
+from .scenarios import Budget, Protocol, Scenario, scenarios_for
 
 __all__ = ["accepting_sets", "exact_accepting_visits", "SECTION"]
 
@@ -69,7 +69,7 @@ def _random_episode(job, seed: int, steps: int) -> tuple[list, list, bool]:
 
 def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
                    figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
-                   scenarios: dict[str, Scenario] | None = None) -> dict:
+                   scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol()) -> dict:
     import mvltl
     from mvltl.chain import ChainedPolicy
     from mvltl.monitor import TraceMonitor
@@ -82,7 +82,7 @@ def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results
     spec = world_spec(scen, "sealed")
     strict = mvltl.plan(spec, seed=0, relax=False)
     nba = plan.automaton
-    run = Run.for_budget(scen, "sealed", "D-RRT*", 0, budget)      # the learning-curve run when shared
+    run = Run.for_budget(scen, "sealed", "D-RRT*", 0, budget, protocol)   # the learning-curve run when shared
     train_runs([run], root, workers=workers, progress=progress)
     policy = ChainedPolicy.load(run.folder(root), laps=1)
     horizon = sum(job_step_limit(j) for j in policy.jobs)
@@ -111,7 +111,7 @@ def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results
                              collisions=sum(e["collided"] for e in eps),
                              minimally_violating=sum(1 for e in eps if not e["collided"] and e["violation"] <= plan.violation["total"]),
                              mean_violation=float(np.mean(finite)) if finite else None, unfinished=len(eps) - len(finite))
-    fig = figures / f"accepting_sets_{scen.name}.png"
+    fig = figures / f"accepting_sets_{scen.name}{protocol.file_suffix}.png"
     plot_plan(plan, spec, fig, trajectories=trajectories,
               title=f"{scen.title}, g2 sealed: 3 random-action and 3 D-RRT* episodes over the plan")
     result = dict(budget=budget.name, scenario=scen.name, title=scen.title, task=scen.task,
@@ -119,14 +119,14 @@ def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results
                   strict_plan_found=bool(strict.found), plan_violation=plan.violation["total"], summary=summary,
                   figure=str(fig))
     if results_md is not None:
-        _report(result, budget, Path(results_md), fig)
+        _report(result, budget, Path(results_md), fig, protocol)
     return result
 
 
-def _report(result: dict, budget: Budget, md: Path, fig: Path) -> None:
+def _report(result: dict, budget: Budget, md: Path, fig: Path, protocol: Protocol) -> None:
     a = result["automaton"]
     lines = [
-        f"`mvltl experiment accepting-sets --budget {budget.name}`. " + machine_line(),
+        f"`mvltl experiment accepting-sets --budget {budget.name} {protocol.cli_args()}`. " + machine_line(),
         "",
         f"{result['title']} (`{result['task']}`), g2 sealed. Our automaton has {a['states']} states and one "
         f"accepting set ({len(a['accepting'])} accepting state(s): {a['accepting']}), like the paper's LDGBA of "
@@ -153,4 +153,4 @@ def _report(result: dict, budget: Budget, md: Path, fig: Path) -> None:
                    "policies a task to learn (their episodes are judged by the monitored violation).") if zero else
               "Some episode earned an accepting-sets reward: the accepting set is reachable here (check the world).",
               ]
-    write_section(md, SECTION, lines, [("accepting sets", fig)])
+    write_section(md, protocol.section(SECTION), lines, [("accepting sets", fig)])

@@ -19,19 +19,19 @@ import numpy as np
 
 from .report import machine_line, mean_std, write_section
 from .runs import Run, evaluate_snapshots, train_runs
-from .scenarios import METHODS, Budget, Scenario, scenarios_for
+from .scenarios import METHODS, Budget, Protocol, Scenario, scenarios_for
 
 __all__ = ["learning_curves", "SECTION"]
 
 SECTION = "Learning curves (Fig. 4, 5)"
 COLORS = {"D-RRT*": "#1f77b4", "G-RRT*": "#ff7f0e", "NED": "#2ca02c", "TL": "#d62728"}
 CSV_COLUMNS = ["scenario", "method", "seed", "point", "total_steps", "steps_per_policy", "success_rate",
-               "mean_violation", "plan_minimum", "collisions", "timeouts", "mean_return"]
+               "mean_violation", "plan_minimum", "collisions", "timeouts", "mean_return", "protocol"]
 
 
-def _runs(budget: Budget, scenarios: dict[str, Scenario]) -> list[Run]:
-    return [Run.for_budget(scenarios[name], "sealed", method, seed, budget)
-            for name in budget.learning for method in METHODS for seed in range(budget.seeds)]
+def _runs(budget: Budget, scenarios: dict[str, Scenario], protocol: Protocol) -> list[Run]:
+    return [Run.for_budget(scenarios[name], "sealed", method, seed, budget, protocol)
+            for name in budget.learning for method in budget.methods for seed in range(budget.seeds)]
 
 
 def _plot(name: str, title: str, rows: list[dict], path: Path) -> None:
@@ -111,47 +111,53 @@ def _claims(summary: dict, scenarios: list[str]) -> list[dict]:
 
 def learning_curves(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
                     figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
-                    scenarios: dict[str, Scenario] | None = None) -> dict:
-    """Train (or reuse) every run, evaluate the chained policies at every point, write
-    ``<root>/learning_curves.csv``, one PNG per scenario and the report section."""
+                    scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol()) -> dict:
+    """Train (or reuse) every run of ``budget.methods`` under ``protocol``, evaluate the chained
+    policies at every point, write ``<root>/learning_curves<suffix>.csv``, one PNG per scenario
+    and the report section (the protocol's tag in the names unless it is the default)."""
     from mvltl.atomic import atomic_write_text
 
     root, figures = Path(root), Path(figures)
     scenarios = scenarios or scenarios_for(budget.world)
-    runs = _runs(budget, scenarios)
+    runs = _runs(budget, scenarios, protocol)
     train_runs(runs, root, workers=workers, progress=progress)
     curves = evaluate_snapshots(runs, root, budget.episodes, workers=workers, progress=progress)
     rows = []
     for run, points in zip(runs, curves):
         for p in points:
             rows.append(dict(scenario=run.scenario.name, method=run.method, seed=run.seed,
-                             **{k: p[k] for k in CSV_COLUMNS[3:]}))
+                             **{k: p[k] for k in CSV_COLUMNS[3:-1]}, protocol=protocol.tag))
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=CSV_COLUMNS)
     w.writeheader()
     w.writerows(rows)
-    atomic_write_text(root / "learning_curves.csv", buf.getvalue())
+    csv_path = root / f"learning_curves{protocol.file_suffix}.csv"
+    atomic_write_text(csv_path, buf.getvalue())
     figs = {}
     for name in budget.learning:
-        figs[name] = figures / f"learning_{name}.png"
+        figs[name] = figures / f"learning_{name}{protocol.file_suffix}.png"
         _plot(name, scenarios[name].title, [r for r in rows if r["scenario"] == name], figs[name])
     summary = _summary(rows)
     claims = _claims(summary, list(budget.learning))
-    result = dict(budget=budget.name, rows=rows, summary=summary, claims=claims, figures={k: str(v) for k, v in figs.items()})
+    result = dict(budget=budget.name, protocol=protocol.tag, rows=rows, summary=summary, claims=claims,
+                  csv=str(csv_path), figures={k: str(v) for k, v in figs.items()})
     if results_md is not None:
-        _report(result, budget, scenarios, Path(results_md), figs, root)
+        _report(result, budget, scenarios, Path(results_md), figs, csv_path, protocol)
     return result
 
 
-def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Path, figs: dict, root: Path) -> None:
+def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Path, figs: dict, csv_path: Path,
+            protocol: Protocol) -> None:
     s = result["summary"]
     lines = [
-        f"`mvltl experiment learning-curves --budget {budget.name}` (records: `{root}/learning_curves.csv`). "
-        + machine_line(),
+        f"`mvltl experiment learning-curves --budget {budget.name} {protocol.cli_args()}` "
+        f"(records: `{csv_path}`). " + machine_line(),
         "",
+        f"Protocol: {protocol.describe()}. "
         f"Every method gets the same SAC settings (our defaults, docs/training.md; no restarts) and the same "
-        f"total environment steps: D-RRT* (ours: tube reward per piece) and NED (negative distance to the "
-        f"piece's goal; the paper's D-NED) train one policy per reach-avoid piece of the plan with "
+        f"total environment steps: D-RRT* (ours: tube reward per piece) and NED (the paper's D-NED: minus the "
+        f"distance to the segment's goal region; with a split, to the piece's last waypoint on the pieces "
+        f"inside a segment) train one policy per piece of the plan with "
         f"{budget.steps:,} steps each; G-RRT* (the tube over the whole lasso) and TL (automaton-based reward, "
         f"Cai et al.) train one policy for the whole task with {budget.steps:,} × (number of pieces) steps. "
         f"At {budget.points} points along the budget the chained policy is rebuilt from snapshots (each "
@@ -180,4 +186,6 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
         lines.append(f"- {scenarios[c['scenario']].title} vs {c['baseline']}: "
                      f"{'**holds**' if c['holds'] else '**does not hold**'} (final {c['ours_final']:.2f} vs "
                      f"{c['baseline_final']:.2f}; curve mean {c['ours_auc']:.2f} vs {c['baseline_auc']:.2f})")
-    write_section(md, SECTION, lines, [(f"learning curves, {scenarios[n].title}", f) for n, f in figs.items()])
+    write_section(md, protocol.section(SECTION), lines,
+                  [(f"learning curves, {scenarios[n].title}", f) for n, f in figs.items()])
+

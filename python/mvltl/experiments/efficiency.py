@@ -17,7 +17,7 @@ import numpy as np
 from .feasibility import eval_points
 from .report import machine_line, write_section
 from .runs import Run, train_runs
-from .scenarios import Budget, Scenario, scenarios_for
+from .scenarios import Budget, Protocol, Scenario, scenarios_for
 
 __all__ = ["efficiency", "SECTION", "phi3_scenario"]
 
@@ -40,15 +40,16 @@ def phi3_scenario(goals: int, root: Path) -> Scenario:
     return Scenario(f"car_phi3_fin_{goals}", f"car, φ3,fin ({goals} goals)", "car", str(path), str(path), phi3_fin(goals))
 
 
-def _runs(budget: Budget, scenarios: dict[str, Scenario]) -> list[Run]:
+def _runs(budget: Budget, scenarios: dict[str, Scenario], protocol: Protocol) -> list[Run]:
     runs = []
     for name, scen in scenarios.items():
         for method in METHODS:
             if name in budget.learning:       # the learning-curve runs (same folder: trained once)
-                runs += [Run.for_budget(scen, "sealed", method, seed, budget) for seed in range(budget.seeds)]
+                runs += [Run.for_budget(scen, "sealed", method, seed, budget, protocol) for seed in range(budget.seeds)]
             else:
                 runs += [Run(scen, "sealed", method, seed, budget.efficiency_steps,
-                             eval_points(budget.efficiency_steps), budget.eval_episodes, budget.learning_starts)
+                             eval_points(budget.efficiency_steps), budget.eval_episodes, budget.learning_starts,
+                             protocol=protocol)
                          for seed in range(budget.efficiency_seeds)]
     return runs
 
@@ -70,14 +71,14 @@ def _segments(manifest: dict) -> list[dict]:
 
 def efficiency(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
                figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
-               scenarios: dict[str, Scenario] | None = None) -> dict:
+               scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol()) -> dict:
     root, figures = Path(root), Path(figures)
     every = scenarios or scenarios_for(budget.world)
     chosen = {n: every[n] for n in budget.efficiency}
     if budget.phi3_goals:
         s3 = phi3_scenario(budget.phi3_goals, root)
         chosen[s3.name] = s3
-    runs = _runs(budget, chosen)
+    runs = _runs(budget, chosen, protocol)
     manifests = train_runs(runs, root, workers=workers, progress=progress)
     records = []
     for run, m in zip(runs, manifests):
@@ -93,11 +94,11 @@ def efficiency(budget: Budget, root: str | Path = "out/experiments", results_md:
                 mean_wall=float(np.mean(walls)) if walls else None,
                 median_steps=float(np.median([r["steps_to_90"] for r in mine if r["reached"]])) if walls else None,
                 budget_steps=mine[0]["steps"] if mine else None)
-    fig = figures / "training_efficiency.png"
+    fig = figures / f"training_efficiency{protocol.file_suffix}.png"
     _chart(summary, chosen, fig)
     result = dict(budget=budget.name, records=records, summary=summary, figure=str(fig))
     if results_md is not None:
-        _report(result, budget, chosen, Path(results_md), fig)
+        _report(result, budget, chosen, Path(results_md), fig, protocol)
     return result
 
 
@@ -125,15 +126,19 @@ def _chart(summary: dict, scenarios: dict[str, Scenario], path: Path) -> None:
     save_figure(fig, path, dpi=110)
 
 
-def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Path, fig: Path) -> None:
+def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Path, fig: Path,
+            protocol: Protocol) -> None:
     s = result["summary"]
     lines = [
-        f"`mvltl experiment efficiency --budget {budget.name}`. " + machine_line(),
+        f"`mvltl experiment efficiency --budget {budget.name} {protocol.cli_args()}`. " + machine_line(),
+        "",
+        f"Protocol: {protocol.describe()}.",
         "",
         "Wall time of each reach-avoid segment of the plan to reach 90 % success in its periodic "
         "evaluations (sum over the segment's pieces; one worker process per piece, 2 at a time, so times "
         "include the shared machine's contention), D-RRT* against D-NED (the same pieces, the same SAC "
-        "settings, the reward replaced by the negative distance to the piece's goal). Budget per piece: "
+        "settings, the reward replaced by minus the distance to the segment's goal region; with a split, to "
+        "the piece's last waypoint on the pieces inside a segment). Budget per piece: "
         + ", ".join(f"{scenarios[n].title}: {s[f'{n}/D-RRT*']['budget_steps']:,} steps" for n in scenarios) + ".",
         "",
         "| task | method | segments reaching 90 % | median wall to 90 % per segment | mean | median steps to 90 % |",
@@ -155,4 +160,4 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
                  and (ned["median_wall"] is None or ours["median_wall"] < ned["median_wall"]))
         lines.append(f"- {scenarios[n].title}: {'**holds**' if holds else '**does not hold**'} "
                      f"({ours['reached']} vs {ned['reached']} segments reached 90 %)")
-    write_section(md, SECTION, lines, [("training efficiency", fig)])
+    write_section(md, protocol.section(SECTION), lines, [("training efficiency", fig)])

@@ -10,7 +10,7 @@ import numpy as np
 
 from .report import machine_line, write_section
 from .runs import Run, plan_world, train_runs
-from .scenarios import Budget, Scenario, scenarios_for
+from .scenarios import Budget, Protocol, Scenario, scenarios_for
 
 __all__ = ["feasibility", "SECTION", "eval_points"]
 
@@ -27,7 +27,7 @@ def eval_points(steps: int) -> int:
 
 def feasibility(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
                 figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
-                scenarios: dict[str, Scenario] | None = None) -> dict:
+                scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol()) -> dict:
     from mvltl.chain import ChainedPolicy, evaluate_chain
     from mvltl.planning import load_spec
     from mvltl.plotting import plot_plan
@@ -35,7 +35,7 @@ def feasibility(budget: Budget, root: str | Path = "out/experiments", results_md
     root, figures = Path(root), Path(figures)
     scenarios = scenarios or scenarios_for(budget.world)
     runs = [Run(scenarios[n], "feasible", "D-RRT*", 0, budget.feasibility_steps, eval_points(budget.feasibility_steps),
-                budget.eval_episodes, budget.learning_starts) for n in budget.feasibility]
+                budget.eval_episodes, budget.learning_starts, protocol=protocol) for n in budget.feasibility]
     train_runs(runs, root, workers=workers, progress=progress)
     records, figs = [], {}
     for run in runs:
@@ -45,7 +45,7 @@ def feasibility(budget: Budget, root: str | Path = "out/experiments", results_md
         ev = evaluate_chain(policy, budget.feasibility_episodes, seed=1000, progress=progress)
         exact = sum(1 for r in ev["runs"] if not r["collided"] and r["violation"] == 0)
         shown = [policy.run(seed=1000 + k)[0] for k in range(min(3, budget.feasibility_episodes))]
-        figs[scen.name] = figures / f"feasibility_{scen.name}.png"
+        figs[scen.name] = figures / f"feasibility_{scen.name}{protocol.file_suffix}.png"
         plot_plan(feasible, load_spec(scen.feasible_spec), figs[scen.name],
                   trajectories=[(np.asarray(e.positions), e.collided) for e in shown],
                   title=f"{scen.title}, sealing walls removed: plan violation {feasible.violation['total']}; "
@@ -58,13 +58,15 @@ def feasibility(budget: Budget, root: str | Path = "out/experiments", results_md
                             policies=len(policy.jobs)))
     result = dict(budget=budget.name, records=records, figures={k: str(v) for k, v in figs.items()})
     if results_md is not None:
-        _report(result, budget, Path(results_md), figs, root)
+        _report(result, budget, Path(results_md), figs, root, protocol)
     return result
 
 
-def _report(result: dict, budget: Budget, md: Path, figs: dict, root: Path) -> None:
+def _report(result: dict, budget: Budget, md: Path, figs: dict, root: Path, protocol: Protocol) -> None:
     lines = [
-        f"`mvltl experiment feasibility --budget {budget.name}`. " + machine_line(),
+        f"`mvltl experiment feasibility --budget {budget.name} {protocol.cli_args()}`. " + machine_line(),
+        "",
+        f"Protocol: {protocol.describe()}.",
         "",
         f"The same tasks with the sealing walls around g2 removed. Planned with the same minimum-violation "
         f"planner (nothing is told that the task became feasible), D-RRT* trained with at most "
@@ -80,4 +82,4 @@ def _report(result: dict, budget: Budget, md: Path, figs: dict, root: Path) -> N
         lines.append(f"| {r['title']} | `{Path(r['feasible_spec']).name}` | {r['sealed_plan_violation']} | "
                      f"{r['feasible_plan_violation']} | {r['policies']} | {r['exact']}/{r['episodes']} "
                      f"({r['exact_rate']:.0%}) | {mv} | {r['collisions']} | {r['timeouts']} |")
-    write_section(md, SECTION, lines, [(f"feasibility generalisation, {n}", f) for n, f in figs.items()])
+    write_section(md, protocol.section(SECTION), lines, [(f"feasibility generalisation, {n}", f) for n, f in figs.items()])

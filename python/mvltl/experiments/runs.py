@@ -1,7 +1,8 @@
 """Training runs of the learning experiments, shared between them and cached on disk.
 
-A ``Run`` is one method (``METHODS``) trained on one scenario's world with one seed and one
-step budget. It lives in ``<root>/<scenario>/<world>/<method>/steps<S>_seed<k>/`` as an ordinary
+A ``Run`` is one method (``METHODS``) trained on one scenario's world with one seed, one step
+budget and one ``Protocol`` (split, lookahead, n-bar: the same for every method). It lives in
+``<root>/<scenario>/<world>/<method>/<protocol tag>/steps<S>_seed<k>/`` as an ordinary
 ``mvltl train`` folder (``train.json``, one sub-folder per policy), so ``mvltl run`` / ``eval``
 work on it too. A run whose ``train.json`` records the same configuration is not trained again:
 the experiments share runs (the efficiency study reads the learning-curve runs) and an
@@ -21,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
-from .scenarios import METHODS, Budget, Scenario
+from .scenarios import METHODS, Budget, Protocol, Scenario
 
 __all__ = ["Run", "PLAN_CLEARANCE", "plan_world", "world_spec", "train_runs", "evaluate_snapshots", "snapshot_steps"]
 
@@ -74,12 +75,14 @@ class Run:
     eval_episodes: int
     learning_starts: int | None = None
     early_stop: bool = True
+    protocol: Protocol = Protocol()
 
     @classmethod
-    def for_budget(cls, scenario: Scenario, world: str, method: str, seed: int, budget: Budget) -> "Run":
+    def for_budget(cls, scenario: Scenario, world: str, method: str, seed: int, budget: Budget,
+                   protocol: Protocol = Protocol()) -> "Run":
         """The run of the learning curves (``budget.steps``, ``budget.points``)."""
         return cls(scenario, world, method, seed, budget.steps, budget.points, budget.eval_episodes,
-                   budget.learning_starts)
+                   budget.learning_starts, protocol=protocol)
 
     @property
     def reward(self) -> str:
@@ -92,11 +95,13 @@ class Run:
         return self.reward in WHOLE_TASK_REWARDS
 
     def folder(self, root: Path) -> Path:
-        return root / self.scenario.name / self.world / _slug(self.method) / f"steps{self.steps}_seed{self.seed}"
+        return (root / self.scenario.name / self.world / _slug(self.method) / self.protocol.tag
+                / f"steps{self.steps}_seed{self.seed}")
 
     def config(self, pieces: int):
         """The training config: our defaults, no restarts (a restart would hide steps from the
-        curves), snapshots at ``points`` equal steps; whole-task runs get ``pieces`` times the steps."""
+        curves), snapshots at ``points`` equal steps, the protocol's split, lookahead and n-bar;
+        whole-task runs get ``pieces`` times the steps."""
         from mvltl.training.config import TrainConfig
 
         per_policy = self.steps * (pieces if self.whole_task else 1)
@@ -105,16 +110,18 @@ class Run:
         checkpoint_every = every * max(1, -(-5_000 // every))
         changes = dict(steps=every * self.points, snapshot_every=every, eval_every=every,
                        eval_episodes=self.eval_episodes, checkpoint_every=checkpoint_every, restart_after=0,
-                       target_success=1.0 if self.early_stop else None)
+                       target_success=1.0 if self.early_stop else None,
+                       split_length=float(self.protocol.split_length), lookahead=self.protocol.lookahead,
+                       n_bar=self.protocol.n_bar)
         if self.learning_starts is not None:
             changes["learning_starts"] = self.learning_starts
         return TrainConfig(**changes)
 
     def _pieces(self, root: Path) -> int:
-        from mvltl.training.config import TrainConfig
+        """Policies of a per-piece run of this protocol (the plan's pieces at its split_length)."""
         from mvltl.pieces import chain_units
 
-        return len(chain_units(plan_world(self.scenario, self.world, root), TrainConfig().split_length))
+        return len(chain_units(plan_world(self.scenario, self.world, root), self.protocol.split_length))
 
     def jobs(self, root: Path):
         """(plan, spec, the ``SegmentJob`` list) of this run."""
@@ -165,7 +172,8 @@ def _train_runs(runs: Sequence[Run], root: Path, workers: int, progress: bool, t
             requests.append(PlanTraining(plan, spec, run.scenario.robot, run.reward, TrainConfig.from_dict(jobs[0].config),
                                          run.folder(root), laps=1, jobs=jobs,
                                          extra=dict(experiment=dict(scenario=run.scenario.name, world=run.world,
-                                                                    method=run.method, seed=run.seed, steps=run.steps))))
+                                                                    method=run.method, seed=run.seed, steps=run.steps,
+                                                                    protocol=run.protocol.tag))))
     if requests:
         manifests = train_plans(requests, workers=workers, resume=True, progress=progress, trainer=trainer)
         failed = [r for m in manifests for r in m["results"] if r.get("status") != "ok"]

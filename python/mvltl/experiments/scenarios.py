@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 __all__ = ["PHI1_FIN", "PHI1_INF", "PHI2_FIN", "PHI2_INF", "METHODS", "Scenario", "Budget", "BUDGETS",
-           "scenarios_for", "budget"]
+           "Protocol", "PROTOCOLS", "protocol", "scenarios_for", "budget"]
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 
@@ -76,6 +76,82 @@ def scenarios_for(size: str) -> dict[str, Scenario]:
 
 
 @dataclass(frozen=True)
+class Protocol:
+    """How every method of an experiment is trained: the same for all of them (issue 14).
+
+    ``split_length``: segments longer than this (m) are cut into pieces of about this length for
+    the per-piece methods (D-RRT*, NED), and the whole-task methods (G-RRT*, TL) get ``steps`` x
+    (number of pieces); 0: the paper's segments as they are. ``lookahead``: targets of the reward
+    in every method's observation (tube, G-RRT*: the waypoints ahead; NED: its goal; TL: its
+    next progress region); 0: the paper's bare observation. ``n_bar``: Theorem 1's step count
+    that sets r++ of the tube rewards (D-RRT*, G-RRT*): ``"nominal"`` (the segment's L /
+    (v_max dt), the paper's) or ``"step-limit"`` (the env's step limit, the ablation).
+    """
+
+    split_length: float = 0.0
+    lookahead: int = 0
+    n_bar: str = "nominal"
+
+    def __post_init__(self) -> None:
+        from mvltl.training.config import N_BAR_CHOICES
+
+        if not (isinstance(self.split_length, (int, float)) and self.split_length >= 0):
+            raise ValueError(f"split_length must be >= 0 (0: no split), got {self.split_length!r}")
+        if isinstance(self.lookahead, bool) or not isinstance(self.lookahead, int) or self.lookahead < 0:
+            raise ValueError(f"lookahead must be an integer >= 0, got {self.lookahead!r}")
+        if self.n_bar not in N_BAR_CHOICES:
+            raise ValueError(f"n_bar must be one of {', '.join(N_BAR_CHOICES)}, got {self.n_bar!r}")
+
+    @property
+    def tag(self) -> str:
+        """Folder-safe name: ``split0_look0_nbar-nominal``."""
+        return f"split{self.split_length:g}_look{self.lookahead}_nbar-{self.n_bar}"
+
+    @property
+    def is_default(self) -> bool:
+        return self == Protocol()
+
+    @property
+    def file_suffix(self) -> str:
+        """Suffix of figure and CSV names: empty for the default protocol, else ``_<tag>``."""
+        return "" if self.is_default else f"_{self.tag}"
+
+    def section(self, title: str) -> str:
+        """A report section's title: ``title`` for the default protocol, else with the tag."""
+        return title if self.is_default else f"{title} [{self.tag}]"
+
+    def cli_args(self) -> str:
+        """The ``mvltl experiment`` options that select this protocol (for the report)."""
+        for name, p in PROTOCOLS.items():
+            if p == self:
+                return f"--protocol {name}"
+        return f"--split-length {self.split_length:g} --lookahead {self.lookahead} --n-bar {self.n_bar}"
+
+    def describe(self) -> str:
+        split = (f"segments cut into pieces of about {self.split_length:g} m" if self.split_length
+                 else "the paper's segments (no split)")
+        look = f"lookahead {self.lookahead}" if self.lookahead else "no lookahead (the paper's observation)"
+        nbar = ("n̄ = nominal steps L / (v_max dt) (the paper's)" if self.n_bar == "nominal"
+                else "n̄ = the env's step limit (ablation)")
+        return f"{split}, {look}, {nbar}, for every method"
+
+
+#: Named protocols (``--protocol``): the paper's (the default) and ours (the pieces and lookahead
+#: of ``mvltl train``'s defaults, applied to every method).
+PROTOCOLS: dict[str, Protocol] = {
+    "paper": Protocol(split_length=0.0, lookahead=0, n_bar="nominal"),
+    "pieces": Protocol(split_length=2.5, lookahead=2, n_bar="nominal"),
+}
+
+
+def protocol(name: str = "paper", **changes) -> Protocol:
+    """``PROTOCOLS[name]`` with ``changes`` (``None`` values ignored)."""
+    if name not in PROTOCOLS:
+        raise ValueError(f"unknown protocol {name!r} (expected one of {', '.join(PROTOCOLS)})")
+    return replace(PROTOCOLS[name], **{k: v for k, v in changes.items() if v is not None})
+
+
+@dataclass(frozen=True)
 class Budget:
     """How much of each experiment to run.
 
@@ -86,7 +162,8 @@ class Budget:
     runs' own periodic evaluations (early stop at 100 %). ``learning``, ``feasibility``,
     ``efficiency``, ``accepting``: the scenarios of each experiment; ``efficiency_seeds`` /
     ``efficiency_steps`` for the efficiency runs not shared with the learning curves;
-    ``phi3_goals``: goals of φ3,fin in the efficiency study (0: left out).
+    ``phi3_goals``: goals of φ3,fin in the efficiency study (0: left out). ``methods``: the
+    methods of the learning curves (``METHODS`` keys; e.g. only D-RRT* and NED for an ablation).
     """
 
     name: str
@@ -109,6 +186,13 @@ class Budget:
     infeasibility_trials: int
     learning_starts: int | None = None
     overrides: dict = field(default_factory=dict)
+    methods: tuple[str, ...] = tuple(METHODS)
+
+    def __post_init__(self) -> None:
+        unknown = [m for m in self.methods if m not in METHODS]
+        if unknown or not self.methods:
+            raise ValueError(f"unknown method(s) {', '.join(unknown) or '(none given)'} "
+                             f"(expected some of {', '.join(METHODS)})")
 
 
 BUDGETS: dict[str, Budget] = {
