@@ -81,7 +81,7 @@ def test_learning_curves_compare_methods_at_equal_steps(ran):
 def test_snapshots_are_kept_at_every_point(ran):
     b = ran["budget"]
     every = b.steps // b.points
-    job = next((ran["dir"] / "runs" / "car_tiny_fin" / "sealed" / "d_rrtstar").glob("*/segment_00*"))
+    job = next((ran["dir"] / "runs" / "car_tiny_fin" / "sealed" / "d_rrtstar").glob("*/*/segment_00*"))
     snaps = sorted(int(p.stem.split("_")[1]) for p in (job / "snapshots").glob("model_*.zip"))
     # one per evaluation point, from the first on; fewer only when the policy stopped early
     assert snaps and snaps == [every * k for k in range(1, len(snaps) + 1)] and snaps[-1] <= b.steps
