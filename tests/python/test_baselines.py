@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 
+import mvltl.pieces
 from mvltl import rewards
 from mvltl.experiments.scenarios import PHI1_FIN, Protocol, Scenario
 from mvltl.planning import Segment
@@ -106,7 +107,8 @@ def test_dned_jobs_target_each_segments_goal_region(world):
 
     scen, plan, _ = world
     jobs = _jobs(world, "ned", split_length=0.0, lookahead=0)
-    assert [j.index for j in jobs] == list(range(len(plan.segments)))       # the paper's segments
+    moves = [s.index for s in plan.segments if not mvltl.pieces.is_hop(plan, s)]   # hops have no policy
+    assert [j.index for j in jobs] == moves       # the paper's segments
     named = 0
     for job in jobs:
         seg = plan.segments[job.index]
@@ -263,10 +265,11 @@ def test_every_method_gets_the_same_total_steps(world, protocol):
                 (protocol.split_length, protocol.lookahead, protocol.n_bar)
         folders.add(run.folder(root))
     pieces = len(Run.for_budget(scen, "sealed", "D-RRT*", 0, budget, protocol).jobs(root)[2])
+    moves = sum(not mvltl.pieces.is_hop(plan, s) for s in plan.segments)     # hops have no policy
     if protocol.split_length:
-        assert pieces > len(plan.segments), "the split protocol should cut some segment"
+        assert pieces > moves, "the split protocol should cut some segment"
     else:
-        assert pieces == len(plan.segments)
+        assert pieces == moves
     assert len(set(totals.values())) == 1, f"unequal total steps: {totals}"
     assert totals["D-RRT*"] == budget.steps * pieces
     assert len(folders) == len(experiments.METHODS) and all(protocol.tag in str(f) for f in folders)
