@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .monitor import TraceMonitor, plan_violation_for_laps
-from .pieces import hops_after
+from .pieces import hops_after, is_hop
 from .training.manifest import MANIFEST, model_path, read_manifest
 from .training.tasks import SegmentJob, job_step_limit, make_eval_env, segment_reward
 
@@ -101,7 +101,8 @@ class ChainedPolicy:
         self.whole_task = jobs[0].index < 0
         self.by_key = {j.key: (j, _fast(m)) for j, m in zip(jobs, models)}
         if not self.whole_task:
-            missing = sorted({s.index for s in self.plan.segments} - {j.index for j in jobs})
+            moves = {s.index for s in self.plan.segments if not is_hop(self.plan, s)}   # hops have no policy
+            missing = sorted(moves - {j.index for j in jobs})
             if missing:
                 raise ValueError(f"no trained policy for segment(s) {missing}")
 
