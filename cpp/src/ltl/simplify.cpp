@@ -252,12 +252,21 @@ Formula rewrite_G(Formula x) {
   return mkG(x);
 }
 
+// X a U X b = X(a U b), and the same for R, W, M; a suspendable side s counts as X s (s = X s),
+// so GF a U X b = X(GF a U b) (Spot's simplifier does this: it makes sejk-f's X-chains one
+// chain in front instead of one per operand).
+bool hoists_x(Formula a, Formula b) {
+  auto x_like = [](Formula f) { return f->op == Op::X || is_suspendable(f); };
+  return x_like(a) && x_like(b) && (a->op == Op::X || b->op == Op::X);
+}
+Formula strip_x(Formula f) { return f->op == Op::X ? lhs(f) : f; }
+
 Formula rewrite_U(Formula a, Formula b) {
   if (b->eventual) return b;                                            // a U e = e
   if (b->op == Op::U && lhs(b) == a) return b;                          // a U (a U b) = a U b
   if (a->op == Op::U && rhs(a) == b) return a;                          // (a U b) U b = a U b
   if (implies_rec(a, b)) return b;
-  if (a->op == Op::X && b->op == Op::X) return simp(mkX(mk2(Op::U, lhs(a), lhs(b))));
+  if (hoists_x(a, b)) return simp(mkX(mk2(Op::U, strip_x(a), strip_x(b))));
   return mk2(Op::U, a, b);
 }
 
@@ -266,7 +275,7 @@ Formula rewrite_R(Formula a, Formula b) {
   if (b->op == Op::R && lhs(b) == a) return b;
   if (a->op == Op::R && rhs(a) == b) return a;
   if (implies_rec(b, a)) return b;
-  if (a->op == Op::X && b->op == Op::X) return simp(mkX(mk2(Op::R, lhs(a), lhs(b))));
+  if (hoists_x(a, b)) return simp(mkX(mk2(Op::R, strip_x(a), strip_x(b))));
   return mk2(Op::R, a, b);
 }
 
@@ -275,7 +284,7 @@ Formula rewrite_W(Formula a, Formula b) {
   if (a->universal) return simp(mk_or(a, b));                           // u W b = u | b
   if (b->eventual) return simp(mk_or(mkG(a), b));                       // a W e = G a | e
   if (b->op == Op::W && lhs(b) == a) return b;
-  if (a->op == Op::X && b->op == Op::X) return simp(mkX(mk2(Op::W, lhs(a), lhs(b))));
+  if (hoists_x(a, b)) return simp(mkX(mk2(Op::W, strip_x(a), strip_x(b))));
   return mk2(Op::W, a, b);
 }
 
@@ -283,7 +292,7 @@ Formula rewrite_M(Formula a, Formula b) {
   if (implies_rec(b, a)) return b;
   if (a->eventual) return simp(mk_and(a, b));                           // e M b = e & b
   if (b->op == Op::M && lhs(b) == a) return b;
-  if (a->op == Op::X && b->op == Op::X) return simp(mkX(mk2(Op::M, lhs(a), lhs(b))));
+  if (hoists_x(a, b)) return simp(mkX(mk2(Op::M, strip_x(a), strip_x(b))));
   return mk2(Op::M, a, b);
 }
 

@@ -178,6 +178,11 @@ TEST_CASE("simplify: each rule gives its normal form", "[ltl][simplify]") {
       {"FG a & FG b", "FG(a & b)"},
       {"X a U X b", "X(a U b)"},
       {"X a R X b", "X(a R b)"},
+      // a suspendable side counts as an X (s = X s): the X-chain moves in front (sejk-f)
+      {"GF a U X b", "X(GF a U b)"},
+      {"GF a U XX b", "XX(GF a U b)"},
+      {"X b M GF a", "X(b M GF a)"},
+      {"G(GF a U XX b)", "XXG(GF a U b)"},
       {"(a & b) U b", "b"},
       {"a R (a & b)", "a & b"},
       {"b W (a | b)", "a | b"},
