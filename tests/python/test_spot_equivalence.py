@@ -209,3 +209,46 @@ def test_obligations_are_no_bigger_than_their_minimal_wdba():
             failures.append((text, f"{ours} states, minimal WDBA {wdba.num_states()}"))
     assert checked > 100
     assert not failures, _report("obligations vs minimize_wdba", failures, checked)
+
+
+def _genltl_families(sizes) -> list[tuple[str, spot.formula]]:
+    """(name, formula) for genltl's fixed sets and its parametric families at ``sizes`` (as
+    benchmarks/nba.py builds them)."""
+    import spot.gen as gen
+
+    out = []
+    for p in range(gen.LTL_BEGIN, gen.LTL_END):
+        fixed = gen.ltl_pattern_max(p)
+        for n in (range(1, fixed + 1) if fixed > 0 else sizes):
+            try:
+                f = gen.ltl_pattern(p, n, n) if gen.ltl_pattern_argc(p) == 2 else gen.ltl_pattern(p, n)
+            except (RuntimeError, ValueError):
+                continue
+            out.append((gen.ltl_pattern_name(p), f))
+    return out
+
+
+def test_genltl_families_are_equivalent():
+    """The published benchmark families (issue 15: the tableau's absorption, X-hoisting in the
+    simplifier and the WDBA without a negation for syntactic obligations were tuned on them).
+    Sizes 1 and 2. L(ours) ⊆ L(f) is checked on every formula (ours ∩ Spot's automaton of !f);
+    L(f) ⊆ L(ours) on automata of at most 20 states (Spot's automaton of f ∩ the complement of
+    ours: complementing the bigger ones takes minutes)."""
+    failures = []
+    fams = _genltl_families([1, 2])
+    for name, f in fams:
+        text = f.to_str("spot", True).replace("X[!]", "X")
+        try:
+            nba = mvltl.translate(text)
+        except Exception as e:  # noqa: BLE001
+            failures.append((text, f"{name}: translate raised {type(e).__name__}: {e}"))
+            continue
+        aut = spot.automaton(nba.to_hoa())
+        # "low": the negations of kr-nlogn etc. take Spot minutes to post-process
+        extra = aut.intersecting_run(spot.translate(spot.formula.Not(f), "low", "any"))
+        missed = (spot.translate(f).intersecting_run(spot.complement(aut))
+                  if nba.num_states <= 20 else None)
+        if extra is not None or missed is not None:
+            failures.append((text, f"{name}: {_counterexample(aut, f)}"))
+    assert len(fams) > 250
+    assert not failures, _report("genltl families", failures, len(fams))

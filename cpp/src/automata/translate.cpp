@@ -138,7 +138,7 @@ class Tableau {
         out.push_back(std::move(t));
         budget_.edges(out.size(), "a tableau expansion");
       }
-    merge(out);
+    simplify_terms(out);
     return out;
   }
 
@@ -185,6 +185,68 @@ class Tableau {
     ts.swap(out);
   }
 
+  // The conjuncts of a next state, as sorted intern ids (a key for subset tests only).
+  static std::vector<std::uint32_t> conjunct_ids(Formula n) {
+    std::vector<std::uint32_t> ids;
+    if (n->op == Op::And)
+      for (Formula k : n->kids) ids.push_back(k->id);
+    else if (n->op != Op::True)
+      ids.push_back(n->id);
+    std::sort(ids.begin(), ids.end());
+    return ids;
+  }
+
+  // Absorption, x | (x & y) = x, on the expansion read as a Boolean formula over the letters,
+  // the next-state conjuncts and the acceptance sets (Spot's ltl2tgba_fm gets it for free from
+  // its BDD encoding): on the letters of `hi`, a term `lo` whose next state has all of hi's
+  // conjuncts and more, and that fulfils no set hi does not, adds no run. Those letters are
+  // removed from lo's guard (lo is dropped when none is left). Each step keeps the expansion
+  // equivalent, so the order does not matter for correctness. Without it, `G(!y | X n) & ...`
+  // keeps the successor n on the !y letters too and kr-nlogn's tableau has 70 times Spot's
+  // states. A restriction that would more than double a guard's cubes is left out.
+  static bool absorb(Terms& ts) {
+    if (ts.size() < 2) return false;
+    std::vector<std::vector<std::uint32_t>> ids;
+    ids.reserve(ts.size());
+    for (const Term& t : ts) ids.push_back(conjunct_ids(t.next));
+    std::vector<bool> gone(ts.size(), false);
+    bool changed = false;
+    for (std::size_t l = 0; l < ts.size(); ++l)
+      for (std::size_t h = 0; h < ts.size() && !gone[l]; ++h) {
+        if (h == l || gone[h] || ts[h].next == ts[l].next) continue;
+        if (ids[h].size() >= ids[l].size() || !std::includes(ids[l].begin(), ids[l].end(), ids[h].begin(), ids[h].end()))
+          continue;
+        Term& lo = ts[l];
+        const Term& hi = ts[h];
+        if (!lo.guard.intersects(hi.guard) || !dominated(lo, hi)) continue;
+        if (lo.guard.implies(hi.guard)) {
+          gone[l] = changed = true;
+          break;
+        }
+        Guard rest = lo.guard & !hi.guard;
+        if (rest.cubes().size() > 2 * lo.guard.cubes().size()) continue;
+        lo.guard = std::move(rest);
+        std::vector<AccCond> acc;
+        for (AccCond& a : lo.acc) {
+          Guard c = a.cond & lo.guard;
+          if (!lo.guard.implies(c)) acc.push_back(AccCond{a.ev, std::move(c)});
+        }
+        lo.acc.swap(acc);
+        changed = true;
+      }
+    if (!changed) return false;
+    Terms out;
+    for (std::size_t k = 0; k < ts.size(); ++k)
+      if (!gone[k]) out.push_back(std::move(ts[k]));
+    ts.swap(out);
+    return true;
+  }
+
+  static void simplify_terms(Terms& ts) {
+    merge(ts);
+    if (absorb(ts)) merge(ts);
+  }
+
   Terms fold_and(Terms acc, const std::vector<Formula>& kids) {
     // Children whose expansion keeps the next state fixed go first: merging then
     // happens at every step and GF-conjunctions stay one term.
@@ -202,7 +264,7 @@ class Tableau {
 
   Terms concat(Terms a, const Terms& b) {
     a.insert(a.end(), b.begin(), b.end());
-    merge(a);
+    simplify_terms(a);
     return a;
   }
 
@@ -372,6 +434,32 @@ Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, co
 // Above this size the subset construction of minimize_obligation is not tried.
 constexpr int kMaxObligationStates = 64;
 
+constexpr int kMaxNegationStates = 256;
+constexpr long kMaxNegationEdges = 4096;
+
+// Is the candidate WDBA `w` of f's automaton (L(f) ⊆ L(w) is known) equivalent to f? For a
+// syntactic obligation it is (Spot skips the check then, too); otherwise L(w) ∩ L(¬f) = ∅ is
+// checked on the translation of the negation, under the same budget (no check possible past
+// it: the tableau automaton is kept).
+bool exact_wdba(const Buchi& w, Formula f, Formula init, const TranslateOptions& options) {
+  if (init->obligation || ltl::nnf(f)->obligation) return true;
+  TranslateOptions negated = options;
+  negated.minimize_obligations = false;
+  negated.state_based = false;
+  // The negation is only a certificate: past this budget the check is given up (deterministic,
+  // unlike a time limit). The successful checks on genltl's families needed at most 17 states;
+  // the failing ones spent seconds on negations of thousands (sejk-f 3, kv-psi).
+  negated.max_states = std::min(options.max_states > 0 ? options.max_states : kMaxNegationStates, kMaxNegationStates);
+  negated.max_edges = std::min(options.max_edges > 0 ? options.max_edges : kMaxNegationEdges, kMaxNegationEdges);
+  try {
+    const Buchi negation = translate(ltl::mk_not(f), negated);
+    const auto empty = intersection_empty(w, negation);
+    return empty && *empty;
+  } catch (const TranslationLimit&) {
+    return false;
+  }
+}
+
 }  // namespace
 
 Buchi translate(ltl::Formula f, const TranslateOptions& options) {
@@ -389,21 +477,11 @@ Buchi translate(ltl::Formula f, const TranslateOptions& options) {
     if (options.reduce) tgba = detail::reduce_generalized(tgba);
     Buchi ba = degeneralize(tgba, aps, budget);
     result = options.reduce ? reduce(ba) : remove_useless_states(ba);
-    if (options.reduce && options.minimize_obligations && result.num_states() <= kMaxObligationStates) {
-      TranslateOptions negated = options;
-      negated.minimize_obligations = false;
-      negated.state_based = false;
-      std::optional<Buchi> negation;
-      try {
-        negation = translate(ltl::mk_not(f), negated);
-      } catch (const TranslationLimit&) {  // no check possible: keep the tableau automaton
-      }
-      if (negation)
-        if (auto w = minimize_obligation(result, *negation))
-          if (w->num_states() < result.num_states() ||
-              (w->num_states() == result.num_states() && w->num_edges() < result.num_edges()))
-            result = std::move(*w);
-    }
+    if (options.reduce && options.minimize_obligations && result.num_states() <= kMaxObligationStates)
+      if (auto w = wdba_candidate(result))
+        if (w->num_states() < result.num_states() ||
+            (w->num_states() == result.num_states() && w->num_edges() < result.num_edges()))
+          if (exact_wdba(*w, f, init, options)) result = std::move(*w);
   }
   if (options.state_based) {
     result = to_state_based(result);

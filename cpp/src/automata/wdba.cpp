@@ -213,7 +213,7 @@ std::optional<bool> intersection_empty(const Buchi& a, const Buchi& b, long max_
   return true;
 }
 
-std::optional<Buchi> minimize_obligation(const Buchi& a, const Buchi& negation, const WdbaLimits& limits) {
+std::optional<Buchi> wdba_candidate(const Buchi& a, const WdbaLimits& limits) {
   auto subsets = subset_construction(a, limits);
   if (!subsets) return std::nullopt;
   const Buchi& d = subsets->dba;
@@ -222,12 +222,18 @@ std::optional<Buchi> minimize_obligation(const Buchi& a, const Buchi& negation, 
   // Minimise as a DFA over "final": bisimulation on edges marked by their source's finality.
   Buchi w = merge_bisimilar_states(remove_useless_states(with_acceptance(d, fin, false)));
   w.set_name(a.name());
-  // Equivalence: L(a) ⊆ L(w) and L(w) ∩ L(¬a) = ∅.
   std::vector<bool> wfin(static_cast<std::size_t>(w.num_states()), false);
   for (const Edge& e : w.edges()) wfin[static_cast<std::size_t>(e.src)] = wfin[static_cast<std::size_t>(e.src)] || e.accepting;
   const auto missed = intersection_empty(a, with_acceptance(w, wfin, true), limits.max_product);
   if (!missed || !*missed) return std::nullopt;
-  const auto extra = intersection_empty(w, negation, limits.max_product);
+  return w;
+}
+
+std::optional<Buchi> minimize_obligation(const Buchi& a, const Buchi& negation, const WdbaLimits& limits) {
+  // Equivalence: L(a) ⊆ L(w) (in wdba_candidate) and L(w) ∩ L(¬a) = ∅.
+  auto w = wdba_candidate(a, limits);
+  if (!w) return std::nullopt;
+  const auto extra = intersection_empty(*w, negation, limits.max_product);
   if (!extra || !*extra) return std::nullopt;
   return w;
 }

@@ -50,6 +50,61 @@ Table& table() {
   return *t;
 }
 
+// Syntactic classes of the temporal hierarchy (Černá & Pelánek 2003; the rules of Spot's
+// formula.cc). The "holding" side of an until-like operator may be an obligation when the
+// side it waits for is a guarantee (strong operators) or the holding side is a safety and the
+// awaited one an obligation (weak operators).
+void classify_hierarchy(Node& n) {
+  const auto& k = n.kids;
+  auto all = [&](bool Node::*field) {
+    return std::all_of(k.begin(), k.end(), [&](Formula c) { return c->*field; });
+  };
+  if (n.boolean) {
+    n.safety = n.guarantee = n.obligation = true;
+    return;
+  }
+  n.safety = n.guarantee = n.obligation = false;
+  switch (n.op) {
+    case Op::True: case Op::False: case Op::Ap: break;  // boolean
+    case Op::Not:  // ¬safety is a guarantee and back
+      n.safety = k[0]->guarantee;
+      n.guarantee = k[0]->safety;
+      n.obligation = k[0]->obligation;
+      break;
+    case Op::X: n.safety = k[0]->safety; n.guarantee = k[0]->guarantee; n.obligation = k[0]->obligation; break;
+    case Op::F: n.guarantee = n.obligation = k[0]->guarantee; break;
+    case Op::G: n.safety = n.obligation = k[0]->safety; break;
+    case Op::U:  // obligation U guarantee
+      n.guarantee = k[0]->guarantee && k[1]->guarantee;
+      n.obligation = k[0]->obligation && k[1]->guarantee;
+      break;
+    case Op::M:  // guarantee M obligation (= obligation U guarantee with the sides swapped)
+      n.guarantee = k[0]->guarantee && k[1]->guarantee;
+      n.obligation = k[0]->guarantee && k[1]->obligation;
+      break;
+    case Op::R:  // obligation R safety, the dual of U
+      n.safety = k[0]->safety && k[1]->safety;
+      n.obligation = k[0]->obligation && k[1]->safety;
+      break;
+    case Op::W:  // safety W obligation, the dual of M
+      n.safety = k[0]->safety && k[1]->safety;
+      n.obligation = k[0]->safety && k[1]->obligation;
+      break;
+    case Op::And: case Op::Or:
+      n.safety = all(&Node::safety);
+      n.guarantee = all(&Node::guarantee);
+      n.obligation = all(&Node::obligation);
+      break;
+    case Op::Implies:  // ¬a | b
+      n.safety = k[0]->guarantee && k[1]->safety;
+      n.guarantee = k[0]->safety && k[1]->guarantee;
+      n.obligation = k[0]->obligation && k[1]->obligation;
+      break;
+    case Op::Equiv: case Op::Xor: n.obligation = all(&Node::obligation); break;
+  }
+  n.obligation = n.obligation || n.safety || n.guarantee;
+}
+
 void classify(Node& n) {
   const auto& k = n.kids;
   auto all = [&](bool Node::*field) {
@@ -76,6 +131,7 @@ void classify(Node& n) {
     case Op::And: case Op::Or: n.eventual = all(&Node::eventual); n.universal = all(&Node::universal); break;
     case Op::Implies: case Op::Equiv: case Op::Xor: n.eventual = n.universal = false; break;
   }
+  classify_hierarchy(n);
 }
 
 Formula intern(Op op, std::vector<Formula> kids, std::string name = {}) {

@@ -156,6 +156,27 @@ TEST_CASE("translate: sizes on the anchor formulas", "[automata][translate]") {
   CHECK(t.edges()[0].accepting);
 }
 
+TEST_CASE("translate: genltl's kr-nlogn and sejk-f at Spot's size, quickly", "[automata][translate]") {
+  // Absorption in the tableau (kr-nlogn 2: 13804 generalised states before it, 175 after)
+  // and X-hoisting in the simplifier (sejk-f 2: 33 states before, Spot 17). Sizes: Spot 2.13.
+  const std::string kr_nlogn_2 =
+      "c & X(d | y) & G(y -> X((a | b) & Xz)) & G(z -> X((a | b) & X(c & X(d | y | Gc)))) & "
+      "(!d U (d & X(y & XXXXGc))) & F(c & X(!c & (((y -> X((a & F(d & F(y & Xa))) | (b & F(d & F(y & Xb))))) & "
+      "(z -> X((a & F(d & F(z & Xa))) | (b & F(d & F(z & Xb)))))) U c))) & "
+      "G(!(a & b) & !(a & c) & !(a & d) & !(a & y) & !(a & z) & !(b & c) & !(b & d) & !(b & y) & !(b & z) & "
+      "!(c & d) & !(c & y) & !(c & z) & !(d & y) & !(d & z) & !(y & z))";
+  TranslateOptions budget;
+  budget.max_states = 2000;  // before absorption this stopped here
+  const Buchi kr = automata::translate(kr_nlogn_2, budget);
+  CHECK(kr.num_states() == 42);
+  const std::string sejk_f_2 = "GFa2 U G(GFa1 U G(GFa0 U XXb))";
+  const Buchi sejk = automata::translate(sejk_f_2);
+  CHECK(sejk.num_states() <= 17);
+  std::mt19937 rng(5);
+  CHECK(agrees(kr, ltl::parse(kr_nlogn_2), rng, 100, "kr-nlogn 2"));
+  CHECK(agrees(sejk, ltl::parse(sejk_f_2), rng, 200, "sejk-f 2"));
+}
+
 TEST_CASE("translate: errors", "[automata][translate]") {
   CHECK_THROWS_AS(automata::translate("a &"), ltl::ParseError);
   std::string many = "p0";

@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <optional>
 #include <string>
 
 #include "mvltl/automata/translate.hpp"
@@ -56,6 +57,14 @@ TEST_CASE("minimize_obligation: the minimal WDBA of obligations, nothing for the
   SECTION("recurrence and persistence properties are not obligations") {
     for (const std::string f : {"G F a", "F G a", "G F a & G F b", "G (a -> F b)"})
       CHECK_FALSE(automata::minimize_obligation(tr(f, false), negation(f)).has_value());
+  }
+  SECTION("wdba_candidate: exact on obligations without the negation") {
+    for (const char* f : {"F a & F b", "G a | F b", "(a U b) & G(c | X d)", "G a U b"}) {
+      INFO(f);
+      const auto w = automata::wdba_candidate(tr(f, false));
+      REQUIRE(w.has_value());
+      CHECK(automata::intersection_empty(*w, negation(f)) == std::optional<bool>(true));  // L(W) ⊆ L(f)
+    }
   }
   SECTION("limits are honoured") {
     automata::WdbaLimits tiny;

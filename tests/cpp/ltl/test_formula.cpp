@@ -176,6 +176,29 @@ TEST_CASE("syntactic classes: eventual / universal / boolean / nnf / size", "[lt
     CHECK(f->universal == r.universal);
     CHECK(is_suspendable(f) == (r.eventual && r.universal));
   }
+  // Safety / guarantee / obligation (Černá & Pelánek; the expectations are Spot 2.13's
+  // is_syntactic_safety / _guarantee / _obligation on the same formulas).
+  struct Hier {
+    const char* text;
+    bool safety, guarantee, obligation;
+  };
+  const Hier hier[] = {
+      {"a & !b", true, true, true},        {"G a", true, false, true},          {"F a", false, true, true},
+      {"X(G a & F b)", false, false, true}, {"G a U b", false, false, true},     {"b U G a", false, false, false},
+      {"G a R b", true, false, true},      {"F a R b", false, false, true},     {"F a M b", false, true, true},
+      {"G a M b", false, false, false},    {"b M G a", false, false, true},     {"G a W b", true, false, true},
+      {"F a W G b", false, false, false},  {"G a W F b", false, false, true},   {"b W F a", false, false, true},
+      {"FG a", false, false, false},       {"GF a", false, false, false},       {"F(a & X G b)", false, false, false},
+      {"G(a | X F b)", false, false, false}, {"(G a | F b) U F c", false, false, true},
+      {"!(G a)", false, true, true},       {"F a -> G b", true, false, true},   {"G a <-> F b", false, false, true},
+  };
+  for (const Hier& h : hier) {
+    INFO(h.text);
+    Formula f = parse(h.text);
+    CHECK(f->safety == h.safety);
+    CHECK(f->guarantee == h.guarantee);
+    CHECK(f->obligation == h.obligation);
+  }
   CHECK(parse("a & !b | c")->boolean);
   CHECK(parse("a -> (b <-> c xor a)")->boolean);
   CHECK_FALSE(parse("a & X b")->boolean);

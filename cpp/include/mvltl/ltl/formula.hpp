@@ -36,6 +36,13 @@ struct Node {
   bool eventual;                 ///< f == F f (closed under adding a finite prefix)
   bool universal;                ///< f == G f (closed under taking suffixes)
   bool nnf;                      ///< negation only on APs, no ->, <->, xor
+  // The syntactic safety / guarantee / obligation classes of Černá & Pelánek (2003), with
+  // Spot's rules (`is_syntactic_safety` etc.): sufficient, not necessary, conditions for the
+  // language to be a safety, guarantee or obligation property. Obligations are recognised
+  // by weak deterministic automata (automata/wdba.hpp relies on this).
+  bool safety;                   ///< e.g. G a, a W b, a R b over safety children
+  bool guarantee;                ///< e.g. F a, a U b, a M b over guarantee children
+  bool obligation;               ///< Boolean combinations of the two, and e.g. obligation U guarantee
   std::uint32_t size;            ///< number of nodes of the tree (saturating)
 };
 
