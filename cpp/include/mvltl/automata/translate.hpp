@@ -10,13 +10,16 @@
 ///    fulfilled on a transition unless the eventuality is postponed there. Terms with the
 ///    same next state are merged when one dominates the other; the acceptance of a
 ///    merged term is kept as a guard per set ("fulfilled when the letter satisfies c"),
-///    which is what keeps `GF g1 & ... & GF gN` at one state and one term (no 2^N).
+///    which is what keeps `GF g1 & ... & GF gN` at one state and one term (no 2^N). A term
+///    is absorbed on the letters where a term with a subset of its next-state conjuncts and at
+///    least its acceptance applies (x | (x & y) = x, what Spot's BDDs do implicitly).
 /// 3. Degeneralisation to one acceptance set, per SCC, only on the sets an SCC needs,
 ///    skipping levels when a letter fulfils several sets at once.
 /// 4. Reductions: the generalised automaton is quotiented by direct simulation before step 3;
 ///    then dead/unreachable states removed, edges merged, dominated edges dropped, states with
 ///    equal futures merged (bisimulation quotient), direct simulation again; for obligations
-///    the minimal weak deterministic automaton replaces the result when it is smaller.
+///    the minimal weak deterministic automaton replaces the result when it is smaller (checked
+///    against the negation's automaton unless the formula is a syntactic obligation).
 /// Cost: linear in the output automaton on the formulas of this project; exponential in
 /// the worst case, as every LTL translation.
 #include <stdexcept>
