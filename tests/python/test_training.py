@@ -81,6 +81,8 @@ def test_config_defaults_validate_and_map_to_sac():
     assert TrainConfig(utd=2).sac_kwargs()["gradient_steps"] == 2
     assert (TrainConfig(train_freq=8).sac_kwargs()["train_freq"], TrainConfig(train_freq=8).sac_kwargs()["gradient_steps"]) == (8, 8)
     assert TrainConfig.from_dict(cfg.to_dict()) == cfg
+    # the paper's n-bar, and the batch and evaluation period the car demo was measured with
+    assert (cfg.n_bar, cfg.batch_size, cfg.eval_every) == ("nominal", 128, 2500)
     sb3 = TrainConfig.sb3_defaults()
     assert sb3.net == (256, 256) and sb3.learning_rate == 3e-4 and sb3.utd == 1
 

@@ -15,8 +15,8 @@ from typing import Any, Mapping
 
 __all__ = ["N_BAR_CHOICES", "TrainConfig", "load_config"]
 
-#: ``TrainConfig.n_bar``: the env's step limit (the default), or the nominal steps (the paper's).
-N_BAR_CHOICES = ("step-limit", "nominal")
+#: ``TrainConfig.n_bar``: the nominal steps (the paper's, the default), or the env's step limit.
+N_BAR_CHOICES = ("nominal", "step-limit")
 
 
 @dataclass
@@ -53,8 +53,9 @@ class TrainConfig:
     heading spread (rad) around the direction the chain arrives from (pieces.arrival_headings);
     the chain's first unit starts in every direction.
     ``n_bar``: Theorem 1's step count n-bar that sets the tube's r++ (tube, G-RRT*):
-    ``"step-limit"``, the env's step limit (about 3x the nominal steps + 100), or ``"nominal"``,
-    the segment's nominal steps L / (v_max dt) (the paper's choice; the experiments' default).
+    ``"nominal"``, the segment's nominal steps L / (v_max dt) (the paper's choice, the default),
+    or ``"step-limit"``, the env's step limit (about 3x the nominal steps + 100; the default
+    before 2026-12-17, kept as an ablation: its r+ is 4-12x weaker, docs/training.md).
     ``handover_share``: when a job carries recorded hand-over states (``mvltl finetune``), the
     share of its training and evaluation starts drawn from them.
     ``snapshot_every``: also keep the current policy every that many steps as
@@ -64,7 +65,7 @@ class TrainConfig:
 
     steps: int = 60_000
     net: tuple[int, ...] = (64, 64)
-    batch_size: int = 256
+    batch_size: int = 128
     buffer_size: int = 200_000
     gamma: float = 0.99
     tau: float = 0.005
@@ -78,7 +79,7 @@ class TrainConfig:
     train_freq: int = 1
     reward_scale: float = 10.0
     collision_penalty: float = 1.0
-    eval_every: int = 5_000
+    eval_every: int = 2_500
     eval_episodes: int = 20
     target_success: float | None = 1.0
     checkpoint_every: int = 5_000
@@ -94,7 +95,7 @@ class TrainConfig:
     time_slack: float = 3.0
     snapshot_every: int = 0
     handover_share: float = 0.5
-    n_bar: str = "step-limit"
+    n_bar: str = "nominal"
 
     def __post_init__(self) -> None:
         if isinstance(self.net, (str, bytes)) or not hasattr(self.net, "__iter__"):
