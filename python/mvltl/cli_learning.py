@@ -43,12 +43,10 @@ def _config(args):
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    from .planning import Plan, check_plan_matches, load_spec
+    from .planning import Plan, load_spec
 
     plan = Plan.load(args.plan)
     spec = load_spec(args.spec)
-    if not args.force:
-        check_plan_matches(plan, spec, plan_name=args.plan)
     cfg = _config(args)
     try:
         segments = [int(s) for s in args.segments.split(",")] if args.segments else None
@@ -57,7 +55,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     manifest = train_plan(plan, spec, args.robot, args.reward, cfg, args.out, workers=args.workers,
                           backend=args.backend, address=args.address, resume=args.resume, laps=args.laps,
                           seed=args.seed, segments=segments, progress=not args.quiet, force=args.force,
-                          trainer=args.trainer, slots=args.slots)
+                          plan_name=args.plan, trainer=args.trainer, slots=args.slots)
     failed = _print_results(manifest)
     print(f"wrote {args.out}/train.json ({manifest['wall_s']:.1f} s)")
     if failed:

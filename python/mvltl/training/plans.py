@@ -35,7 +35,8 @@ class PlanTraining:
     other jobs of an earlier ``train.json`` of the same plan in ``out_dir``. ``jobs``: the jobs,
     instead of ``jobs_for_plan``'s; ``kept``: {job key: result} of those of them not to train
     (their files are already in place). ``extra``: more keys for ``train.json``. ``force``:
-    train a plan that ``check_plan_matches`` says was not made for ``spec``."""
+    train a plan that ``check_plan_matches`` says was not made for ``spec``; ``plan_name``
+    names the plan in its message (e.g. the plan's file)."""
 
     plan: object
     spec: object
@@ -50,6 +51,7 @@ class PlanTraining:
     kept: dict = field(default_factory=dict)
     extra: dict = field(default_factory=dict)
     force: bool = False
+    plan_name: str = "the plan"
 
     def __post_init__(self) -> None:
         from mvltl.planning import load_spec
@@ -63,7 +65,7 @@ class PlanTraining:
         from mvltl.planning import check_plan_matches
 
         if not self.force and self.spec is not None:
-            check_plan_matches(self.plan, self.spec)
+            check_plan_matches(self.plan, self.spec, plan_name=self.plan_name)
 
     def make_jobs(self) -> list[SegmentJob]:
         if self.jobs is not None:
@@ -119,12 +121,14 @@ def _train_locked(requests, workers, backend, address, resume, progress, trainer
 def train_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_dir, *, workers: int = 2,
                backend: str = "process", address: str | None = None, resume: bool = False,
                laps: int = 1, seed: int = 0, segments: list[int] | None = None, progress: bool = True,
-               trainer: str = "batched", slots: int | None = None, force: bool = False) -> dict:
+               trainer: str = "batched", slots: int | None = None, force: bool = False,
+               plan_name: str = "the plan") -> dict:
     """Train the policies of ``plan`` (one per segment piece, or one for the lasso) into
     ``out_dir``; writes ``train.json`` and returns it as a dict (``results``: one record per job).
-    ``force``: train a plan not made for ``spec`` (module docstring)."""
+    ``force``: train a plan not made for ``spec`` (module docstring); ``plan_name``: the plan in
+    that message."""
     request = PlanTraining(plan, spec, robot, reward, config, out_dir, seed=seed, laps=laps, segments=segments,
-                           force=force)
+                           force=force, plan_name=plan_name)
     return train_plans([request], workers=workers, backend=backend, address=address, resume=resume,
                        progress=progress, trainer=trainer, slots=slots)[0]
 
