@@ -178,6 +178,58 @@ def test_drone_follows_plan_segments(drone_plan):
         env.close()
 
 
+def _reference_drone_control(env, v_d, r_d, yaw_d):
+    """The drone's controller as first written, in NumPy (the env's runs on floats)."""
+    from mvltl.envs import drone as d
+
+    R = env.R
+    acc = d.KV * (v_d - env.vel)
+    na = float(np.linalg.norm(acc))
+    if na > d.A_MAX:
+        acc *= d.A_MAX / na
+    F = d.MASS * (acc + np.array([0.0, 0.0, d.G]))
+    fxy = math.hypot(F[0], F[1])
+    lim = max(F[2], 0.1 * d.MASS * d.G) * math.tan(d.TILT_MAX)
+    if fxy > lim:
+        F[0] *= lim / fxy
+        F[1] *= lim / fxy
+    F[2] = max(F[2], 0.1 * d.MASS * d.G)
+    b3d = F / np.linalg.norm(F)
+    yaw = math.atan2(R[1, 0], R[0, 0])
+    yaw_d = yaw + max(-0.5, min(0.5, d._wrap(yaw_d + r_d * d.PHYS_DT - yaw)))
+    b1c = np.array([math.cos(yaw_d), math.sin(yaw_d), 0.0])
+    b2d = np.cross(b3d, b1c)
+    b2d /= np.linalg.norm(b2d)
+    Rd = np.column_stack([np.cross(b2d, b3d), b2d, b3d])
+    E = Rd.T @ R - R.T @ Rd
+    e_r = 0.5 * np.array([E[2, 1], E[0, 2], E[1, 0]])
+    w = env.w_body
+    e_w = w - np.array([0.0, 0.0, r_d])
+    tau = -d.K_R * e_r - d.K_W * e_w + np.cross(w, d.INERTIA * w)
+    T = float(F @ R[:, 2])
+    f = d._ALLOC_INV @ np.array([T, tau[0], tau[1], tau[2]])
+    return np.clip(f, 0.0, d.F_MAX), yaw_d
+
+
+def test_drone_controller_equals_its_numpy_form(drone_plan):
+    """The float controller gives the NumPy controller's rotor thrusts and yaw setpoint over
+    random attitudes, velocities, body rates and commands (tilted, saturated, upside down)."""
+    spec, plan = drone_plan
+    env = envs.make("drone", spec, plan.segments[0])
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        q = rng.normal(size=4)
+        env.reset(seed=int(rng.integers(1000)), options={"orientation": list(q / np.linalg.norm(q)),
+                                                         "v": list(rng.uniform(-3, 3, 3)),
+                                                         "omega": list(rng.uniform(-8, 8, 3)),
+                                                         "yaw": float(rng.uniform(-4, 4))})
+        v_d, r_d, yaw_d = rng.uniform(-1.5, 1.5, 3), float(rng.uniform(-2, 2)), env.yaw_d
+        want, want_yaw = _reference_drone_control(env, v_d, r_d, yaw_d)
+        got = env._control(v_d, r_d)
+        assert np.allclose(got, want, rtol=1e-9, atol=1e-12) and math.isclose(env.yaw_d, want_yaw, abs_tol=1e-12)
+    env.close()
+
+
 def test_drone_floor_is_collision(drone_plan):
     spec, plan = drone_plan
     env = envs.make("drone", spec, plan.segments[0], pos_noise=0.0, vel_scale=0.0)

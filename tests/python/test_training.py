@@ -441,6 +441,50 @@ def test_batched_update_equals_sb3_sac_piece_by_piece():
     assert st.keys() == ref.keys() and all(torch.allclose(st[i]["exp_avg"], ref[i]["exp_avg"], atol=1e-6) for i in st)
 
 
+def test_dropping_finished_slots_leaves_the_others_runs_unchanged():
+    """A group drops the slots of finished pieces (``keep_slots``): the slots left take the same
+    update as in the full model, and their buffers keep their contents."""
+    import copy
+
+    import torch
+
+    from mvltl.training.batched import Batch, BatchedSAC, ReplayTensor
+
+    D, A, B = 4, 2, 16
+    full = BatchedSAC(3, D, A, [8, 8])
+    for k, c in enumerate([dict(learning_rate=1e-3, gamma=0.99, tau=0.005, ent_coef="auto"),
+                           dict(learning_rate=3e-4, gamma=0.95, tau=0.02, ent_coef=0.2),
+                           dict(learning_rate=5e-4, gamma=0.9, tau=0.01, ent_coef="auto_0.1")]):
+        full.configure(k, **c)
+        full.reset_slot(k, seed=10 + k)
+    g = torch.Generator().manual_seed(3)
+    batch = Batch(torch.rand(3, B, D, generator=g), torch.rand(3, B, A, generator=g) * 2 - 1,
+                  torch.randn(3, B, 1, generator=g), torch.rand(3, B, D, generator=g), torch.zeros(3, B, 1))
+    eps = (torch.randn(3, B, A, generator=g), torch.randn(3, B, A, generator=g))
+    full.update(batch, eps=eps)                        # some Adam state first
+    small = copy.deepcopy(full)
+    small.keep_slots([0, 2])
+    full.update(batch, eps=eps)
+    keep = [0, 2]
+    small.update(Batch(*(t[keep] for t in (batch.obs, batch.actions, batch.rewards, batch.next_obs, batch.dones))),
+                 eps=(eps[0][keep], eps[1][keep]))
+    assert small.k == 2
+    for j, k in enumerate(keep):
+        a, b = full.slot_state(k), small.slot_state(j)
+        for key in ("actor", "critic", "target", "log_alpha"):
+            assert torch.allclose(a[key], b[key], rtol=1e-5, atol=1e-7), (k, key)
+        assert np.array_equal(a["actor_opt"]["step"], b["actor_opt"]["step"])
+    acts = small.act(np.zeros((2, D), np.float32))
+    assert acts.shape == (2, A)
+    buf = ReplayTensor(3, 5, D, A)
+    for k in range(3):
+        for n in range(k + 2):
+            buf.add(k, np.full(D, k), np.zeros(A), float(10 * k + n), np.zeros(D), False)
+    buf.keep_slots([2])
+    assert buf.size(0) == 4 and buf.data.shape[0] == 1
+    assert buf.data[0, :4, D + A].tolist() == [20.0, 21.0, 22.0, 23.0]
+
+
 def test_numpy_actor_is_the_deterministic_sb3_policy():
     from stable_baselines3 import SAC
 
@@ -473,7 +517,12 @@ def test_pool_trains_every_segment_and_writes_its_files(trained):
     assert [r["status"] for r in manifest["results"]] == ["ok"] * len(manifest["jobs"])
     assert manifest["trainer"] == "batched" and {r["trainer"] for r in manifest["results"]} == {"batched"}
     jobs = [tasks.SegmentJob(**e["job"]) for e in manifest["jobs"]]
-    assert groups(jobs, 2) == [list(range(0, len(jobs), 2)), list(range(1, len(jobs), 2))]
+    dealt = groups(jobs, 2)
+    assert len(dealt) == 2 and sorted(i for g in dealt for i in g) == list(range(len(jobs)))
+    assert all(g == sorted(g) for g in dealt)                       # each group in chain order
+    for piece in {j.piece for j in jobs}:                           # each place in a segment shared out
+        counts = [sum(jobs[i].piece == piece for i in g) for g in dealt]
+        assert max(counts) - min(counts) <= 1, (piece, counts)
     for r in manifest["results"]:
         folder = Path(r["out_dir"])
         for name in ("log.csv", "curve.png", "model.zip", "checkpoint.json", "result.json"):
@@ -483,6 +532,21 @@ def test_pool_trains_every_segment_and_writes_its_files(trained):
         assert [int(x["steps"]) for x in rows] == [600, 1200]
         assert r["steps"] == 1200
     assert json.loads((out / "train.json").read_text())["reward"] == "tube"
+
+
+def test_groups_share_out_the_first_pieces_of_segments(tiny, tmp_path):
+    """Segments of two pieces and two workers: dealt in plain chain order one group would get
+    every first piece (the slow ones); each group gets half of them."""
+    from dataclasses import replace
+
+    from mvltl.training.pool import groups
+
+    _, spec, plan = tiny
+    job = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(steps=100), str(tmp_path))[0]
+    jobs = [replace(job, index=s, piece=p, pieces=2, out_dir=str(tmp_path / f"{s}_{p}")) for s in range(6) for p in range(2)]
+    dealt = groups(jobs, 2)
+    assert [sum(jobs[i].piece == 0 for i in g) for g in dealt] == [3, 3]
+    assert [len(g) for g in dealt] == [6, 6]
 
 
 def test_chain_runs_and_the_monitor_is_rechecked(trained, tiny):

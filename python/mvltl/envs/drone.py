@@ -69,6 +69,12 @@ ROTOR_POS = np.array([[_S, -_S], [-_S, -_S], [-_S, _S], [_S, _S]])  # x, y (body
 ROTOR_SPIN = np.array([-1.0, 1.0, -1.0, 1.0])                     # sign of each rotor's drag torque
 _ALLOC = np.vstack([np.ones(4), ROTOR_POS[:, 1], -ROTOR_POS[:, 0], KM_OVER_KF * ROTOR_SPIN])
 _ALLOC_INV = np.linalg.inv(_ALLOC)
+# The same constants as floats, for the controller that runs every physics step.
+_ALLOC_INV_ROWS = tuple(tuple(float(x) for x in row) for row in _ALLOC_INV)
+_ROTOR_AT = tuple((float(x), float(y), 0.0) for x, y in ROTOR_POS)
+_J, _KR, _KW = (tuple(float(x) for x in a) for a in (INERTIA, K_R, K_W))
+_FZ_MIN = 0.1 * MASS * G
+_TAN_TILT = math.tan(TILT_MAX)
 
 
 def _wrap(a: float) -> float:
@@ -94,7 +100,8 @@ class DroneEnv(SegmentEnv):
             raise ValueError(f"the drone needs a 3D spec, got dimension {self.dim}")
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
         self.yaw_d = 0.0
-        self.thrusts = np.zeros(4)
+        self.thrusts = (0.0, 0.0, 0.0, 0.0)    # the last rotor thrusts (N)
+        self._bounds = (tuple(map(float, self.world.bounds[:, 0])), tuple(map(float, self.world.bounds[:, 1])))
         self._read()
 
     def _make_robot(self) -> int:
@@ -136,58 +143,93 @@ class DroneEnv(SegmentEnv):
         c = self.world.client
         pos, q = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)
         v, w = p.getBaseVelocity(self.robot, physicsClientId=c)
-        self.p = np.array(pos)
-        self.R = np.array(p.getMatrixFromQuaternion(q)).reshape(3, 3)
-        self.vel = np.array(v)
-        self.w_body = self.R.T @ np.array(w)
+        r = p.getMatrixFromQuaternion(q)               # row-major 3 x 3, body to world
+        self._pos, self._r, self._v = pos, r, v
+        self._w = (r[0] * w[0] + r[3] * w[1] + r[6] * w[2],     # R^T w: body rates
+                   r[1] * w[0] + r[4] * w[1] + r[7] * w[2],
+                   r[2] * w[0] + r[5] * w[1] + r[8] * w[2])
 
-    def _control(self, v_d: np.ndarray, r_d: float) -> np.ndarray:
-        """Rotor thrusts (N) for the commanded velocity and yaw rate."""
-        R = self.R
-        acc = KV * (v_d - self.vel)
-        na = float(np.linalg.norm(acc))
+    # The state as arrays, built when asked for (once per env step, not per physics step).
+    @property
+    def p(self) -> np.ndarray:
+        """Position (world)."""
+        return np.array(self._pos)
+
+    @property
+    def R(self) -> np.ndarray:
+        """Body-to-world rotation."""
+        return np.array(self._r).reshape(3, 3)
+
+    @property
+    def vel(self) -> np.ndarray:
+        """Linear velocity (world)."""
+        return np.array(self._v)
+
+    @property
+    def w_body(self) -> np.ndarray:
+        """Angular velocity (body frame)."""
+        return np.array(self._w)
+
+    def _control(self, v_d, r_d: float) -> tuple[float, float, float, float]:
+        """Rotor thrusts (N) for the commanded velocity and yaw rate (the module doc's steps 1-3).
+
+        Written out on floats: it runs every physics step (8 per env step), and NumPy's per-call
+        cost on 3-vectors (``np.cross`` above all) made it 2/3 of a drone env step.
+        tests/python/test_envs.py checks it against the same controller in NumPy."""
+        r = self._r
+        vx, vy, vz = self._v
+        ax, ay, az = KV * (v_d[0] - vx), KV * (v_d[1] - vy), KV * (v_d[2] - vz)
+        na = math.sqrt(ax * ax + ay * ay + az * az)
         if na > A_MAX:
-            acc *= A_MAX / na
-        F = MASS * (acc + np.array([0.0, 0.0, G]))
-        fxy = math.hypot(F[0], F[1])
-        lim = max(F[2], 0.1 * MASS * G) * math.tan(TILT_MAX)
+            s = A_MAX / na
+            ax, ay, az = ax * s, ay * s, az * s
+        fx, fy, fz = MASS * ax, MASS * ay, MASS * (az + G)
+        fxy = math.hypot(fx, fy)
+        lim = max(fz, _FZ_MIN) * _TAN_TILT
         if fxy > lim:
-            F[0] *= lim / fxy
-            F[1] *= lim / fxy
-        F[2] = max(F[2], 0.1 * MASS * G)
-        b3d = F / np.linalg.norm(F)
-        yaw = math.atan2(R[1, 0], R[0, 0])
+            fx, fy = fx * lim / fxy, fy * lim / fxy
+        fz = max(fz, _FZ_MIN)
+        nf = math.sqrt(fx * fx + fy * fy + fz * fz)
+        b3x, b3y, b3z = fx / nf, fy / nf, fz / nf
+        yaw = math.atan2(r[3], r[0])
         self.yaw_d = yaw + max(-0.5, min(0.5, _wrap(self.yaw_d + r_d * PHYS_DT - yaw)))
-        b1c = np.array([math.cos(self.yaw_d), math.sin(self.yaw_d), 0.0])
-        b2d = np.cross(b3d, b1c)
-        b2d /= np.linalg.norm(b2d)
-        Rd = np.column_stack([np.cross(b2d, b3d), b2d, b3d])
-        E = Rd.T @ R - R.T @ Rd
-        e_r = 0.5 * np.array([E[2, 1], E[0, 2], E[1, 0]])
-        w = self.w_body
-        e_w = w - np.array([0.0, 0.0, r_d])
-        tau = -K_R * e_r - K_W * e_w + np.cross(w, INERTIA * w)
-        T = float(F @ R[:, 2])
-        f = _ALLOC_INV @ np.array([T, tau[0], tau[1], tau[2]])
-        return np.clip(f, 0.0, F_MAX)
+        cy, sy = math.cos(self.yaw_d), math.sin(self.yaw_d)
+        b2x, b2y, b2z = -b3z * sy, b3z * cy, b3x * sy - b3y * cy          # b3 x (cos, sin, 0)
+        n2 = math.sqrt(b2x * b2x + b2y * b2y + b2z * b2z)
+        b2x, b2y, b2z = b2x / n2, b2y / n2, b2z / n2
+        b1x, b1y, b1z = b2y * b3z - b2z * b3y, b2z * b3x - b2x * b3z, b2x * b3y - b2y * b3x   # b2 x b3
+        # R's columns c0, c1, c2; e_R = vee(Rd^T R - R^T Rd) / 2 with Rd = [b1 b2 b3]
+        c0x, c0y, c0z, c1x, c1y, c1z, c2x, c2y, c2z = r[0], r[3], r[6], r[1], r[4], r[7], r[2], r[5], r[8]
+        e0 = 0.5 * ((b3x * c1x + b3y * c1y + b3z * c1z) - (c2x * b2x + c2y * b2y + c2z * b2z))
+        e1 = 0.5 * ((b1x * c2x + b1y * c2y + b1z * c2z) - (c0x * b3x + c0y * b3y + c0z * b3z))
+        e2 = 0.5 * ((b2x * c0x + b2y * c0y + b2z * c0z) - (c1x * b1x + c1y * b1y + c1z * b1z))
+        wx, wy, wz = self._w
+        jx, jy, jz = _J[0] * wx, _J[1] * wy, _J[2] * wz
+        t0 = -_KR[0] * e0 - _KW[0] * wx + (wy * jz - wz * jy)
+        t1 = -_KR[1] * e1 - _KW[1] * wy + (wz * jx - wx * jz)
+        t2 = -_KR[2] * e2 - _KW[2] * (wz - r_d) + (wx * jy - wy * jx)
+        thrust = fx * c2x + fy * c2y + fz * c2z
+        return tuple(min(max(m[0] * thrust + m[1] * t0 + m[2] * t1 + m[3] * t2, 0.0), F_MAX) for m in _ALLOC_INV_ROWS)
 
     def _advance(self, a: np.ndarray) -> bool:
         c = self.world.client
         v_d = np.array([a[0] * VXY_MAX, a[1] * VXY_MAX, a[2] * VZ_MAX])
         r_d = float(a[3]) * YAW_RATE_MAX
         collided = False
+        (lo, hi), rr = self._bounds, self.world.robot_radius
         for _ in range(SUBSTEPS):
             f = self._control(v_d, r_d)
             self.thrusts = f
             for i in range(4):
-                p.applyExternalForce(self.robot, -1, (0.0, 0.0, float(f[i])),
-                                     (float(ROTOR_POS[i, 0]), float(ROTOR_POS[i, 1]), 0.0), p.LINK_FRAME,
-                                     physicsClientId=c)
-            tz = float(KM_OVER_KF * (ROTOR_SPIN @ f))
-            p.applyExternalTorque(self.robot, -1, (self.R[:, 2] * tz).tolist(), p.WORLD_FRAME, physicsClientId=c)
+                p.applyExternalForce(self.robot, -1, (0.0, 0.0, f[i]), _ROTOR_AT[i], p.LINK_FRAME, physicsClientId=c)
+            tz = KM_OVER_KF * (-f[0] + f[1] - f[2] + f[3])                  # ROTOR_SPIN . f
+            r = self._r
+            p.applyExternalTorque(self.robot, -1, (r[2] * tz, r[5] * tz, r[8] * tz), p.WORLD_FRAME, physicsClientId=c)
             p.stepSimulation(physicsClientId=c)
             self._read()
-            if self.world.in_contact(self.robot) or self.world.out_of_bounds(self.p):
+            x, y, z = self._pos                  # World.out_of_bounds, on floats
+            if (x - rr < lo[0] or x + rr > hi[0] or y - rr < lo[1] or y + rr > hi[1] or z - rr < lo[2]
+                    or z + rr > hi[2] or self.world.in_contact(self.robot)):
                 collided = True
                 break
         return collided
@@ -201,5 +243,6 @@ class DroneEnv(SegmentEnv):
         return self.p.copy()
 
     def _state_obs(self) -> np.ndarray:
-        return np.concatenate([self._norm_pos(self.p), self.vel / (2 * VXY_MAX), self.R[:, 0], self.R[:, 1],
+        r = self._r
+        return np.concatenate([self._norm_pos(self.p), self.vel / (2 * VXY_MAX), (r[0], r[3], r[6]), (r[1], r[4], r[7]),
                                self.w_body / W_NORM]).astype(np.float32)

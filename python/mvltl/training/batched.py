@@ -150,6 +150,11 @@ class _Adam:
         self.exp_avg_sq[idx] = 0
         self.step[idx] = 0
 
+    def keep_rows(self, idx: list[int]) -> None:
+        """Only rows ``idx``, in that order (the others' slots are gone)."""
+        self.exp_avg, self.exp_avg_sq = self.exp_avg[idx].clone(), self.exp_avg_sq[idx].clone()
+        self.step = self.step[idx].copy()
+
 
 class BatchedSAC:
     """K SAC learners with ``obs_dim`` / ``act_dim`` and hidden layers ``net`` (see the module doc).
@@ -175,6 +180,9 @@ class BatchedSAC:
         self.learn_alpha = torch.ones(k, dtype=torch.bool)
         self.fixed_alpha = torch.zeros(k, 1)
         self.generators = [torch.Generator().manual_seed(s) for s in range(k)]
+        self._make_views()
+
+    def _make_views(self) -> None:
         # Views of the weights for the passes without gradients (they follow in-place updates).
         self._actor_fixed = self.actor.layers(self.actor.flat.detach())
         self._critic_fixed = self.critic.layers(self.critic.flat.detach())
@@ -202,6 +210,27 @@ class BatchedSAC:
 
     def _rows(self, k: int) -> list[int]:
         return [k, self.k + k]
+
+    def keep_slots(self, keep: Sequence[int]) -> None:
+        """Keep only the slots ``keep`` (slot ``keep[j]`` becomes slot j) with everything an
+        update reads or writes: an update costs the slots that are left, not the K the group
+        started with (a group's last pieces, once the others are done, train at K' = 1 or 2
+        speed). Each slot's run is unchanged: its noise comes from its own generator."""
+        keep = [int(k) for k in keep]
+        crit = keep + [self.k + k for k in keep]
+        self.actor.flat = self.actor.flat[keep].clone()
+        self.critic.flat = self.critic.flat[crit].clone()
+        self.target = self.target[crit].clone()
+        self.log_alpha = self.log_alpha[keep].clone()
+        for opt, rows in ((self.actor_opt, keep), (self.critic_opt, crit), (self.alpha_opt, keep)):
+            opt.keep_rows(rows)
+        self.lr = self.lr[keep].copy()
+        self.gamma, self.tau = self.gamma[keep].clone(), self.tau[keep].clone()
+        self.target_entropy = self.target_entropy[keep].clone()
+        self.learn_alpha, self.fixed_alpha = self.learn_alpha[keep].clone(), self.fixed_alpha[keep].clone()
+        self.generators = [self.generators[k] for k in keep]
+        self.k = len(keep)
+        self._make_views()
 
     def slot_state(self, k: int) -> dict:
         """Everything of slot k that an update reads or writes (for checkpoints)."""
@@ -488,6 +517,13 @@ class ReplayTensor:
 
     def size(self, k: int) -> int:
         return int(self.capacity[k]) if self.full[k] else int(self.pos[k])
+
+    def keep_slots(self, keep: Sequence[int]) -> None:
+        """Keep only the buffers of ``keep`` (``BatchedSAC.keep_slots``)."""
+        keep = [int(k) for k in keep]
+        self.data = self.data[keep].clone()
+        self.np = self.data.numpy()
+        self.capacity, self.pos, self.full = self.capacity[keep].copy(), self.pos[keep].copy(), self.full[keep].copy()
 
     def add(self, k: int, obs, action, reward: float, next_obs, terminated: bool) -> None:
         row = self.np[k, self.pos[k]]

@@ -9,7 +9,8 @@ preallocated replay tensor, and one batched SAC update runs for every slot past 
 is the SB3 path's run (``worker.py``): the same evaluations, log, ``model.zip`` (an SB3 ``SAC``
 file), snapshots, early stop at ``target_success``, restarts with a new seed after
 ``restart_after`` steps without success, checkpoints and ``result.json``. A piece that finishes
-frees its slot, and the next piece of the group takes it.
+frees its slot, and the next piece of the group takes it; once no piece waits, free slots are
+dropped from the learner (``compact``), so a group's last pieces update at their own K.
 
 A checkpoint of a piece is ``ckpt_<steps>_state.pt``: its slot's weights, target weights, Adam
 states, entropy coefficient, replay contents, random generators and counters. ``resume=True``
@@ -95,6 +96,21 @@ class _Group:
             while self.slots[k] is None and self.queue:
                 i = self.queue.pop(0)
                 self._guarded(k, i, lambda: self._start(k, i))
+
+    def compact(self) -> None:
+        """Once no job waits for a slot, drop the free slots from the learner and the buffers
+        (``keep_slots``): the pieces still training then update at the cost of their own
+        number, not of the group's first size."""
+        if self.queue or self.model is None:
+            return
+        keep = [k for k in range(self.k) if self.slots[k] is not None]
+        if not keep or len(keep) == self.k:
+            return
+        self.model.keep_slots(keep)
+        self.buffer.keep_slots(keep)
+        self.slots = [self.slots[k] for k in keep]
+        self.index = [self.index[k] for k in keep]
+        self.k = len(keep)
 
     def _guarded(self, k: int, i: int, fn, t0: float | None = None) -> None:
         """Run ``fn``; an exception fails job ``i`` (its result.json) and frees slot k."""
@@ -316,6 +332,7 @@ class _Group:
                                 self.jobs[self.index[k]], status="failed", error=f"{type(e).__name__}: {e}",
                                 traceback=traceback.format_exc(), wall_s=self.slots[k].run.wall()))
                 self.fill()
+                self.compact()
         finally:
             for slot in self.slots:
                 if slot is not None:

@@ -45,15 +45,21 @@ def _group_key(job: SegmentJob) -> tuple:
 
 
 def groups(jobs: Sequence[SegmentJob], workers: int) -> list[list[int]]:
-    """Job indices per group: compatible jobs (``_group_key``) dealt round-robin, in chain
-    order, to at most ``workers`` groups per kind, so each worker gets a mix of the chain."""
+    """Job indices per group: compatible jobs (``_group_key``) dealt round-robin to at most
+    ``workers`` groups per kind, first pieces of every segment first, then the second pieces,
+    and so on (each in chain order), and each group's jobs back in chain order. Pieces at the
+    same place in their segment are alike (the first starts where the previous segment handed
+    over, with the widest start spread, and takes the most steps), so each group gets its share
+    of each kind; dealt in plain chain order, two workers and segments of two pieces would give
+    every first piece to one group, which then runs twice as long as the other."""
     by_key: dict[tuple, list[int]] = {}
     for i, job in enumerate(jobs):
         by_key.setdefault(_group_key(job), []).append(i)
     out = []
     for idx in by_key.values():
         n = min(int(workers), len(idx))
-        out += [idx[g::n] for g in range(n)]
+        dealt = sorted(idx, key=lambda i: (jobs[i].piece, i))
+        out += [sorted(dealt[g::n]) for g in range(n)]
     return out
 
 
