@@ -100,6 +100,8 @@ def test_config_defaults_validate_and_map_to_sac():
     ("ent_coef", "auto_x", "ent_coef must be"),
     ("target_success", "0.5", "target_success must be a number"),
     ("net", "64", "net must be a list"),
+    ("plateau_evals", -1, "plateau_evals must be an integer >= 0"),
+    ("plateau_success", 0.0, "plateau_success must be in"),
 ])
 def test_config_rejects_bad_values(key, value, message):
     with pytest.raises(ValueError, match=message) as err:
@@ -769,6 +771,28 @@ def test_a_job_that_stopped_early_stays_stopped_on_resume(tiny, tmp_path, monkey
         assert again["steps"] == 300 and again["resumed_from"] == 300
 
 
+@pytest.mark.parametrize("trainer", ["batched", "sb3"])
+def test_a_piece_stops_on_a_plateau_once_its_best_is_good_enough(tiny, tmp_path, monkeypatch, trainer):
+    """Early stopping on: best 0.9 at the second evaluation, then 3 evaluations below it ->
+    stop (plateau_evals 3); the kept model is the best one. Without early stopping (the
+    experiments' curves) the run goes to its full budget."""
+    from mvltl.training import worker
+
+    _, spec, plan = tiny
+    successes = iter([0.5, 0.9, 0.85, 0.9, 0.8, 0.85, 0.7, 0.6, 0.6, 0.6, 0.6, 0.6])
+    monkeypatch.setattr(worker, "evaluate_policy", lambda model, env, episodes, seed=worker.EVAL_SEED: dict(
+        success=next(successes), mean_return=1.0, collisions=0))
+    cfg = TrainConfig(**dict(TINY_CONFIG, steps=2400, eval_every=200, checkpoint_every=600, target_success=1.0,
+                             plateau_evals=3, plateau_success=0.9, learning_starts=100))
+    job = tasks.jobs_for_plan(plan, spec, "car", "tube", cfg, str(tmp_path / "on"))[0]
+    result = _train_one(job, trainer)
+    assert result["status"] == "ok" and result["steps"] == 1400 and result["best_success"] == 0.9
+    successes = iter([0.5, 0.9, 0.85, 0.8, 0.7, 0.6] * 2)
+    off = TrainConfig(**dict(cfg.to_dict(), target_success=None, steps=1200))
+    job = tasks.jobs_for_plan(plan, spec, "car", "tube", off, str(tmp_path / "off"))[0]
+    assert _train_one(job, trainer)["steps"] == 1200
+
+
 # ----------------------------------------------------------------------------- checkpoints
 
 def test_atomic_write_leaves_the_old_file_on_error(tmp_path):
@@ -835,6 +859,38 @@ def test_killed_run_resumes_from_its_checkpoint(tiny, tmp_path):
         assert [int(r["steps"]) for r in rows] == list(range(250, 4001, 250))     # no lost or repeated rows
         episodes = [int(r["episodes"]) for r in rows]
         assert episodes == sorted(episodes) and episodes[-1] > 0
+
+
+def test_a_free_worker_takes_over_pieces_of_a_busy_group(tiny, tmp_path):
+    """Two workers, groups of two long pieces and one short one: once the short one is done,
+    one long piece is released by its group (checkpoint) and goes on in a new worker, resumed
+    from there; every piece ends with its full, unbroken log and an SB3-loadable model."""
+    from dataclasses import replace
+
+    from stable_baselines3 import SAC
+
+    from mvltl.training.pool import groups, train_jobs
+
+    _, spec, plan = tiny
+    long_cfg = TrainConfig(**dict(TINY_CONFIG, steps=4000, eval_every=500, checkpoint_every=500))
+    short_cfg = TrainConfig(**dict(TINY_CONFIG, steps=200, eval_every=200, learning_starts=100))
+    base = tasks.jobs_for_plan(plan, spec, "car", "tube", long_cfg, str(tmp_path))[0]
+    jobs = [replace(base, piece=0, pieces=3, out_dir=str(tmp_path / name), config=cfg.to_dict())
+            for name, cfg in (("long_a", long_cfg), ("short", short_cfg), ("long_b", long_cfg))]
+    assert groups(jobs, 2) == [[0, 2], [1]]
+    results = train_jobs(jobs, workers=2, progress=False)
+    assert [r["status"] for r in results] == ["ok"] * 3
+    moved = [r for r in (results[0], results[2]) if r["resumed_from"] is not None]
+    assert len(moved) == 1 and 0 < moved[0]["resumed_from"] < 2000, [r["resumed_from"] for r in results]
+    for r, steps in zip(results, (4000, 200, 4000)):
+        assert r["steps"] == steps
+        folder = Path(r["out_dir"])
+        assert not (folder / "release.request").exists()
+        with open(folder / "log.csv") as f:
+            logged = [int(x["steps"]) for x in csv.DictReader(f)]
+        every = 500 if steps == 4000 else 200
+        assert logged == list(range(every, steps + 1, every))       # no lost or repeated rows
+        SAC.load(r["model"], device="cpu")
 
 
 LINE_SPEC = """

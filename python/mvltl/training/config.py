@@ -41,7 +41,11 @@ class TrainConfig:
     ``restart_after`` / ``attempts``: an attempt whose evaluations have all failed after
     ``restart_after`` steps starts over with a new seed, up to ``attempts`` attempts (0: never).
     ``target_success``: a segment stops early once an evaluation reaches it (1 disables the stop
-    below perfection; ``None`` never stops early). ``lookahead``: the policy also observes the
+    below perfection; ``None`` never stops early). ``plateau_evals`` / ``plateau_success``: with
+    early stopping on (``target_success`` set), a segment also stops once its best evaluation is
+    at least ``plateau_success`` and the last ``plateau_evals`` evaluations did not reach it again
+    (SAC's evaluations swing: a piece at 90 % can spend its whole budget without reaching 100 %
+    while its best policy, the one kept, already does its job; 0: off). ``lookahead``: the policy also observes the
     next that many targets of its reward (the waypoints ahead of its best ball; NED: the goal)
     relative to the robot (docs/envs.md); 0 for the paper's bare observation.
     ``split_length``: segments longer than this (m) are trained as pieces of about this length
@@ -82,6 +86,8 @@ class TrainConfig:
     eval_every: int = 2_500
     eval_episodes: int = 20
     target_success: float | None = 1.0
+    plateau_evals: int = 4
+    plateau_success: float = 0.9
     checkpoint_every: int = 5_000
     restart_after: int = 15_000
     attempts: int = 3
@@ -132,6 +138,10 @@ class TrainConfig:
         positive_int("restart_after", 0)
         positive_int("snapshot_every", 0)
         positive_int("attempts")
+        positive_int("plateau_evals", 0)
+        if isinstance(self.plateau_success, bool) or not isinstance(self.plateau_success, (int, float)) \
+                or not 0.0 < self.plateau_success <= 1.0:
+            raise ValueError(f"training config: plateau_success must be in (0, 1], got {self.plateau_success!r}")
         if not self.net or any(n < 1 for n in self.net):
             raise ValueError(f"training config: net must list positive layer widths, got {self.net!r}")
         for name, lo, hi in (("gamma", 0.0, 1.0), ("tau", 0.0, 1.0)):

@@ -10,7 +10,9 @@ is the SB3 path's run (``worker.py``): the same evaluations, log, ``model.zip`` 
 file), snapshots, early stop at ``target_success``, restarts with a new seed after
 ``restart_after`` steps without success, checkpoints and ``result.json``. A piece that finishes
 frees its slot, and the next piece of the group takes it; once no piece waits, free slots are
-dropped from the learner (``compact``), so a group's last pieces update at their own K.
+dropped from the learner (``compact``), so a group's last pieces update at their own K. A piece
+whose folder holds ``release.request`` is checkpointed and handed back (``released``): the local
+pool moves pieces so to a worker that has nothing left to do (pool.py).
 
 A checkpoint of a piece is ``ckpt_<steps>_state.pt``: its slot's weights, target weights, Adam
 states, entropy coefficient, replay contents, random generators and counters. ``resume=True``
@@ -38,6 +40,12 @@ from .tasks import SegmentJob, make_eval_env, make_training_env
 __all__ = ["train_group"]
 
 TRAINER = "batched"
+#: A file the pool writes into a piece's folder to move the piece to another worker (pool.py's
+#: balancing): the group checkpoints the piece, frees its slot and reports it ``released``.
+RELEASE_REQUEST = "release.request"
+RELEASED = "released"
+#: Lockstep steps between looks for release requests (one ``stat`` per live piece).
+RELEASE_POLL = 100
 
 
 class _Spaces:
@@ -125,6 +133,7 @@ class _Group:
     def _finish(self, k: int, i: int, result: dict) -> None:
         out = Path(self.jobs[i].out_dir)
         out.mkdir(parents=True, exist_ok=True)
+        (out / RELEASE_REQUEST).unlink(missing_ok=True)       # too late: the piece is done here
         atomic_write_text(out / "result.json", json.dumps(result, indent=2) + "\n")
         self.results[i] = result
         if self.slots[k] is not None:
@@ -272,6 +281,22 @@ class _Group:
         run.progress(slot.steps)
         self._finish(k, self.index[k], run.result(slot.steps, slot.start_steps, trainer=TRAINER))
 
+    def release_requested(self) -> None:
+        """Hand over the pieces whose folder holds a release request: each is checkpointed
+        (``resume`` continues it exactly from there, less the episode in progress) and leaves
+        the group with a ``released`` result, which tells the pool to train it on."""
+        for k, slot in enumerate(self.slots):
+            if slot is not None and (slot.out / RELEASE_REQUEST).exists():
+                self._guarded(k, self.index[k], lambda: self._release(k))
+
+    def _release(self, k: int) -> None:
+        slot = self.slots[k]
+        if slot.run.saved_at != slot.steps:
+            self._checkpoint(k)
+        slot.run.progress(slot.steps)
+        self._finish(k, self.index[k], worker._result(slot.job, status=RELEASED, steps=slot.steps,
+                                                      wall_s=round(slot.run.wall(), 3)))
+
     def _warmup_action(self, slot: _Slot) -> np.ndarray:
         noise = slot.cfg.warmup_prior
         shape = slot.env.action_space.shape
@@ -321,10 +346,14 @@ class _Group:
 
     def run(self) -> list[dict]:
         self.fill()
+        n = 0
         try:
             while any(s is not None for s in self.slots):
                 try:
                     self.step()
+                    n += 1
+                    if n % RELEASE_POLL == 0:
+                        self.release_requested()
                 except Exception as e:  # noqa: BLE001 - the batched update: every live piece fails
                     for k in range(self.k):
                         if self.slots[k] is not None:

@@ -6,7 +6,8 @@ process by ``group.train_group`` (``slots`` pieces at once, default all of the g
 ``MAX_SLOTS``); with the ``sb3`` trainer (the reference) a unit is one job, ``worker.train_segment``.
 
 Local backend: one fresh process per unit (``spawn``: PyBullet and torch are not fork-safe), at
-most ``workers`` at a time. A job that raises is reported by its worker (``status: failed``); a
+most ``workers`` at a time; with the batched trainer, once a worker is free and no unit waits,
+pieces move from the busiest group to it (``_Balancer``: checkpoint, release, resume). A job that raises is reported by its worker (``status: failed``); a
 worker that dies outright (killed, segfault) is reported from its exit code for each of its jobs
 without a result. Either way the other jobs go on. Ray backend: one task per unit
 (``num_cpus=1``) on ``ray.init(address=...)``, or a local Ray instance with ``workers`` CPUs; on
@@ -122,7 +123,7 @@ class _Bars:
 def _fresh(job: SegmentJob, resume: bool) -> None:
     out = Path(job.out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    for name in ("result.json",) + (() if resume else ("progress.json",)):
+    for name in ("result.json", "release.request") + (() if resume else ("progress.json",)):
         (out / name).unlink(missing_ok=True)
 
 
@@ -131,31 +132,110 @@ def _died(job: SegmentJob, how: str) -> dict:
                 error=f"{how}; rerun with --resume to continue from its last checkpoint")
 
 
+class _Balancer:
+    """Keeps both cores busy to the end (batched trainer, local backend): when a worker is free
+    and nothing waits, half of the busiest group's live pieces (the least successful first) get
+    a release request (``group.RELEASE_REQUEST``); the group checkpoints them and reports them
+    ``released``, and they go on, resumed from that checkpoint, in a new unit on the free worker.
+    Without it a group whose pieces happen to need more steps runs on alone while the other core
+    idles. A piece is moved at most once; none is moved in its last ``2 * eval_every`` steps."""
+
+    def __init__(self, jobs: Sequence[SegmentJob], enabled: bool):
+        self.jobs, self.enabled = list(jobs), enabled
+        self.moved: set[int] = set()        # ever asked to move
+        self.waiting: set[int] = set()      # asked, not yet handed back (or finished first)
+
+    def _status(self, i: int) -> str | None:
+        r = _read_json(Path(self.jobs[i].out_dir) / "result.json")
+        return None if r is None else r.get("status")
+
+    def released(self, idx: Sequence[int]) -> list[int]:
+        """The pieces of ``idx`` that their group has handed back (their ``released`` result
+        is removed: the unit that takes them over writes the piece's result)."""
+        from .group import RELEASED
+
+        out = []
+        for i in [i for i in idx if i in self.waiting]:
+            status = self._status(i)
+            if status == RELEASED:
+                (Path(self.jobs[i].out_dir) / "result.json").unlink(missing_ok=True)
+                out.append(i)
+            if status is not None:              # handed back, or done before it saw the request
+                self.waiting.discard(i)
+        return out
+
+    def request(self, live_units: dict[int, list[int]]) -> None:
+        """Ask the busiest unit of ``live_units`` (unit -> its pieces) to release half of its
+        live pieces, the least successful first."""
+        from .group import RELEASE_REQUEST
+
+        if not self.enabled or self.waiting:
+            return
+        best: tuple[int, list] = (0, [])
+        for idx in live_units.values():
+            live, movable = 0, []
+            for i in idx:
+                if self._status(i) is not None:
+                    continue
+                live += 1
+                job = self.jobs[i]
+                prog = _read_json(Path(job.out_dir) / "progress.json")
+                cfg = job.train_config
+                if i not in self.moved and prog is not None and int(prog.get("steps", 0)) < cfg.steps - 2 * cfg.eval_every:
+                    movable.append((float(prog.get("success") or 0.0), i))
+            if live > best[0]:
+                best = (live, sorted(movable))
+        live, movable = best
+        for _, i in movable[:live // 2]:
+            self.moved.add(i)
+            self.waiting.add(i)
+            (Path(self.jobs[i].out_dir) / RELEASE_REQUEST).write_text("moved to a free worker by the pool\n")
+
+
 def _local(jobs: Sequence[SegmentJob], units: list[list[int]], workers: int, resume: bool, trainer: str,
            slots: int | None, bars: _Bars) -> list[dict]:
     ctx = mp.get_context("spawn")
-    pending = list(range(len(units)))
+    plan = [(list(u), resume) for u in units]          # (its jobs, resume) per unit; moved pieces add units
+    owner = {i: u for u, (idx, _) in enumerate(plan) for i in idx}
+    balance = _Balancer(jobs, enabled=trainer == "batched")
+    pending = list(range(len(plan)))
     running: dict[int, mp.Process] = {}
     results: list[dict | None] = [None] * len(jobs)
+
+    def own(u: int) -> list[int]:
+        return [i for i in plan[u][0] if owner[i] == u]
+
+    def move_released(u: int) -> None:
+        moved = balance.released(own(u))
+        if moved:
+            plan.append((moved, True))
+            pending.append(len(plan) - 1)
+            for i in moved:
+                owner[i] = len(plan) - 1
+
     try:
         while pending or running:
             while pending and len(running) < workers:
                 u = pending.pop(0)
-                unit = [jobs[i] for i in units[u]]
-                proc = ctx.Process(target=_train_unit, args=(unit, resume, trainer, slots),
+                unit = [jobs[i] for i in plan[u][0]]
+                proc = ctx.Process(target=_train_unit, args=(unit, plan[u][1], trainer, slots),
                                    name="+".join(j.name for j in unit))
                 proc.start()
                 running[u] = proc
             time.sleep(POLL_S)
             bars.update()
             for u, proc in list(running.items()):
+                move_released(u)
                 if proc.is_alive():
                     continue
                 proc.join()
                 del running[u]
-                for i in units[u]:
+                move_released(u)                      # released just before it ended
+                for i in own(u):
                     results[i] = _read_json(Path(jobs[i].out_dir) / "result.json") or _died(
                         jobs[i], f"worker process died with exit code {proc.exitcode} (killed or crashed)")
+            if not pending and len(running) < workers and running:
+                balance.request({u: own(u) for u in running})
     finally:
         for proc in running.values():      # Ctrl-C: stop the workers, keep their checkpoints
             proc.terminate()

@@ -184,7 +184,8 @@ class PieceRun:
 
     def evaluated(self, steps: int, episodes: int, train_return, ev: dict, save_model) -> float:
         """Log one evaluation; ``save_model(path)`` writes the policy when it is the best so far
-        (ties: the later one). Marks the run stopped at ``target_success``."""
+        (ties: the later one). Marks the run stopped at ``target_success``, or on a plateau
+        (``_plateaued``)."""
         self.rows.append(dict(steps=steps, wall_s=round(self.wall(), 3), episodes=episodes,
                               train_return=train_return, eval_success=ev["success"],
                               eval_return=round(ev["mean_return"], 6), eval_collisions=ev["collisions"]))
@@ -192,9 +193,17 @@ class PieceRun:
         if ev["success"] >= self.best:
             self.best = ev["success"]
             atomic_write(self.out / "model.zip", save_model)
-        if self.cfg.target_success is not None and ev["success"] >= self.cfg.target_success:
+        if self.cfg.target_success is not None and (ev["success"] >= self.cfg.target_success or self._plateaued()):
             self.stopped = True
         return ev["success"]
+
+    def _plateaued(self) -> bool:
+        """The best evaluation is at least ``plateau_success`` and the last ``plateau_evals``
+        evaluations stayed below it (TrainConfig)."""
+        cfg = self.cfg
+        if not cfg.plateau_evals or self.best < cfg.plateau_success or len(self.rows) <= cfg.plateau_evals:
+            return False
+        return all(float(r["eval_success"]) < self.best for r in self.rows[-cfg.plateau_evals:])
 
     def eval_due(self, steps: int) -> bool:
         return steps % self.cfg.eval_every == 0 or steps == self.cfg.steps
