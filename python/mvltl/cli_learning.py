@@ -17,10 +17,17 @@ from .training.plans import train_plan
 __all__ = ["add_parsers", "train_plan"]
 
 DEMO_SPEC = Path(__file__).resolve().parents[2] / "examples" / "demo_car.yaml"
-#: Margin (m) the demo plans with around the robot: the policies track the plan with some error.
-DEMO_CLEARANCE = 0.1
+#: Margin (m) the demo plans with around the robot, per robot: the policies track the plan with
+#: some error, the quadrotor's more (its velocity loop lags; with 0.1 m its chain collided in
+#: 9 of 50 evaluation runs, all at the same sphere; with 0.3 m in none, docs/benchmarks.md).
+DEMO_CLEARANCE = {"car": 0.1, "drone": 0.3}
 #: Steps per policy in the demo (each stops earlier once its evaluation succeeds every time).
 DEMO_BUDGET = 30_000
+#: The quadrotor demo's training changes (unless --config is given): SAC starts from the warm-up
+#: prior's policy, fitted by behaviour cloning, and its critic learns that policy's value first.
+#: With SAC alone the drone's pieces were at 0-75 % after 22.5 k steps where the prior flies
+#: 98 % of the same evaluation starts (docs/benchmarks.md, "Learning pipeline").
+DEMO_DRONE_CONFIG = dict(prior_imitation=1000, critic_warmup=1000)
 
 
 def _print_results(manifest: dict) -> int:
@@ -152,7 +159,8 @@ def _demo(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     print(f"[1/4] planning {spec_path.name}: {spec.task}")
-    result = plan(spec, seed=args.seed, clearance=args.clearance)
+    clearance = DEMO_CLEARANCE[robot] if args.clearance is None else args.clearance
+    result = plan(spec, seed=args.seed, clearance=clearance)
     if not result.found:
         print("mvltl demo: no plan found", file=sys.stderr)
         return 3
@@ -161,6 +169,10 @@ def _demo(args: argparse.Namespace) -> int:
           f"{len(result.segments)} segments, {result.stats['time_s']:.2f} s")
     plot_plan(result, spec, out / "plan.png")
     cfg = _config(args)
+    if robot == "drone" and not args.config:
+        cfg = cfg.replace(**DEMO_DRONE_CONFIG)
+        print("      quadrotor: " + ", ".join(f"{k} {v}" for k, v in DEMO_DRONE_CONFIG.items())
+              + " (docs/training.md; --config to choose)")
     from .pieces import chain_units
 
     units = len(chain_units(result, cfg.split_length))
@@ -317,8 +329,9 @@ def add_parsers(sub) -> None:
     dm.add_argument("--robot", choices=["car", "drone"], help="default: car for 2D specs, drone for 3D")
     dm.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     dm.add_argument("--episodes", type=int, default=50, help="evaluation episodes (default 50)")
-    dm.add_argument("--clearance", type=float, default=DEMO_CLEARANCE,
-                    help=f"planning margin around the robot, m (default {DEMO_CLEARANCE})")
+    dm.add_argument("--clearance", type=float, default=None,
+                    help="planning margin around the robot, m (default "
+                         + ", ".join(f"{v:g} for the {k}" for k, v in DEMO_CLEARANCE.items()) + ")")
     dm.add_argument("--gif", action="store_true", help="also render the run as a GIF")
     dm.add_argument("--finetune-rounds", type=int, default=2, metavar="N",
                     help="rounds of hand-over fine-tuning after training (mvltl finetune; default 2, 0: none)")

@@ -102,6 +102,8 @@ def test_config_defaults_validate_and_map_to_sac():
     ("net", "64", "net must be a list"),
     ("plateau_evals", -1, "plateau_evals must be an integer >= 0"),
     ("plateau_success", 0.0, "plateau_success must be in"),
+    ("prior_imitation", -5, "prior_imitation must be an integer >= 0"),
+    ("critic_warmup", 1.5, "critic_warmup must be an integer >= 0"),
 ])
 def test_config_rejects_bad_values(key, value, message):
     with pytest.raises(ValueError, match=message) as err:
@@ -487,6 +489,42 @@ def test_dropping_finished_slots_leaves_the_others_runs_unchanged():
     assert buf.data[0, :4, D + A].tolist() == [20.0, 21.0, 22.0, 23.0]
 
 
+def test_imitation_fits_the_prior_and_critic_warmup_holds_the_actor():
+    """``imitate`` fits slot 0's actor to noisy prior actions (its mean action ends near the
+    prior's, its spread near the noise) and leaves the masked slot 1 alone; an update with
+    ``actor_active`` False moves the critics but not that actor."""
+    import torch
+
+    from mvltl.training.batched import Batch, BatchedSAC
+
+    D, A, B = 3, 2, 256
+    sac = BatchedSAC(2, D, A, [32, 32])
+    for k in range(2):
+        sac.configure(k, learning_rate=3e-3, gamma=0.99, tau=0.005, ent_coef="auto")
+        sac.reset_slot(k, seed=k)
+    g = torch.Generator().manual_seed(0)
+
+    def batch():
+        obs = torch.rand(2, B, D, generator=g) * 2 - 1
+        prior = torch.tanh(torch.stack([obs[..., 0] - obs[..., 1], 0.5 * obs[..., 2]], -1))
+        act = (prior + 0.1 * torch.randn(2, B, A, generator=g)).clamp(-1, 1)
+        return Batch(obs, act, torch.zeros(2, B, 1), obs, torch.zeros(2, B, 1)), prior
+
+    untouched = sac.slot_state(1)["actor"]
+    for _ in range(600):
+        b, _ = batch()
+        sac.imitate(b, np.array([True, False]))
+    b, prior = batch()
+    got = torch.from_numpy(np.stack([sac.act(b.obs[:, i].numpy()) for i in range(64)], 1))
+    assert float((got[0] - prior[0, :64]).abs().mean()) < 0.08
+    assert torch.equal(sac.slot_state(1)["actor"], untouched)
+    actor0, critic0 = sac.slot_state(0)["actor"], sac.slot_state(0)["critic"]
+    sac.update(b, actor_active=np.array([False, True]))
+    assert torch.equal(sac.slot_state(0)["actor"], actor0)
+    assert not torch.equal(sac.slot_state(0)["critic"], critic0)
+    assert not torch.equal(sac.slot_state(1)["actor"], untouched)
+
+
 def test_numpy_actor_is_the_deterministic_sb3_policy():
     from stable_baselines3 import SAC
 
@@ -726,6 +764,29 @@ def _train_one(job, trainer, resume=False):
         return worker.train_segment(job, resume=resume)
     (result,) = group.train_group([job], resume=resume)
     return result
+
+
+def test_the_sb3_path_refuses_prior_imitation(tiny, tmp_path):
+    _, spec, plan = tiny
+    cfg = TrainConfig(**dict(TINY_CONFIG, prior_imitation=10))
+    job = tasks.jobs_for_plan(plan, spec, "car", "tube", cfg, str(tmp_path))[0]
+    result = _train_one(job, "sb3")
+    assert result["status"] == "failed" and "batched trainer" in result["error"]
+
+
+def test_a_piece_starts_from_its_imitated_prior(tiny, tmp_path):
+    """prior_imitation + critic_warmup: the first evaluation after the warm-up sees the policy
+    fitted to the warm-up prior (the tiny plan's pieces: the prior reaches the goal), while
+    plain SAC after as many updates has not learned it yet."""
+    _, spec, plan = tiny
+    base = dict(TINY_CONFIG, steps=600, eval_every=600, eval_episodes=5, learning_starts=500)
+    successes = {}
+    for name, extra in (("imitated", dict(prior_imitation=300, critic_warmup=200)), ("plain", {})):
+        job = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(**base, **extra), str(tmp_path / name))[0]
+        result = _train_one(job, "batched")
+        assert result["status"] == "ok", result.get("traceback")
+        successes[name] = result["final_success"]
+    assert successes["imitated"] >= 0.8 and successes["imitated"] > successes["plain"], successes
 
 
 @pytest.mark.parametrize("trainer", ["batched", "sb3"])

@@ -288,14 +288,40 @@ class BatchedSAC:
         return np.tanh(mu + eps * np.exp(log_std)).astype(np.float32)
 
     # ------------------------------------------------------------------ the update
-    def update(self, b: Batch, active: np.ndarray | None = None, eps: tuple | None = None) -> None:
+    def imitate(self, b: Batch, active: np.ndarray | None = None) -> None:
+        """One behaviour-cloning step of the actors toward the batch's actions: the negative
+        log-likelihood of the actions under each actor's Gaussian before the tanh (mean and
+        spread both fitted), with the actors' Adam; ``active`` as in ``update``. Fitted to
+        warm-up transitions (the prior plus noise) it gives SAC the prior's policy, and about
+        its noise, to start from (``TrainConfig.prior_imitation``)."""
+        weight = None if active is None else torch.from_numpy(np.asarray(active, np.float32))
+        actor_flat = self.actor.flat.requires_grad_(True)
+        out = self.actor.forward(b.obs, actor_flat)
+        mu, log_std = out[..., :self.act_dim], out[..., self.act_dim:].clamp(LOG_STD_MIN, LOG_STD_MAX)
+        u = torch.atanh(b.actions.clamp(-0.995, 0.995))
+        per_slot = (0.5 * ((u - mu) * torch.exp(-log_std)).pow(2) + log_std).mean(dim=(1, 2))
+        loss = per_slot.sum() if weight is None else (per_slot * weight).sum()
+        (grad,) = torch.autograd.grad(loss, actor_flat)
+        actor_flat.requires_grad_(False)
+        self.actor_opt.update(self.actor.flat, grad, self.lr, None if active is None else np.asarray(active, bool))
+
+    def update(self, b: Batch, active: np.ndarray | None = None, eps: tuple | None = None,
+               actor_active: np.ndarray | None = None) -> None:
         """One SAC gradient step for every slot (``active``: bool (K,), None for all), in place.
         ``eps``: the two noise tensors (actions at s, at s'), drawn from the slots' generators
-        when None."""
+        when None. ``actor_active``: slots whose actor does not step this time (critic warm-up,
+        ``TrainConfig.critic_warmup``) are False; None: every active slot's actor steps."""
         batch = b.obs.shape[1]
         eps_pi, eps_next = eps if eps is not None else self.noise(batch, 2).unbind(0)
         if active is not None:
             active = np.asarray(active, bool)
+        if actor_active is not None:
+            actor_active = np.asarray(actor_active, bool) & (np.ones(self.k, bool) if active is None else active)
+            if actor_active.all():
+                actor_active = None
+        else:
+            actor_active = active
+        actor_weight = None if actor_active is None else torch.from_numpy(actor_active.astype(np.float32))
         weight = None if active is None else torch.from_numpy(active.astype(np.float32))
         crit_active = None if active is None else np.tile(active, 2)
         actor_flat = self.actor.flat.requires_grad_(True)
@@ -322,10 +348,10 @@ class BatchedSAC:
         # 5. actor, through the updated critics with their weights held fixed
         q_pi = self._q(b.obs, a_pi, self._critic_fixed).min(0).values
         per_slot = (alpha * logp - q_pi).mean(dim=(1, 2))
-        loss = per_slot.sum() if weight is None else (per_slot * weight).sum()
+        loss = per_slot.sum() if actor_weight is None else (per_slot * actor_weight).sum()
         (g_actor,) = torch.autograd.grad(loss, actor_flat)
         actor_flat.requires_grad_(False)
-        self.actor_opt.update(self.actor.flat, g_actor, self.lr, active)
+        self.actor_opt.update(self.actor.flat, g_actor, self.lr, actor_active)
         # 6. targets
         with torch.no_grad():
             tau = self.tau.repeat(2, 1)

@@ -45,7 +45,13 @@ class TrainConfig:
     early stopping on (``target_success`` set), a segment also stops once its best evaluation is
     at least ``plateau_success`` and the last ``plateau_evals`` evaluations did not reach it again
     (SAC's evaluations swing: a piece at 90 % can spend its whole budget without reaching 100 %
-    while its best policy, the one kept, already does its job; 0: off). ``lookahead``: the policy also observes the
+    while its best policy, the one kept, already does its job; 0: off).
+    ``prior_imitation``: at the end of the warm-up, fit the actor to the warm-up's transitions
+    (the warm-up prior plus its noise) with that many behaviour-cloning steps, so SAC starts
+    from the prior's policy; ``critic_warmup``: for that many updates after the warm-up only the
+    critics learn (the actor keeps that policy while its critic learns its value). Both 0 by
+    default; the quadrotor demo uses 1000 / 1000 (docs/training.md). Batched trainer only.
+    ``lookahead``: the policy also observes the
     next that many targets of its reward (the waypoints ahead of its best ball; NED: the goal)
     relative to the robot (docs/envs.md); 0 for the paper's bare observation.
     ``split_length``: segments longer than this (m) are trained as pieces of about this length
@@ -87,6 +93,8 @@ class TrainConfig:
     eval_episodes: int = 20
     target_success: float | None = 1.0
     plateau_evals: int = 4
+    prior_imitation: int = 0
+    critic_warmup: int = 0
     plateau_success: float = 0.9
     checkpoint_every: int = 5_000
     restart_after: int = 15_000
@@ -139,6 +147,8 @@ class TrainConfig:
         positive_int("snapshot_every", 0)
         positive_int("attempts")
         positive_int("plateau_evals", 0)
+        positive_int("prior_imitation", 0)
+        positive_int("critic_warmup", 0)
         if isinstance(self.plateau_success, bool) or not isinstance(self.plateau_success, (int, float)) \
                 or not 0.0 < self.plateau_success <= 1.0:
             raise ValueError(f"training config: plateau_success must be in (0, 1], got {self.plateau_success!r}")

@@ -336,13 +336,23 @@ class _Group:
 
     def _update(self) -> None:
         todo = np.zeros(self.k, np.int64)
+        actor = np.ones(self.k, bool)
+        imitate = np.zeros(self.k, np.int64)
         for k, slot in enumerate(self.slots):
             if slot is not None and slot.steps > slot.cfg.learning_starts and slot.steps % slot.train_freq == 0:
                 todo[k] = slot.gradient_steps
+                past = slot.steps - slot.cfg.learning_starts
+                actor[k] = past > slot.cfg.critic_warmup
+                if past == 1 and not slot.job.init_model:       # (fine-tuning keeps its trained policy)
+                    imitate[k] = slot.cfg.prior_imitation
         rngs = [s.rng if s is not None else _IDLE_RNG for s in self.slots]
+        for g in range(int(imitate.max(initial=0))):   # the prior's policy, before the first update
+            mask = imitate > g
+            self.model.imitate(self.buffer.sample(self.batch_size, rngs), None if mask.all() else mask)
         for g in range(int(todo.max(initial=0))):
             mask = todo > g
-            self.model.update(self.buffer.sample(self.batch_size, rngs), None if mask.all() else mask)
+            self.model.update(self.buffer.sample(self.batch_size, rngs), None if mask.all() else mask,
+                              actor_active=None if actor.all() else actor)
 
     def run(self) -> list[dict]:
         self.fill()

@@ -258,6 +258,9 @@ def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earl
     from stable_baselines3.common.monitor import Monitor
 
     cfg = job.train_config
+    if cfg.prior_imitation or cfg.critic_warmup:
+        raise ValueError(f"{job.name}: prior_imitation / critic_warmup are features of the batched trainer "
+                         f"(use --trainer batched, or set them to 0)")
     SAC = _sac_class(cfg.warmup_prior)
     torch.set_num_threads(cfg.torch_threads)
     env = Monitor(make_training_env(job))
