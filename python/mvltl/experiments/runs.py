@@ -16,6 +16,7 @@ one segment) at equal total environment steps for every method.
 """
 from __future__ import annotations
 
+import contextlib
 import json
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -175,7 +176,14 @@ def _train_runs(runs: Sequence[Run], root: Path, workers: int, progress: bool, t
                                                                     method=run.method, seed=run.seed, steps=run.steps,
                                                                     protocol=run.protocol.tag))))
     if requests:
-        manifests = train_plans(requests, workers=workers, resume=True, progress=progress, trainer=trainer)
+        from .progress import active
+
+        overall = active()
+        # Under the command's overall bar (progress.py) the per-piece bars would only clutter it.
+        timing = overall.training() if overall is not None else contextlib.nullcontext()
+        with timing:
+            manifests = train_plans(requests, workers=workers, resume=True,
+                                    progress=progress and overall is None, trainer=trainer)
         failed = [r for m in manifests for r in m["results"] if r.get("status") != "ok"]
         if failed:
             raise RuntimeError(f"{len(failed)} training job(s) failed, e.g. {failed[0].get('name')}: "
