@@ -14,15 +14,17 @@ enables them, i.e. zero violation) is tracked along (a) random-action exploratio
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 import numpy as np
 
-from .report import machine_line, write_section
+from .report import machine_line, save_result, timing, timing_line, write_section
 from .runs import Run, plan_world, train_runs, world_spec
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
+from .schedule import steps_of
 
-__all__ = ["accepting_sets", "exact_accepting_visits", "SECTION"]
+__all__ = ["accepting_sets", "exact_accepting_visits", "runs_for", "SECTION"]
 
 SECTION = "Baseline: visiting accepting sets (Hasanbeig et al.)"
 
@@ -67,6 +69,11 @@ def _random_episode(job, seed: int, steps: int) -> tuple[list, list, bool]:
     return positions, labels, collided
 
 
+def runs_for(budget: Budget, scenarios: dict[str, Scenario], protocol: Protocol, root: Path | None = None) -> list[Run]:
+    """The D-RRT* run (seed 0) of ``budget.accepting``: the learning-curve run when shared."""
+    return [Run.for_budget(scenarios[budget.accepting], "sealed", "D-RRT*", 0, budget, protocol)]
+
+
 def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
                    figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
                    scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol()) -> dict:
@@ -76,13 +83,16 @@ def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results
     from mvltl.plotting import plot_plan
     from mvltl.training.tasks import job_step_limit
 
+    t0 = time.monotonic()
     root, figures = Path(root), Path(figures)
-    scen = (scenarios or scenarios_for(budget.world))[budget.accepting]
+    scenarios = scenarios or scenarios_for(budget.world)
+    scen = scenarios[budget.accepting]
     plan = plan_world(scen, "sealed", root)
     spec = world_spec(scen, "sealed")
     strict = mvltl.plan(spec, seed=0, relax=False)
     nba = plan.automaton
-    run = Run.for_budget(scen, "sealed", "D-RRT*", 0, budget, protocol)   # the learning-curve run when shared
+    (run,) = runs_for(budget, scenarios, protocol, root)    # the learning-curve run when shared
+    total, before = steps_of([run], root)
     train_runs([run], root, workers=workers, progress=progress)
     policy = ChainedPolicy.load(run.folder(root), laps=1)
     horizon = sum(job_step_limit(j) for j in policy.jobs)
@@ -117,7 +127,9 @@ def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results
     result = dict(budget=budget.name, scenario=scen.name, title=scen.title, task=scen.task,
                   automaton=dict(states=nba.num_states, accepting=sorted(int(q) for q in nba.accepting)),
                   strict_plan_found=bool(strict.found), plan_violation=plan.violation["total"], summary=summary,
-                  figure=str(fig))
+                  figure=str(fig), protocol=protocol.tag, section=protocol.section(SECTION),
+                  timing=timing(t0, total, before))
+    save_result(root, f"accepting_sets{protocol.file_suffix}", result)
     if results_md is not None:
         _report(result, budget, Path(results_md), fig, protocol)
     return result
@@ -126,7 +138,9 @@ def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results
 def _report(result: dict, budget: Budget, md: Path, fig: Path, protocol: Protocol) -> None:
     a = result["automaton"]
     lines = [
-        f"`mvltl experiment accepting-sets --budget {budget.name} {protocol.cli_args()}`. " + machine_line(),
+        f"`mvltl experiment accepting-sets {budget.cli_args()} {protocol.cli_args()}`. " + machine_line(),
+        "",
+        timing_line(result["timing"]),
         "",
         f"{result['title']} (`{result['task']}`), g2 sealed. Our automaton has {a['states']} states and one "
         f"accepting set ({len(a['accepting'])} accepting state(s): {a['accepting']}), like the paper's LDGBA of "

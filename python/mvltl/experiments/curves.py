@@ -13,15 +13,18 @@ from __future__ import annotations
 
 import csv
 import io
+import time
 from pathlib import Path
 
 import numpy as np
 
-from .report import machine_line, mean_std, write_section
-from .runs import Run, evaluate_snapshots, train_runs
+from .report import machine_line, mean_std, save_result, timing, timing_line, write_section
+from .runs import EPISODE_SEED, Run, evaluate_snapshots, train_runs
 from .scenarios import METHODS, Budget, Protocol, Scenario, scenarios_for
+from .schedule import steps_of
+from .trajectories import best_baseline, trajectory_figure
 
-__all__ = ["learning_curves", "SECTION"]
+__all__ = ["learning_curves", "runs_for", "SECTION", "compare"]
 
 SECTION = "Learning curves (Fig. 4, 5)"
 COLORS = {"D-RRT*": "#1f77b4", "G-RRT*": "#ff7f0e", "NED": "#2ca02c", "TL": "#d62728"}
@@ -29,7 +32,8 @@ CSV_COLUMNS = ["scenario", "method", "seed", "point", "total_steps", "steps_per_
                "mean_violation", "plan_minimum", "collisions", "timeouts", "mean_return", "protocol"]
 
 
-def _runs(budget: Budget, scenarios: dict[str, Scenario], protocol: Protocol) -> list[Run]:
+def runs_for(budget: Budget, scenarios: dict[str, Scenario], protocol: Protocol, root: Path | None = None) -> list[Run]:
+    """The runs of the learning curves (every scenario, method and seed of ``budget``)."""
     return [Run.for_budget(scenarios[name], "sealed", method, seed, budget, protocol)
             for name in budget.learning for method in budget.methods for seed in range(budget.seeds)]
 
@@ -53,14 +57,17 @@ def _plot(name: str, title: str, rows: list[dict], path: Path) -> None:
             xs = [s for s, v in zip(steps, vals) if v]
             m = np.array([np.mean(v) for v in vals if v])
             sd = np.array([np.std(v) for v in vals if v])
+            lo, hi = np.array([np.min(v) for v in vals if v]), np.array([np.max(v) for v in vals if v])
             if not xs:
                 continue
             ax.plot(xs, m, "-o", ms=3, color=COLORS[method], label=method)
-            ax.fill_between(xs, m - sd, m + sd, color=COLORS[method], alpha=0.2)
+            ax.fill_between(xs, m - sd, m + sd, color=COLORS[method], alpha=0.25, lw=0)
+            ax.fill_between(xs, lo, hi, color=COLORS[method], alpha=0.08, lw=0)
     ax_s.set_ylim(-0.05, 1.05)
     ax_s.set_xlabel("environment steps (all policies of the method)")
     ax_s.set_ylabel("task success rate (monitored)")
-    ax_s.set_title(f"{title}: success (no collision, violation = plan minimum)", fontsize=9)
+    ax_s.set_title(f"{title}: success (no collision, violation = plan minimum)\n"
+                   "line: mean over seeds; dark band: ± std; light band: min-max", fontsize=9)
     ax_r.set_xlabel("environment steps (all policies of the method)")
     ax_r.set_ylabel("evaluation return (each method's own reward)")
     ax_r.set_yscale("symlog", linthresh=1.0)     # the methods' goal rewards differ by orders of magnitude
@@ -93,8 +100,25 @@ def _summary(rows: list[dict]) -> dict:
     return out
 
 
+#: The rule of "A beats B" (stated in the report): A's final mean success exceeds B's by more
+#: than the larger of the two seed standard deviations, and A's mean over the curve is at least
+#: B's; "B beats A" the same way round; anything else is within the seeds' spread.
+RULE = ("A beats B when A's final success (mean over seeds) exceeds B's by more than the larger of their two "
+        "seed standard deviations and A's mean success over the curve is at least B's")
+
+
+def compare(a: dict, b: dict) -> str:
+    """"better", "worse" or "tie" (within the seeds' spread) of summary ``a`` against ``b`` (``RULE``)."""
+    margin = max(a["final_std"], b["final_std"])
+    if a["final_mean"] - b["final_mean"] > margin and a["auc"] >= b["auc"]:
+        return "better"
+    if b["final_mean"] - a["final_mean"] > margin and b["auc"] >= a["auc"]:
+        return "worse"
+    return "tie"
+
+
 def _claims(summary: dict, scenarios: list[str]) -> list[dict]:
-    """D-RRT* against each baseline: final success and area under the success curve."""
+    """D-RRT* against each baseline (``RULE``): holds only when D-RRT* is better."""
     claims = []
     for scen in scenarios:
         ours = summary.get(f"{scen}/D-RRT*")
@@ -102,9 +126,10 @@ def _claims(summary: dict, scenarios: list[str]) -> list[dict]:
             other = summary.get(f"{scen}/{method}")
             if method == "D-RRT*" or ours is None or other is None:
                 continue
-            claims.append(dict(scenario=scen, baseline=method,
-                               holds=ours["final_mean"] > other["final_mean"] and ours["auc"] >= other["auc"],
-                               ours_final=ours["final_mean"], baseline_final=other["final_mean"],
+            verdict = compare(ours, other)
+            claims.append(dict(scenario=scen, baseline=method, holds=verdict == "better", verdict=verdict,
+                               ours_final=ours["final_mean"], ours_std=ours["final_std"],
+                               baseline_final=other["final_mean"], baseline_std=other["final_std"],
                                ours_auc=ours["auc"], baseline_auc=other["auc"]))
     return claims
 
@@ -117,9 +142,11 @@ def learning_curves(budget: Budget, root: str | Path = "out/experiments", result
     and the report section (the protocol's tag in the names unless it is the default)."""
     from mvltl.atomic import atomic_write_text
 
+    t0 = time.monotonic()
     root, figures = Path(root), Path(figures)
     scenarios = scenarios or scenarios_for(budget.world)
-    runs = _runs(budget, scenarios, protocol)
+    runs = runs_for(budget, scenarios, protocol, root)
+    total, before = steps_of(runs, root)
     train_runs(runs, root, workers=workers, progress=progress)
     curves = evaluate_snapshots(runs, root, budget.episodes, workers=workers, progress=progress)
     rows = []
@@ -139,19 +166,40 @@ def learning_curves(budget: Budget, root: str | Path = "out/experiments", result
         _plot(name, scenarios[name].title, [r for r in rows if r["scenario"] == name], figs[name])
     summary = _summary(rows)
     claims = _claims(summary, list(budget.learning))
-    result = dict(budget=budget.name, protocol=protocol.tag, rows=rows, summary=summary, claims=claims,
-                  csv=str(csv_path), figures={k: str(v) for k, v in figs.items()})
+    episodes = _trajectories(runs, summary, root, figures, protocol)
+    result = dict(budget=budget.name, protocol=protocol.tag, section=protocol.section(SECTION), rows=rows,
+                  summary=summary, claims=claims, rule=RULE, trajectories=episodes, csv=str(csv_path),
+                  figures={k: str(v) for k, v in figs.items()}, timing=timing(t0, total, before))
+    save_result(root, f"learning_curves{protocol.file_suffix}", result)
     if results_md is not None:
         _report(result, budget, scenarios, Path(results_md), figs, csv_path, protocol)
     return result
+
+
+def _trajectories(runs: list[Run], summary: dict, root: Path, figures: Path, protocol: Protocol) -> dict:
+    """Per scenario: one executed episode of D-RRT* and of the best baseline (seed 0 of each),
+    drawn over the plan (``trajectories.py``)."""
+    out: dict = {}
+    for name in dict.fromkeys(r.scenario.name for r in runs):
+        mine = {r.method: r for r in runs if r.scenario.name == name and r.seed == 0}
+        shown = [m for m in ("D-RRT*", best_baseline(summary, name, list(mine))) if m in mine]
+        out[name] = [trajectory_figure(mine[m], root, figures / f"trajectory_{name}_{_file(m)}{protocol.file_suffix}.png")
+                     for m in shown]
+    return out
+
+
+def _file(method: str) -> str:
+    return method.lower().replace("*", "star").replace("-", "_")
 
 
 def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Path, figs: dict, csv_path: Path,
             protocol: Protocol) -> None:
     s = result["summary"]
     lines = [
-        f"`mvltl experiment learning-curves --budget {budget.name} {protocol.cli_args()}` "
+        f"`mvltl experiment learning-curves {budget.cli_args()} {protocol.cli_args()}` "
         f"(records: `{csv_path}`). " + machine_line(),
+        "",
+        timing_line(result["timing"]),
         "",
         f"Protocol: {protocol.describe()}. "
         f"Every method gets the same SAC settings (our defaults, docs/training.md; no restarts) and the same "
@@ -180,12 +228,21 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
                          f"{v['final_mean']:.2f} ± {v['final_std']:.2f} | {by_point} (at {v['total_steps'][0]:,} … "
                          f"{v['total_steps'][-1]:,} steps) | {v['auc']:.2f} | {v['final_violation']} "
                          f"({v['plan_minimum']}) | {v['final_collisions']:.1f} |")
-    lines += ["", "Claim: D-RRT* beats each baseline in success rate at equal steps (final success higher, "
-              "mean over the curve at least as high):", ""]
+    lines += ["", f"Claim: D-RRT* beats each baseline in success rate at equal steps. Rule: {RULE}.", ""]
     for c in result["claims"]:
-        lines.append(f"- {scenarios[c['scenario']].title} vs {c['baseline']}: "
-                     f"{'**holds**' if c['holds'] else '**does not hold**'} (final {c['ours_final']:.2f} vs "
-                     f"{c['baseline_final']:.2f}; curve mean {c['ours_auc']:.2f} vs {c['baseline_auc']:.2f})")
+        how = {"better": "**holds**", "worse": "**does not hold** (the baseline is better)",
+               "tie": "**does not hold** (within the seeds' spread)"}[c["verdict"]]
+        lines.append(f"- {scenarios[c['scenario']].title} vs {c['baseline']}: {how} (final "
+                     f"{c['ours_final']:.2f} ± {c['ours_std']:.2f} vs {c['baseline_final']:.2f} ± "
+                     f"{c['baseline_std']:.2f}; curve mean {c['ours_auc']:.2f} vs {c['baseline_auc']:.2f})")
+    shown = []
+    for name, eps in result["trajectories"].items():
+        lines += ["", f"Trajectories, {scenarios[name].title}: one episode (seed {EPISODE_SEED}) of each "
+                  "policy deployed at the end (seed-0 runs; each policy its best periodic evaluation), D-RRT* and "
+                  "the baseline with the highest final success: "
+                  + "; ".join(f"{e['method']}: {e['outcome']} (violation {e['violation']}, plan minimum "
+                              f"{e['plan_minimum']})" for e in eps) + "."]
+        shown += [(f"trajectory, {scenarios[name].title}, {e['method']}", Path(e["figure"])) for e in eps]
     write_section(md, protocol.section(SECTION), lines,
-                  [(f"learning curves, {scenarios[n].title}", f) for n, f in figs.items()])
+                  [(f"learning curves, {scenarios[n].title}", f) for n, f in figs.items()] + shown)
 

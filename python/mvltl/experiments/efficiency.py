@@ -10,16 +10,18 @@ learning curves are reused.
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 import numpy as np
 
 from .feasibility import eval_points
-from .report import machine_line, write_section
+from .report import machine_line, save_result, timing, timing_line, write_section
 from .runs import Run, train_runs
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
+from .schedule import steps_of
 
-__all__ = ["efficiency", "SECTION", "phi3_scenario"]
+__all__ = ["efficiency", "runs_for", "SECTION", "phi3_scenario"]
 
 SECTION = "Training efficiency (Fig. 6b)"
 METHODS = ("D-RRT*", "NED")
@@ -38,6 +40,20 @@ def phi3_scenario(goals: int, root: Path) -> Scenario:
     path = root / "worlds" / f"phi3_fin_{goals}.json"
     atomic_write_text(path, json.dumps(spec, indent=1) + "\n")
     return Scenario(f"car_phi3_fin_{goals}", f"car, φ3,fin ({goals} goals)", "car", str(path), str(path), phi3_fin(goals))
+
+
+def _chosen(budget: Budget, every: dict[str, Scenario], root: Path) -> dict[str, Scenario]:
+    chosen = {n: every[n] for n in budget.efficiency}
+    if budget.phi3_goals:
+        s3 = phi3_scenario(budget.phi3_goals, root)
+        chosen[s3.name] = s3
+    return chosen
+
+
+def runs_for(budget: Budget, scenarios: dict[str, Scenario], protocol: Protocol, root: Path) -> list[Run]:
+    """D-RRT* and D-NED on ``budget.efficiency`` (the learning-curve runs where they are shared)
+    and on φ3,fin (``phi3_goals``; its world is written under ``root``)."""
+    return _runs(budget, _chosen(budget, scenarios, Path(root)), protocol)
 
 
 def _runs(budget: Budget, scenarios: dict[str, Scenario], protocol: Protocol) -> list[Run]:
@@ -72,13 +88,11 @@ def _segments(manifest: dict) -> list[dict]:
 def efficiency(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
                figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
                scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol()) -> dict:
+    t0 = time.monotonic()
     root, figures = Path(root), Path(figures)
-    every = scenarios or scenarios_for(budget.world)
-    chosen = {n: every[n] for n in budget.efficiency}
-    if budget.phi3_goals:
-        s3 = phi3_scenario(budget.phi3_goals, root)
-        chosen[s3.name] = s3
+    chosen = _chosen(budget, scenarios or scenarios_for(budget.world), root)
     runs = _runs(budget, chosen, protocol)
+    total, before = steps_of(runs, root)
     manifests = train_runs(runs, root, workers=workers, progress=progress)
     records = []
     for run, m in zip(runs, manifests):
@@ -96,10 +110,28 @@ def efficiency(budget: Budget, root: str | Path = "out/experiments", results_md:
                 budget_steps=mine[0]["steps"] if mine else None)
     fig = figures / f"training_efficiency{protocol.file_suffix}.png"
     _chart(summary, chosen, fig)
-    result = dict(budget=budget.name, records=records, summary=summary, figure=str(fig))
+    result = dict(budget=budget.name, protocol=protocol.tag, section=protocol.section(SECTION), records=records,
+                  summary=summary, claims=_claims(summary, chosen), rule=RULE, figure=str(fig), timing=timing(t0, total, before))
+    save_result(root, f"efficiency{protocol.file_suffix}", result)
     if results_md is not None:
         _report(result, budget, chosen, Path(results_md), fig, protocol)
     return result
+
+
+RULE = ("at least as many segments reach 90 % with D-RRT* as with D-NED, and D-RRT*'s median wall time to 90 % "
+        "among them is lower")
+
+
+def _claims(summary: dict, scenarios: dict[str, Scenario]) -> list[dict]:
+    out = []
+    for n in scenarios:
+        ours, ned = summary[f"{n}/D-RRT*"], summary[f"{n}/NED"]
+        holds = (ours["reached"] >= ned["reached"] and ours["median_wall"] is not None
+                 and (ned["median_wall"] is None or ours["median_wall"] < ned["median_wall"]))
+        out.append(dict(scenario=n, holds=bool(holds), ours_reached=ours["reached"], ned_reached=ned["reached"],
+                        segments=ours["segments"], ours_median_wall=ours["median_wall"],
+                        ned_median_wall=ned["median_wall"]))
+    return out
 
 
 def _chart(summary: dict, scenarios: dict[str, Scenario], path: Path) -> None:
@@ -130,7 +162,9 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
             protocol: Protocol) -> None:
     s = result["summary"]
     lines = [
-        f"`mvltl experiment efficiency --budget {budget.name} {protocol.cli_args()}`. " + machine_line(),
+        f"`mvltl experiment efficiency {budget.cli_args()} {protocol.cli_args()}`. " + machine_line(),
+        "",
+        timing_line(result["timing"]),
         "",
         f"Protocol: {protocol.describe()}.",
         "",
@@ -152,12 +186,9 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
             v = s[f"{n}/{method}"]
             lines.append(f"| {scenarios[n].title} | {LABELS[method]} | {v['reached']}/{v['segments']} | "
                          f"{fmt(v['median_wall'])} | {fmt(v['mean_wall'])} | {fmt(v['median_steps'], '')} |")
-    lines += ["", "Claim: D-RRT* trains each reach-avoid segment faster than D-NED (at least as many segments reach "
-              "90 %, and a lower median wall time among them):", ""]
-    for n in scenarios:
-        ours, ned = s[f"{n}/D-RRT*"], s[f"{n}/NED"]
-        holds = (ours["reached"] >= ned["reached"] and ours["median_wall"] is not None
-                 and (ned["median_wall"] is None or ours["median_wall"] < ned["median_wall"]))
-        lines.append(f"- {scenarios[n].title}: {'**holds**' if holds else '**does not hold**'} "
-                     f"({ours['reached']} vs {ned['reached']} segments reached 90 %)")
+    lines += ["", f"Claim: D-RRT* trains each reach-avoid segment faster than D-NED. Rule: {RULE}.", ""]
+    for c in result["claims"]:
+        lines.append(f"- {scenarios[c['scenario']].title}: {'**holds**' if c['holds'] else '**does not hold**'} "
+                     f"({c['ours_reached']} vs {c['ned_reached']} segments reached 90 %; median wall "
+                     f"{fmt(c['ours_median_wall'])} vs {fmt(c['ned_median_wall'])})")
     write_section(md, protocol.section(SECTION), lines, [("training efficiency", fig)])

@@ -4,15 +4,17 @@ satisfy the task *exactly* (monitored violation 0, no collision), as Theorem 2 p
 """
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
 
-from .report import machine_line, write_section
+from .report import machine_line, save_result, timing, timing_line, write_section
 from .runs import Run, plan_world, train_runs
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
+from .schedule import steps_of
 
-__all__ = ["feasibility", "SECTION", "eval_points"]
+__all__ = ["feasibility", "runs_for", "SECTION", "eval_points"]
 
 SECTION = "Feasibility generalisation"
 #: Evaluation (and early-stop check) interval of runs that are not learning curves.
@@ -25,6 +27,12 @@ def eval_points(steps: int) -> int:
     return max(1, steps // EVAL_EVERY)
 
 
+def runs_for(budget: Budget, scenarios: dict[str, Scenario], protocol: Protocol, root: Path | None = None) -> list[Run]:
+    """D-RRT* (seed 0) in the feasible world of each of ``budget.feasibility``."""
+    return [Run(scenarios[n], "feasible", "D-RRT*", 0, budget.feasibility_steps, eval_points(budget.feasibility_steps),
+                budget.eval_episodes, budget.learning_starts, protocol=protocol) for n in budget.feasibility]
+
+
 def feasibility(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
                 figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
                 scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol()) -> dict:
@@ -32,10 +40,11 @@ def feasibility(budget: Budget, root: str | Path = "out/experiments", results_md
     from mvltl.planning import load_spec
     from mvltl.plotting import plot_plan
 
+    t0 = time.monotonic()
     root, figures = Path(root), Path(figures)
     scenarios = scenarios or scenarios_for(budget.world)
-    runs = [Run(scenarios[n], "feasible", "D-RRT*", 0, budget.feasibility_steps, eval_points(budget.feasibility_steps),
-                budget.eval_episodes, budget.learning_starts, protocol=protocol) for n in budget.feasibility]
+    runs = runs_for(budget, scenarios, protocol, root)
+    total, before = steps_of(runs, root)
     train_runs(runs, root, workers=workers, progress=progress)
     records, figs = [], {}
     for run in runs:
@@ -56,7 +65,9 @@ def feasibility(budget: Budget, root: str | Path = "out/experiments", results_md
                             exact=exact, exact_rate=exact / max(1, ev["episodes"]), collisions=ev["collisions"],
                             timeouts=ev["timeouts"], mean_violation=ev["mean_violation"],
                             policies=len(policy.jobs)))
-    result = dict(budget=budget.name, records=records, figures={k: str(v) for k, v in figs.items()})
+    result = dict(budget=budget.name, protocol=protocol.tag, section=protocol.section(SECTION), records=records,
+                  figures={k: str(v) for k, v in figs.items()}, timing=timing(t0, total, before))
+    save_result(root, f"feasibility{protocol.file_suffix}", result)
     if results_md is not None:
         _report(result, budget, Path(results_md), figs, root, protocol)
     return result
@@ -64,7 +75,9 @@ def feasibility(budget: Budget, root: str | Path = "out/experiments", results_md
 
 def _report(result: dict, budget: Budget, md: Path, figs: dict, root: Path, protocol: Protocol) -> None:
     lines = [
-        f"`mvltl experiment feasibility --budget {budget.name} {protocol.cli_args()}`. " + machine_line(),
+        f"`mvltl experiment feasibility {budget.cli_args()} {protocol.cli_args()}`. " + machine_line(),
+        "",
+        timing_line(result["timing"]),
         "",
         f"Protocol: {protocol.describe()}.",
         "",

@@ -12,7 +12,8 @@ import re
 import time
 from pathlib import Path
 
-__all__ = ["replace_section", "write_section", "machine_line", "relative", "mean_std"]
+__all__ = ["replace_section", "write_section", "machine_line", "relative", "mean_std", "timing", "timing_line",
+           "save_result", "load_result"]
 
 HEADER = ("# Results\n\nExperiments of the paper reproduced with this project (`mvltl experiment ...`; "
           "`mvltl experiment all --budget small|paper` regenerates every section).\n")
@@ -40,8 +41,9 @@ def relative(path: Path, md: Path) -> str:
         return Path(path).resolve().as_posix()
 
 
-def replace_section(results_md: str | Path, heading: str, body: str) -> Path:
-    """Write ``## heading`` + ``body`` into ``results_md``, replacing that section if present."""
+def replace_section(results_md: str | Path, heading: str, body: str, first: bool = False) -> Path:
+    """Write ``## heading`` + ``body`` into ``results_md``, replacing that section if present;
+    a new section goes last, or before every other section with ``first``."""
     from mvltl.atomic import atomic_write_text
 
     md = Path(results_md)
@@ -50,6 +52,9 @@ def replace_section(results_md: str | Path, heading: str, body: str) -> Path:
     pattern = re.compile(rf"^## {re.escape(heading)}\n.*?(?=^## |\Z)", re.S | re.M)
     if pattern.search(text):
         text = pattern.sub(lambda _: section + "\n", text, count=1)
+    elif first and re.search(r"^## ", text, re.M):
+        at = re.search(r"^## ", text, re.M).start()
+        text = text[:at] + section + "\n" + text[at:]
     else:
         text = text.rstrip() + "\n\n" + section
     md.parent.mkdir(parents=True, exist_ok=True)
@@ -73,3 +78,37 @@ def mean_std(values) -> str:
     if not v:
         return "-"
     return f"{np.mean(v):.2f} ± {np.std(v):.2f}"
+
+
+def timing(t0: float, total: int, before: int) -> dict:
+    """A section's timing record: wall time since ``t0`` (``time.monotonic``) and its steps
+    (``total``; ``before`` of them were done before this command: cache, checkpoints)."""
+    return dict(wall_s=round(time.monotonic() - t0, 1), steps=int(total), trained_steps=int(total - before),
+                cached_steps=int(before))
+
+
+def timing_line(t: dict) -> str:
+    """The report's line of a section's measured wall time."""
+    from .rate import hms
+
+    return (f"Wall time: {hms(t['wall_s'])} ({t['wall_s']:,.0f} s, measured by this command, training and "
+            f"evaluation; {t['steps']:,} environment steps: {t['trained_steps']:,} trained by it, "
+            f"{t['cached_steps']:,} from the cache).")
+
+
+def save_result(root: str | Path, name: str, result: dict) -> Path:
+    """``<root>/results_<name>.json``: what an experiment measured (the claims read it)."""
+    import json
+
+    from mvltl.atomic import atomic_write_text
+
+    return atomic_write_text(Path(root) / f"results_{name}.json", json.dumps(result, indent=1, default=str) + "\n")
+
+
+def load_result(root: str | Path, name: str) -> dict | None:
+    import json
+
+    try:
+        return json.loads((Path(root) / f"results_{name}.json").read_text())
+    except (OSError, json.JSONDecodeError):
+        return None

@@ -164,6 +164,7 @@ class Budget:
     ``efficiency_steps`` for the efficiency runs not shared with the learning curves;
     ``phi3_goals``: goals of φ3,fin in the efficiency study (0: left out). ``methods``: the
     methods of the learning curves (``METHODS`` keys; e.g. only D-RRT* and NED for an ablation).
+    ``ablation``: the scenario of ``mvltl experiment ablation`` (``ablation.py``).
     """
 
     name: str
@@ -186,7 +187,26 @@ class Budget:
     infeasibility_trials: int
     learning_starts: int | None = None
     overrides: dict = field(default_factory=dict)
+    ablation: str = "car_phi1_fin"
     methods: tuple[str, ...] = tuple(METHODS)
+
+    def cli_args(self) -> str:
+        """``--budget NAME`` and the overrides (``--seeds``, ``--steps``, ``--methods``) that make
+        this budget from the named one, for the report's command lines; other changes (made in
+        Python, e.g. the tests') are flagged."""
+        base = BUDGETS.get(self.name)
+        parts = [f"--budget {self.name}"]
+        if base is None:
+            return parts[0]
+        if self.seeds != base.seeds:
+            parts.append(f"--seeds {self.seeds}")
+        if self.steps != base.steps:
+            parts.append(f"--steps {self.steps}")
+        if self.methods != base.methods:
+            parts.append(f"--methods {','.join(self.methods)}")
+        if replace(self, seeds=base.seeds, steps=base.steps, methods=base.methods) != base:
+            parts.append("(and other budget changes made in Python)")
+        return " ".join(parts)
 
     def __post_init__(self) -> None:
         unknown = [m for m in self.methods if m not in METHODS]
