@@ -6,7 +6,11 @@ arguments, like the other subcommands.
 from __future__ import annotations
 
 import argparse
+import json
+import shlex
+import sys
 import time
+from pathlib import Path
 
 from . import experiments
 
@@ -78,42 +82,172 @@ def _print_accepting(result: dict) -> None:
               f"{v['minimally_violating']}/{v['episodes']}")
 
 
+def _print_ablation(result: dict) -> None:
+    for k, v in result["summary"].items():
+        print(f"{v['label']:<34} final success {v['final_mean']:.2f} ± {v['final_std']:.2f}")
+    for x in result["answers"]:
+        print(f"{x['question']}: {x['verdict']}")
+
+
 PRINTERS = {"learning-curves": _print_learning, "feasibility": _print_feasibility,
-            "efficiency": _print_efficiency, "accepting-sets": _print_accepting}
+            "efficiency": _print_efficiency, "accepting-sets": _print_accepting, "ablation": _print_ablation}
 
 
-def _run_one(name: str, args: argparse.Namespace, budget) -> dict:
+def _command() -> str:
+    return "mvltl " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+
+
+def _schedule(names, args: argparse.Namespace, budget):
+    """What ``names`` will train (``experiments.schedule``; makes and caches the plans)."""
+    from .experiments.scenarios import scenarios_for
+    from .experiments.schedule import make_schedule
+
+    root, protocol = Path(args.out), _protocol(args)
+    scen = scenarios_for(budget.world)
+    return make_schedule([(n, experiments.RUNS_FOR[n](budget, scen, protocol, root)) for n in names], root)
+
+
+def _eval_episodes(name: str, budget, sched) -> int:
+    """Monitored chain episodes an experiment evaluates (not training: not in the ETA)."""
+    runs = sched.own(name)          # a shared run's curve.json is cached by its first section
+    if name in ("learning-curves", "ablation"):
+        return len(runs) * budget.points * budget.episodes
+    if name == "feasibility":
+        return len(budget.feasibility) * budget.feasibility_episodes
+    if name == "accepting-sets":
+        return 2 * budget.random_episodes
+    return 0
+
+
+def _dry_run(names, args: argparse.Namespace, budget) -> int:
+    """Print the runs, the total steps and the estimated wall time; train nothing."""
+    from .experiments.rate import hms, load_rate
+
+    sched = _schedule(names, args, budget)
+    rate = load_rate(args.out, args.rate)
+    print(f"Dry run of `{_command()}` (budget {budget.name}, protocol {_protocol(args).tag}, --out {args.out}): "
+          f"nothing is trained.\n")
+    print("\n".join(sched.table()))
+    print("\n| section | runs | policies | steps | done (cache) | to train | chain episodes to evaluate |")
+    print("|---|---|---|---|---|---|---|")
+    for name in names:
+        own = sched.own(name)
+        print(f"| {name} | {len(own)} | {sum(len(e.jobs) for e in own)} | {sched.total(name):,} | "
+              f"{sched.done(name):,} | {sched.total(name) - sched.done(name):,} | {_eval_episodes(name, budget, sched):,} |")
+    total, done = sched.total(), sched.done()
+    print(f"\ntotal: {total:,} environment steps; {done:,} done (cached or checkpointed); {total - done:,} to train")
+    if rate.steps_per_s > 0:
+        print(f"estimated training wall time: {hms((total - done) / rate.steps_per_s)} at {rate.steps_per_s:,.1f} "
+              f"steps/s ({rate.source}); evaluation of the chained policies comes on top")
+    else:
+        print(f"no estimate: no measured rate ({rate.source}); pass --rate STEPS_PER_S")
+    return 0
+
+
+def _run_one(name: str, args: argparse.Namespace, budget, overall=None) -> dict:
     protocol = _protocol(args)
-    print(f"== experiment {name} (budget {budget.name}, protocol {protocol.tag})", flush=True)
+    say = overall.write if overall is not None else print
+    say(f"== experiment {name} (budget {budget.name}, protocol {protocol.tag})")
+    if overall is not None:
+        overall.section(name)
     t0 = time.monotonic()
     result = experiments.EXPERIMENTS[name](budget, root=args.out, results_md=None if args.no_report else args.results_md,
                                            figures=args.figures, workers=args.workers, progress=not args.quiet,
                                            protocol=protocol)
     PRINTERS[name](result)
-    print(f"== {name}: {time.monotonic() - t0:.0f} s", flush=True)
+    say(f"== {name}: {time.monotonic() - t0:.0f} s")
     return result
 
 
+def _start(names, args: argparse.Namespace, budget):
+    """The overall bar of a command (``experiments.progress``), after printing its total."""
+    from .experiments.progress import Overall
+
+    sched = _schedule(names, args, budget)
+    total, done = sched.total(), sched.done()
+    print(f"== {total:,} environment steps in all ({done:,} done before: cache, checkpoints; "
+          f"{total - done:,} to train); `--dry-run` lists the runs", flush=True)
+    return Overall(sched, show=not args.quiet)
+
+
+def _finish(overall, args: argparse.Namespace) -> None:
+    from .experiments.rate import hms, save_rate
+
+    rate = overall.rate
+    print(f"== trained {overall.trained:,} environment steps in {hms(overall.train_wall_s)} of training"
+          + (f" ({rate:,.1f} steps/s)" if rate else "") + f"; wall time {hms(overall.wall_s)}", flush=True)
+    save_rate(args.out, overall.trained, overall.train_wall_s, _command())
+
+
 def _cmd_learning(args: argparse.Namespace) -> int:
-    _run_one(args.experiment, args, _budget(args))
+    budget = _budget(args)
+    if args.dry_run:
+        return _dry_run([args.experiment], args, budget)
+    with _start([args.experiment], args, budget) as overall:
+        _run_one(args.experiment, args, budget, overall)
+    _finish(overall, args)
     if not args.no_report:
         print(f"report: {args.results_md}")
     return 0
 
 
 def _cmd_all(args: argparse.Namespace) -> int:
+    from .experiments.rate import hms
+    from .experiments.report import machine_line, replace_section
+
     budget = _budget(args)
+    names = list(experiments.EXPERIMENTS)
+    if args.dry_run:
+        return _dry_run(names, args, budget)
     t0 = time.monotonic()
-    for name in experiments.EXPERIMENTS:
-        _run_one(name, args, budget)
+    sections = []
+    with _start(names, args, budget) as overall:
+        for name in names:
+            before = overall.poll()
+            result = _run_one(name, args, budget, overall)
+            sections.append(dict(section=name, wall_s=result["timing"]["wall_s"], steps=result["timing"]["steps"],
+                                 trained_steps=overall.poll() - before))
+    _finish(overall, args)
     print(f"== experiment infeasibility (budget {budget.name})", flush=True)
     out, figure = f"{args.out}/infeasibility", f"{args.figures}/infeasibility.png"
+    t1 = time.monotonic()
     result = experiments.infeasibility(trials=budget.infeasibility_trials, out_dir=out, progress=not args.quiet,
                                        results_md=None if args.no_report else args.results_md,
                                        figure=None if args.no_report else figure)
+    sections.append(dict(section="infeasibility", wall_s=round(time.monotonic() - t1, 1), steps=0, trained_steps=0))
     code = _infeasibility_verdict(result, out, None if args.no_report else (args.results_md, figure))
-    print(f"all experiments: {time.monotonic() - t0:.0f} s" + ("" if args.no_report else f"; report: {args.results_md}"))
+    wall = time.monotonic() - t0
+    record = dict(command=_command(), budget=budget.name, protocol=_protocol(args).tag, sections=sections,
+                  wall_s=round(wall, 1), steps=overall.total, trained_steps=overall.trained,
+                  train_wall_s=round(overall.train_wall_s, 1), steps_per_s=overall.rate,
+                  date=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))
+    from .atomic import atomic_write_text
+
+    atomic_write_text(Path(args.out) / "all.json", json.dumps(record, indent=1) + "\n")
+    for s in sections:
+        print(f"   {s['section']:<16} {hms(s['wall_s']):>14}  {s['trained_steps']:>12,} steps trained")
+    print(f"all experiments: {hms(wall)} ({wall:.0f} s)" + ("" if args.no_report else f"; report: {args.results_md}"))
+    if not args.no_report:
+        experiments.write_claims(args.results_md, args.out, _command(), infeasibility_dir=out, protocol=_protocol(args))
+        rows = [f"| {s['section']} | {hms(s['wall_s'])} | {s['steps']:,} | {s['trained_steps']:,} |" for s in sections]
+        replace_section(args.results_md, "Run of `mvltl experiment all`", "\n".join([
+            f"`{record['command']}`. " + machine_line(), "",
+            f"Wall time in all: **{hms(wall)}** ({wall:,.0f} s, measured); {overall.total:,} environment steps, "
+            f"{overall.trained:,} of them trained by this command in {hms(overall.train_wall_s)} of training"
+            + (f" ({overall.rate:,.1f} steps/s, all workers)" if overall.rate else "") + f" (records: "
+            f"`{Path(args.out) / 'all.json'}`).", "",
+            "| section | wall time | environment steps | trained by this command |", "|---|---|---|---|", *rows]),
+            first=True)
     return code
+
+
+def _cmd_claims(args: argparse.Namespace) -> int:
+    cs = experiments.write_claims(args.results_md, args.out, _command(),
+                                  infeasibility_dir=args.infeasibility_out or f"{args.out}/infeasibility")
+    for c in cs:
+        print(f"{c['verdict']:<14} {c['claim']}")
+    print(f"report: {args.results_md}")
+    return 0
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -127,6 +261,11 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--figures", default="docs/figures", help="folder of the PNG figures (default docs/figures)")
     p.add_argument("--no-report", action="store_true", help="do not touch the report")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument("--dry-run", action="store_true",
+                   help="train nothing: print the runs (section, scenario, method, seed, policies, steps), the total "
+                        "environment steps (done / to train) and the estimated training wall time")
+    p.add_argument("--rate", type=float, help="training rate for the --dry-run estimate, steps/s (default: the rate "
+                                              "the last command measured under --out, else the built-in one)")
     g = p.add_argument_group("protocol (the same for every method; docs/experiments.md)")
     g.add_argument("--protocol", choices=list(experiments.PROTOCOLS), default="paper",
                    help="paper: the paper's segments, no lookahead, nominal n-bar (default); pieces: segments cut "
@@ -180,14 +319,29 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "feasibility": "sealing walls removed: plan violation 0 and the chained policy satisfies the task exactly",
         "efficiency": "Fig. 6b: wall time per reach-avoid segment to 90 %% success, D-RRT* vs D-NED",
         "accepting-sets": "the accepting-sets reward (Hasanbeig et al.) is flat on phi1,fin with g2 sealed; ours is not",
+        "ablation": "issue 14's ablation on car phi1,fin: tube vs NED with and without splitting, n-bar nominal vs "
+                    "step limit, lookahead 0 vs 2, at equal total steps (the protocol options are not used: the "
+                    "variants are protocols)",
     }
     for name, text in helps.items():
         p = sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".")
         _common(p)
         p.set_defaults(func=_cmd_learning)
     al = sub.add_parser("all", help="every experiment in turn (infeasibility last), regenerating docs/results.md",
-                        description="Run learning-curves, feasibility, efficiency, accepting-sets and infeasibility "
-                                    "with one budget; training runs are shared and cached under --out.")
+                        description="Run learning-curves, ablation, feasibility, efficiency, accepting-sets and "
+                                    "infeasibility with one budget, then the claims' verdicts; training runs are "
+                                    "shared and cached under --out, and an interrupted run resumes from them. Prints "
+                                    "the total environment steps first, shows one overall progress bar (steps "
+                                    "done / total, ETA) and the measured wall time per section and in all "
+                                    "(<out>/all.json and docs/results.md). --dry-run only plans and estimates.")
     _common(al)
     al.set_defaults(func=_cmd_all)
+    cl = sub.add_parser("claims", help="rewrite the claims' verdicts section of docs/results.md from the records",
+                        description="Judge every claim of the paper's Sec. V from the experiments' records under "
+                                    "--out (results_*.json, infeasibility/results.json): holds / does not hold / "
+                                    "not run, with the rule and the numbers. Trains nothing.")
+    cl.add_argument("--out", default="out/experiments", help="records of the experiments (default out/experiments)")
+    cl.add_argument("--infeasibility-out", help="records of the infeasibility study (default <out>/infeasibility)")
+    cl.add_argument("--results-md", default="docs/results.md", help="report file (default docs/results.md)")
+    cl.set_defaults(func=_cmd_claims)
     return ex

@@ -19,6 +19,7 @@ pytest.importorskip("pybullet")
 
 from mvltl import experiments  # noqa: E402
 from mvltl.experiments import report  # noqa: E402
+from mvltl.experiments.ablation import SECTION as ABLATION  # noqa: E402
 from mvltl.experiments.scenarios import PHI1_FIN, Scenario  # noqa: E402
 
 RING = [  # walls around g2 (the sealed variant)
@@ -49,7 +50,7 @@ def ran(tmp_path_factory):
     (d / "open.json").write_text(json.dumps(_world([])))
     scen = Scenario("car_tiny_fin", "car, tiny φ1,fin", "car", str(d / "sealed.json"), str(d / "open.json"), PHI1_FIN)
     budget = experiments.budget("tiny", learning=(scen.name,), feasibility=(scen.name,), efficiency=(scen.name,),
-                                accepting=scen.name)
+                                accepting=scen.name, ablation=scen.name)
     kw = dict(root=d / "runs", results_md=d / "results.md", figures=d / "figures", workers=2, progress=False,
               scenarios={scen.name: scen})
     out = {"dir": d, "budget": budget}
@@ -59,6 +60,8 @@ def ran(tmp_path_factory):
     out["feasibility"] = experiments.feasibility(budget, **kw)
     out["efficiency"] = experiments.efficiency(budget, **kw)
     out["accepting"] = experiments.accepting_sets(budget, **kw)
+    out["ablation"] = experiments.ablation(budget, **kw)
+    out["scenarios"] = {scen.name: scen}
     return out
 
 
@@ -81,7 +84,8 @@ def test_learning_curves_compare_methods_at_equal_steps(ran):
 def test_snapshots_are_kept_at_every_point(ran):
     b = ran["budget"]
     every = b.steps // b.points
-    job = next((ran["dir"] / "runs" / "car_tiny_fin" / "sealed" / "d_rrtstar").glob("*/*/segment_00*"))
+    run = ran["dir"] / "runs" / "car_tiny_fin" / "sealed" / "d_rrtstar" / experiments.Protocol().tag / f"steps{b.steps}_seed0"
+    job = next(run.glob("segment_00*"))     # (the ablation's variants are other folders)
     snaps = sorted(int(p.stem.split("_")[1]) for p in (job / "snapshots").glob("model_*.zip"))
     # one per evaluation point, from the first on; fewer only when the policy stopped early
     assert snaps and snaps == [every * k for k in range(1, len(snaps) + 1)] and snaps[-1] <= b.steps
@@ -114,8 +118,10 @@ def test_accepting_sets_reward_is_flat_when_sealed(ran):
 def test_report_has_every_section_once(ran):
     text = (ran["dir"] / "results.md").read_text()
     for section in ("Learning curves (Fig. 4, 5)", "Feasibility generalisation", "Training efficiency (Fig. 6b)",
-                    "Baseline: visiting accepting sets (Hasanbeig et al.)"):
+                    "Baseline: visiting accepting sets (Hasanbeig et al.)", ABLATION):
         assert text.count(f"## {section}\n") == 1, section
+    # every section states its measured wall time
+    assert text.count("Wall time: ") == 5
     for link in [l for l in text.splitlines() if l.startswith("![")]:
         target = link[link.index("(") + 1:-1]
         assert (ran["dir"] / target).exists(), target
@@ -157,9 +163,147 @@ def test_budget_rejects_unknown_names():
         experiments.budget("huge")
 
 
-@pytest.mark.parametrize("name", ["infeasibility", "learning-curves", "feasibility", "efficiency", "accepting-sets", "all"])
+@pytest.mark.parametrize("name", ["infeasibility", "learning-curves", "feasibility", "efficiency", "accepting-sets",
+                                  "ablation", "all", "claims"])
 def test_experiment_help(name):
     out = subprocess.run([sys.executable, "-m", "mvltl", "experiment", name, "--help"], capture_output=True,
                          text=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
     assert out.returncode == 0, out.stderr
-    assert "--budget" in out.stdout
+    assert ("--out" if name == "claims" else "--budget") in out.stdout
+
+
+def test_trajectory_figures_of_the_chained_policies(ran):
+    (eps,) = ran["curves"]["trajectories"].values()
+    assert [e["method"] for e in eps][0] == "D-RRT*" and len(eps) == 2      # and the best baseline
+    for e in eps:
+        assert Path(e["figure"]).stat().st_size > 10_000
+        assert e["outcome"] in ("success", "collision", "violation above the plan's minimum")
+    text = (ran["dir"] / "results.md").read_text()
+    assert all(Path(e["figure"]).name in text for e in eps)
+
+
+def test_ablation_compares_variants_at_equal_total_steps(ran):
+    a = ran["ablation"]
+    s = a["summary"]
+    assert set(s) == {"tube", "ned", "tube_split", "ned_split", "tube_nbar", "tube_look", "ned_look"}
+    totals = {k: v["policies"] * v["steps_per_policy"] for k, v in s.items()}
+    # equal up to rounding: steps per policy T // pieces, snapshots every (steps // points) steps
+    assert max(totals.values()) - min(totals.values()) <= max(v["policies"] for v in s.values()) * ran["budget"].points, totals
+    assert {x["verdict"] for x in a["answers"]} <= {"better", "worse", "tie"} and len(a["answers"]) == 8
+    assert a["reading"] and Path(a["figure"]).stat().st_size > 10_000
+    # the paper-protocol variants are the learning curves' runs: trained once
+    assert s["tube"]["steps_per_policy"] == ran["budget"].steps
+
+
+def test_schedule_counts_every_step_once_and_finished_runs_as_done(ran):
+    from mvltl.experiments.schedule import make_schedule
+
+    root = ran["dir"] / "runs"
+    sections = [(n, experiments.RUNS_FOR[n](ran["budget"], ran["scenarios"], experiments.Protocol(), root))
+                for n in experiments.EXPERIMENTS]
+    sched = make_schedule(sections, root)
+    shared = [e for e in sched.entries if e.shared_with]
+    assert {e.section for e in shared} >= {"ablation", "efficiency", "accepting-sets"}
+    folders = [e.run.folder(root) for e in sched.own()]
+    assert len(folders) == len(set(folders))
+    assert sched.total() == sum(e.steps for e in sched.own()) > 0
+    # everything has been trained by the fixture: a rerun trains nothing
+    assert sched.done() == sched.total()
+    assert all(e.cached for e in sched.own())
+
+
+def test_claims_have_verdicts_from_the_records(ran, tmp_path):
+    experiments.infeasibility(trials=2, goals=4, out_dir=tmp_path / "inf", iterations=500, time_limit=0.5,
+                              progress=False)
+    md = tmp_path / "r.md"
+    md.write_text("# Results\n\n## Other\n\nx\n")
+    cs = experiments.write_claims(md, ran["dir"] / "runs", "mvltl experiment claims", infeasibility_dir=tmp_path / "inf")
+    assert len(cs) == 7 and all(c["verdict"] in ("holds", "does not hold", "not run") for c in cs)
+    by = {c["experiment"]: c for c in cs}
+    assert by["accepting-sets"]["verdict"] == "holds"        # the sealed world has no exact plan
+    assert by["infeasibility"]["verdict"] == "holds"
+    assert [c["verdict"] for c in cs if c["claim"].startswith("Fig. 5")] == ["not run"]   # no quadrotor here
+    text = md.read_text()
+    assert text.index("## Claims of Sec. V") < text.index("## Other")
+
+
+def test_overall_progress_reads_the_pieces_files(tmp_path):
+    from mvltl.experiments.progress import Overall
+    from mvltl.experiments.schedule import Entry, Schedule
+
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.mkdir()
+    b.mkdir()
+    sched = Schedule(tmp_path, [Entry("s", None, [(str(a), 100), (str(b), 50)], cached=False)])
+    (a / "checkpoint.json").write_text(json.dumps({"steps": 40}))   # kept by an interrupted run
+    (a / "progress.json").write_text(json.dumps({"steps": 45}))     # lost: after its last checkpoint
+    with Overall(sched, show=False, poll_s=0.05) as o:
+        assert o.done_before == 40 and o.total == 150 and o.poll() == 40
+        (a / "progress.json").write_text(json.dumps({"steps": 70}))
+        (b / "result.json").write_text(json.dumps({"status": "ok", "steps": 20}))   # an early stop: done
+        with o.training():
+            pass
+        assert o.done == 120 and o.trained == 80 and o.train_wall_s >= 0
+        (b / "result.json").unlink()          # a resumed piece rewrites its result: never counts back
+        assert o.poll() == 120
+
+
+def test_interrupted_experiment_resumes_from_its_cache(tmp_path):
+    """Kill a tiny learning-curves run mid-training (D-RRT*'s pieces finished, NED's training:
+    one worker trains one group after the other); the rerun takes the finished pieces from
+    their final checkpoints and trains only what was left."""
+    import signal
+    import time
+
+    from mvltl.experiments.curves import runs_for
+    from mvltl.experiments.schedule import job_done, make_schedule
+
+    (tmp_path / "sealed.json").write_text(json.dumps(_world(RING)))
+    scen = Scenario("car_tiny_fin", "car, tiny φ1,fin", "car", str(tmp_path / "sealed.json"),
+                    str(tmp_path / "sealed.json"), PHI1_FIN)
+    budget = experiments.budget("tiny", learning=(scen.name,), methods=("D-RRT*", "NED"), steps=600)
+    root = tmp_path / "runs"
+    script = (f"import json; from mvltl import experiments; from mvltl.experiments.scenarios import Scenario\n"
+              f"scen = Scenario(*json.loads({json.dumps(json.dumps([scen.name, scen.title, 'car', scen.spec, scen.spec, PHI1_FIN]))}))\n"
+              f"b = experiments.budget('tiny', learning=(scen.name,), methods=('D-RRT*', 'NED'), steps=600)\n"
+              f"experiments.learning_curves(b, root={str(root)!r}, results_md=None, figures={str(tmp_path / 'f')!r}, "
+              f"workers=1, progress=False, scenarios={{scen.name: scen}})\n")
+    sched = make_schedule([("learning-curves", runs_for(budget, {scen.name: scen}, experiments.Protocol(), root))], root)
+
+    def finished():
+        return [e for e in sched.own() if all(job_done(d, n) == n for d, n in e.jobs)]
+
+    proc = subprocess.Popen([sys.executable, "-c", script], start_new_session=True,
+                            env=dict(os.environ, OMP_NUM_THREADS="1"))
+    try:
+        deadline = time.monotonic() + 240
+        while time.monotonic() < deadline and proc.poll() is None:
+            if 0 < len(finished()) < len(sched.own()):     # one run's pieces done, the other's training
+                break
+            time.sleep(0.5)
+        assert proc.poll() is None, "the run ended before it could be interrupted"
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)      # the whole group: the spawned workers too
+        proc.wait()
+    done_before = sched.done()
+    assert 0 < done_before < sched.total()
+    assert all(e.run.manifest(root) is None for e in sched.own())
+    (done_run,) = finished()
+    out = experiments.learning_curves(budget, root=root, results_md=None, figures=tmp_path / "f", workers=1,
+                                      progress=False, scenarios={scen.name: scen})
+    # the finished run's pieces were taken from their final checkpoints, not trained again
+    assert all(r.get("resumed_from") for r in done_run.run.manifest(root)["results"])
+    assert out["timing"]["cached_steps"] == done_before
+    assert out["timing"]["trained_steps"] == sched.total() - done_before
+
+
+def test_dry_run_lists_the_runs_and_the_total(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "mvltl", "experiment", "all", "--budget", "tiny", "--dry-run",
+                          "--out", str(tmp_path), "--rate", "100"], capture_output=True, text=True,
+                         env=dict(os.environ, OMP_NUM_THREADS="1"))
+    assert out.returncode == 0, out.stderr
+    assert "| learning-curves | car_phi1_fin | sealed | D-RRT* |" in out.stdout
+    assert "(shared with learning-curves)" in out.stdout
+    assert "estimated training wall time" in out.stdout and "--rate on the command line" in out.stdout
+    assert not list(tmp_path.rglob("train.json"))           # nothing trained
