@@ -214,7 +214,7 @@ def test_schedule_counts_every_step_once_and_finished_runs_as_done(ran):
 
 def test_claims_have_verdicts_from_the_records(ran, tmp_path):
     experiments.infeasibility(trials=2, goals=4, out_dir=tmp_path / "inf", iterations=500, time_limit=0.5,
-                              progress=False)
+                              progress=False, results_md=None, figure=None)
     md = tmp_path / "r.md"
     md.write_text("# Results\n\n## Other\n\nx\n")
     cs = experiments.write_claims(md, ran["dir"] / "runs", "mvltl experiment claims", infeasibility_dir=tmp_path / "inf")
