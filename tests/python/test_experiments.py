@@ -307,3 +307,32 @@ def test_dry_run_lists_the_runs_and_the_total(tmp_path):
     assert "(shared with learning-curves)" in out.stdout
     assert "estimated training wall time" in out.stdout and "--rate on the command line" in out.stdout
     assert not list(tmp_path.rglob("train.json"))           # nothing trained
+
+
+def test_experiment_all_reports_the_wall_time_per_section_and_in_all(tmp_path, monkeypatch, capsys):
+    """The orchestration of `mvltl experiment all` (the experiments replaced by stubs that train
+    nothing): the total first, all.json, the run section and the claims section in results.md."""
+    from mvltl import cli, cli_experiment
+
+    def stub(name):
+        def run(budget, root, results_md, figures, workers, progress, protocol):
+            return dict(timing=dict(wall_s=1.5, steps=0, trained_steps=0, cached_steps=0), summary={}, claims=[],
+                        records=[], answers=[], title="t", strict_plan_found=False, plan_violation=1)
+        return run
+
+    monkeypatch.setattr(experiments, "EXPERIMENTS", {n: stub(n) for n in experiments.EXPERIMENTS})
+    monkeypatch.setattr(experiments, "RUNS_FOR", {n: (lambda *a: []) for n in experiments.EXPERIMENTS})
+    monkeypatch.setattr(cli_experiment, "PRINTERS", {n: (lambda r: None) for n in experiments.EXPERIMENTS})
+    md = tmp_path / "results.md"
+    args = cli.build_parser().parse_args(["experiment", "all", "--budget", "tiny", "--out", str(tmp_path / "out"),
+                                          "--results-md", str(md), "--figures", str(tmp_path / "fig"), "--quiet"])
+    assert args.func(args) == 0
+    out = capsys.readouterr().out
+    assert "environment steps in all" in out.splitlines()[0] and "all experiments: " in out
+    record = json.loads((tmp_path / "out" / "all.json").read_text())
+    assert [s["section"] for s in record["sections"]] == list(experiments.EXPERIMENTS) + ["infeasibility"]
+    assert record["wall_s"] > 0
+    text = md.read_text()
+    assert text.index("## Run of `mvltl experiment all`") < text.index("## Claims of Sec. V") < text.index(
+        "## Infeasibility study")
+    assert "Wall time in all: **" in text
