@@ -431,8 +431,12 @@ Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, co
   return out;
 }
 
-// Above this size the subset construction of minimize_obligation is not tried.
+// Above this size the subset construction of minimize_obligation is not tried: always up to
+// 64 states, up to 256 when the automaton has at most 2048 edges (lily's 128-state safety
+// automaton, 1143 edges, becomes Spot's 75; F g1 & ... & F g8, 6561 edges, is left alone).
 constexpr int kMaxObligationStates = 64;
+constexpr int kMaxObligationStatesSparse = 256;
+constexpr int kMaxObligationEdgesSparse = 2048;
 
 constexpr int kMaxNegationStates = 256;
 constexpr long kMaxNegationEdges = 4096;
@@ -477,7 +481,9 @@ Buchi translate(ltl::Formula f, const TranslateOptions& options) {
     if (options.reduce) tgba = detail::reduce_generalized(tgba);
     Buchi ba = degeneralize(tgba, aps, budget);
     result = options.reduce ? reduce(ba) : remove_useless_states(ba);
-    if (options.reduce && options.minimize_obligations && result.num_states() <= kMaxObligationStates)
+    if (options.reduce && options.minimize_obligations && (result.num_states() <= kMaxObligationStates ||
+                                                                (result.num_states() <= kMaxObligationStatesSparse &&
+                                                                 result.num_edges() <= kMaxObligationEdgesSparse)))
       if (auto w = wdba_candidate(result))
         if (w->num_states() < result.num_states() ||
             (w->num_states() == result.num_states() && w->num_edges() < result.num_edges()))
