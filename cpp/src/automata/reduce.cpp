@@ -170,8 +170,17 @@ Buchi reduce_cosimulation(const Buchi& a, int max_states) {
   for (State p = 0; p < n; ++p) keep[static_cast<std::size_t>(p)] = rep[static_cast<std::size_t>(p)] == p;
   Buchi r(a.aps(), n, rep[static_cast<std::size_t>(a.initial())]);
   r.set_name(a.name());
-  for (const Edge& e : a.edges())  // a class has the edges of all its members
-    r.add_edge(rep[static_cast<std::size_t>(e.src)], rep[static_cast<std::size_t>(e.dst)], e.guard, e.accepting);
+  // A class has the edges of all its members, less the incoming little brothers: an edge into
+  // a class is dropped when another one into it, with at least its letters and marks, comes
+  // from a class that strictly cosimulates its source (docs/translator.md, section 4).
+  detail::MarkedEdges into(N);
+  for (const Edge& e : a.edges())
+    into[static_cast<std::size_t>(rep[static_cast<std::size_t>(e.dst)])].push_back(
+        {rep[static_cast<std::size_t>(e.src)], e.guard, e.accepting ? detail::Marks{1} : 0});
+  for (std::size_t p = 0; p < N; ++p)
+    for (std::size_t k = 0; k < into[p].size(); ++k)
+      if (!detail::little_brother(into[p], k, cosim))
+        r.add_edge(into[p][k].dst, static_cast<State>(p), into[p][k].guard, into[p][k].marks != 0);
   return remove_useless_states(restrict_to(r, keep));
 }
 

@@ -43,13 +43,19 @@ std::vector<int> simulation_classes(const std::vector<std::vector<char>>& sim) {
 bool little_brother(const std::vector<MarkedEdge>& out, std::size_t e, const std::vector<std::vector<char>>& sim) {
   const MarkedEdge& x = out[e];
   const auto d = static_cast<std::size_t>(x.dst);
+  // The letters of x that siblings offer, with at least x's marks, toward states strictly
+  // simulating x's target: x is not needed when they are all of x's letters.
+  Guard cover;
   for (std::size_t o = 0; o < out.size(); ++o) {
     if (o == e) continue;
     const MarkedEdge& y = out[o];
     const auto od = static_cast<std::size_t>(y.dst);
-    if (sim[d][od] && !sim[od][d] && (x.marks & ~y.marks) == 0 && x.guard.implies(y.guard)) return true;
+    if (sim[d][od] && !sim[od][d] && (x.marks & ~y.marks) == 0) {
+      if (x.guard.implies(y.guard)) return true;
+      cover = cover | y.guard;
+    }
   }
-  return false;
+  return !cover.is_false() && x.guard.implies(cover);
 }
 
 }  // namespace mvltl::automata::detail

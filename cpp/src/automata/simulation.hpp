@@ -37,8 +37,10 @@ std::vector<std::vector<char>> direct_simulation(const MarkedEdges& edges,
 /// The representative of each state's class of mutual simulation: its smallest member.
 std::vector<int> simulation_classes(const std::vector<std::vector<char>>& sim);
 
-/// Is edge `e` of `out` a "little brother": a sibling offers all its letters, with at least its
-/// marks, to a state strictly simulating its target? Then e can be dropped.
+/// Is edge `e` of `out` a "little brother": siblings offer all its letters (together, letter by
+/// letter), each with at least its marks, to states strictly simulating its target? Then e can
+/// be dropped: a run taking it on a letter can take such a sibling instead, and since each
+/// replacement moves to a strictly greater state, dropping all of them at once is sound.
 bool little_brother(const std::vector<MarkedEdge>& out, std::size_t e, const std::vector<std::vector<char>>& sim);
 
 }  // namespace mvltl::automata::detail

@@ -258,6 +258,35 @@ TEST_CASE("translate: random formulas x random lassos agree with the evaluator",
   CHECK(accepted < cases * 4 / 5);
 }
 
+// The iterated simulation and cosimulation of the generalised automaton (with little brothers
+// in both directions) and the cosimulation of the Büchi automaton (session 8, issue 15) are
+// checked here on formulas that reach them: recurrence and persistence formulas (GF, FG, U/R
+// under G), with the WDBA off so that it cannot hide a wrong tableau-side automaton, and 16
+// words per formula (the other property tests take 6 to 8).
+TEST_CASE("translate: iterated (co)simulation of the generalised automaton keeps the language", "[automata][translate][property]") {
+  const unsigned seed = 8088u;
+  std::mt19937 rng(seed);
+  TranslateOptions no_wdba;
+  no_wdba.minimize_obligations = false;
+  int shrank = 0;
+  for (int i = 0; i < 1500; ++i) {
+    Formula f = random_formula(rng, 3 + static_cast<int>(rng() % 10));
+    switch (rng() % 4) {
+      case 0: f = ltl::mk_unary(Op::G, ltl::mk_unary(Op::F, f)); break;
+      case 1: f = ltl::mk_unary(Op::F, ltl::mk_unary(Op::G, f)); break;
+      case 2: f = ltl::mk_unary(Op::G, f); break;
+      default: break;
+    }
+    const std::string tag = "seed " + std::to_string(seed) + " case " + std::to_string(i);
+    const Buchi a = automata::translate(f, no_wdba);
+    if (!agrees(a, f, rng, 16, tag)) FAIL(tag << ": the automaton disagrees with the evaluator");
+    TranslateOptions unreduced;
+    unreduced.reduce = false;
+    if (a.num_states() < automata::translate(f, unreduced).num_states()) ++shrank;
+  }
+  CHECK(shrank > 50);
+}
+
 TEST_CASE("translate: state-based variant agrees with the evaluator", "[automata][translate][property]") {
   const unsigned seed = 4242u;
   std::mt19937 rng(seed);
@@ -304,7 +333,7 @@ TEST_CASE("reductions preserve acceptance and are idempotent in size", "[automat
   TranslateOptions raw;
   raw.reduce = false;
   struct Stat { int shrank = 0; int not_idempotent = 0; };
-  Stat reduce_stat, sim_stat, bisim_stat, sb_stat;
+  Stat reduce_stat, sim_stat, bisim_stat, sb_stat, cosim_stat;
   for (int i = 0; i < 1500; ++i) {
     Formula f = random_formula(rng, 2 + static_cast<int>(rng() % 11));
     const Buchi a = automata::translate(f, raw);
@@ -313,11 +342,13 @@ TEST_CASE("reductions preserve acceptance and are idempotent in size", "[automat
     const Buchi red = automata::reduce(a);
     const Buchi sim = automata::reduce_direct_simulation(a);
     const Buchi bis = automata::merge_bisimilar_states(a);
+    const Buchi cos = automata::reduce_cosimulation(a);
     const Buchi sb = automata::to_state_based(a);
     std::vector<Variant> variants = {
         {"reduce", red, automata::reduce(red), &reduce_stat},
         {"reduce_direct_simulation", sim, automata::reduce_direct_simulation(sim), &sim_stat},
         {"merge_bisimilar_states", bis, automata::merge_bisimilar_states(bis), &bisim_stat},
+        {"reduce_cosimulation", cos, automata::reduce_cosimulation(cos), &cosim_stat},
         {"to_state_based", sb, automata::to_state_based(sb), &sb_stat},
         {"remove_useless_states", automata::remove_useless_states(a), automata::remove_useless_states(automata::remove_useless_states(a)), nullptr},
         {"drop_dominated_edges", automata::drop_dominated_edges(a), automata::drop_dominated_edges(automata::drop_dominated_edges(a)), nullptr},
@@ -332,7 +363,7 @@ TEST_CASE("reductions preserve acceptance and are idempotent in size", "[automat
       // into a little brother of the merged sibling, or make two states mutually simulating,
       // which only the next round sees (see the hand-built case below). A second round must
       // not grow the automaton; every other reduction must leave its own output unchanged.
-      const bool one_round = std::string(v.name) == "reduce_direct_simulation";
+      const bool one_round = std::string(v.name) == "reduce_direct_simulation" || std::string(v.name) == "reduce_cosimulation";
       const bool same = v.again.num_states() == v.b.num_states() && v.again.num_edges() == v.b.num_edges();
       if (!same) {
         if (v.stat) ++v.stat->not_idempotent;
@@ -351,6 +382,7 @@ TEST_CASE("reductions preserve acceptance and are idempotent in size", "[automat
   }
   CHECK(reduce_stat.shrank > 50);
   CHECK(sim_stat.shrank > 10);
+  CHECK(cosim_stat.shrank > 10);
   CHECK(reduce_stat.not_idempotent == 0);
   if (sim_stat.not_idempotent > 0) WARN(sim_stat.not_idempotent << " automata shrank in a second round of direct simulation");
 }
@@ -398,10 +430,11 @@ TEST_CASE("reductions on hand-built automata", "[automata][reduce]") {
     REQUIRE(r.num_edges() == 2);
     for (const auto& e : r.edges()) CHECK(e.guard == (e.accepting ? a : na));
   }
-  SECTION("a second round of direct simulation may prune more edges") {
-    // 0 -true-> 0, 0 -a-> 1, 0 -!a-> 2, 1 and 2 accepting true loops. Round 1 merges 1 and 2,
-    // which joins 0's two edges into 0 -true-> 1; only round 2 sees 0 -true-> 0 as its little
-    // brother (1 strictly simulates 0).
+  SECTION("siblings together make a little brother") {
+    // 0 -true-> 0, 0 -a-> 1, 0 -!a-> 2, 1 and 2 accepting true loops. 1 and 2 both strictly
+    // simulate 0, and together 0 -a-> 1 and 0 -!a-> 2 offer every letter of 0 -true-> 0, so
+    // one round drops that loop (with single-sibling little brothers only, it took a second
+    // round, after 1 and 2 were merged and 0's two edges joined into 0 -true-> 1).
     Buchi x({"a"}, 3, 0);
     x.add_edge(0, 0, t, false);
     x.add_edge(0, 1, a, false);
@@ -409,12 +442,26 @@ TEST_CASE("reductions on hand-built automata", "[automata][reduce]") {
     x.add_edge(1, 1, t, true);
     x.add_edge(2, 2, t, true);
     const Buchi once = automata::reduce_direct_simulation(x);
-    const Buchi twice = automata::reduce_direct_simulation(once);
     CHECK(once.num_states() == 2);
-    CHECK(twice.num_states() == 2);
-    CHECK(once.num_edges() == 3);
-    CHECK(twice.num_edges() == 2);
+    CHECK(once.num_edges() == 2);
+    for (const auto& e : once.edges()) CHECK((e.src != e.dst || e.accepting));  // no non-accepting loop on 0
     CHECK(automata::reduce(x).num_edges() == 2);
+  }
+  SECTION("cosimulation drops an incoming little brother") {
+    // 0 -a-> 1 and 0 -a-> 2, 1 -a-> 3 (not accepting) and 2 -a-> 3 (accepting), 3 an accepting
+    // a-loop. 2 strictly cosimulates 1 (same pasts; 1's single incoming edge is matched by
+    // 2's), so 1 -a-> 3 is covered, at least as accepting, by 2 -a-> 3, and is dropped: 1
+    // becomes useless and goes.
+    Buchi x({"a"}, 4, 0);
+    x.add_edge(0, 1, a, false);
+    x.add_edge(0, 2, a, true);
+    x.add_edge(1, 3, a, false);
+    x.add_edge(2, 3, a, true);
+    x.add_edge(3, 3, a, true);
+    const Buchi r = automata::reduce_cosimulation(x);
+    CHECK(r.num_states() == 3);
+    CHECK(r.num_edges() == 3);
+    CHECK(automata::accepts_lasso(r, {}, {automata::Letter{1}}));  // a^w
   }
   SECTION("to_state_based splits by the entering edge") {
     Buchi x({"a"}, 1, 0);

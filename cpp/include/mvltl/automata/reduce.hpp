@@ -24,7 +24,10 @@ Buchi reduce_direct_simulation(const Buchi& a, int max_states = 512);
 /// Cosimulation (reverse simulation) quotient: q cosimulates p when q is initial if p is, and
 /// every edge r -a-> p is matched by an edge r' -a-> q, at least as accepting, from a state r'
 /// cosimulating r (Somenzi & Bloem 2000; Spot's `reduce_cosimulation`). States with the same
-/// pasts in this sense are merged, keeping the edges of all of them. Skipped above `max_states`.
+/// pasts in this sense are merged, keeping the edges of all of them, except the incoming "little
+/// brothers": an edge into a class is dropped when the other edges into it that come, with at
+/// least its marks, from classes strictly cosimulating its source offer all its letters.
+/// Skipped above `max_states`.
 Buchi reduce_cosimulation(const Buchi& a, int max_states = 512);
 
 /// Drops from a non-accepting edge the letters that an accepting edge to the same
