@@ -464,6 +464,103 @@ bool exact_wdba(const Buchi& w, Formula f, Formula init, const TranslateOptions&
   }
 }
 
+// GF(g) for a syntactic guarantee F g (Spot's gf-guarantee): the minimal WDBA W of F g is
+// deterministic and terminal: it reaches its universal states T exactly when the word read so
+// far is a good prefix of F g (every extension satisfies F g). Every edge into T is made
+// accepting and redirected, letter by letter, to the state the initial state reaches on that
+// letter (or to the initial state itself when that one is in T): the next segment starts at
+// the letter that ended this one. T is dropped. An accepting run then cuts the word at
+// strictly increasing positions r1 < r2 < ..., each segment a good prefix of F g read from
+// its start, so F g holds at infinitely many positions: GF g. Conversely, every residual of F g
+// contains F g (a prefix cannot undo an F), so from any state W's run on a word satisfying GF g
+// reaches T again and again. So every state accepts exactly GF g, and the initial state can be
+// any of them: the one with the fewest reachable states is taken. Needs the APs of F g to be
+// those of the formula (the letters are the same bits then); std::nullopt otherwise, when W is
+// not found within its limits, or when W does not have that shape.
+std::optional<Buchi> gf_guarantee(Formula init, const std::vector<std::string>& aps, const TranslateOptions& options) {
+  if (init->op != Op::G || init->kids[0]->op != Op::F || !init->kids[0]->guarantee) return std::nullopt;
+  const Formula fg = init->kids[0];
+  if (ltl::atomic_propositions(fg) != aps) return std::nullopt;
+  TranslateOptions inner = options;
+  inner.state_based = false;
+  const auto w = wdba_candidate(translate(fg, inner));
+  if (!w) return std::nullopt;
+  // T: the states whose edges all accept and stay in T, covering every letter.
+  const int n = w->num_states();
+  std::vector<bool> in_t(static_cast<std::size_t>(n), true);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (State q = 0; q < n; ++q) {
+      if (!in_t[static_cast<std::size_t>(q)]) continue;
+      Guard cover;
+      bool ok = true;
+      for (int e : w->out(q)) {
+        const Edge& ed = w->edges()[static_cast<std::size_t>(e)];
+        if (!ed.accepting || !in_t[static_cast<std::size_t>(ed.dst)]) ok = false;
+        cover = cover | ed.guard;
+      }
+      if (!ok || !Guard::truth().implies(cover)) {
+        in_t[static_cast<std::size_t>(q)] = false;
+        changed = true;
+      }
+    }
+  }
+  const State w0 = w->initial();
+  if (in_t[static_cast<std::size_t>(w0)]) return std::nullopt;  // F g is true
+  for (const Edge& e : w->edges())
+    if (!in_t[static_cast<std::size_t>(e.src)] && e.accepting) return std::nullopt;  // not terminal
+  std::vector<int> id(static_cast<std::size_t>(n), -1);
+  int m = 0;
+  for (State q = 0; q < n; ++q)
+    if (!in_t[static_cast<std::size_t>(q)]) id[static_cast<std::size_t>(q)] = m++;
+  Buchi b(aps, m, id[static_cast<std::size_t>(w0)]);
+  for (const Edge& e : w->edges()) {
+    if (in_t[static_cast<std::size_t>(e.src)]) continue;
+    const int src = id[static_cast<std::size_t>(e.src)];
+    if (!in_t[static_cast<std::size_t>(e.dst)]) {
+      b.add_edge(src, id[static_cast<std::size_t>(e.dst)], e.guard, false);
+      continue;
+    }
+    Guard rest = e.guard;
+    for (int k : w->out(w0)) {  // W is deterministic: w0's guards are disjoint
+      const Edge& first = w->edges()[static_cast<std::size_t>(k)];
+      const Guard piece = rest & first.guard;
+      if (piece.is_false()) continue;
+      b.add_edge(src, in_t[static_cast<std::size_t>(first.dst)] ? id[static_cast<std::size_t>(w0)] : id[static_cast<std::size_t>(first.dst)], piece, true);
+      rest = rest & !first.guard;
+    }
+    if (!rest.is_false()) b.add_edge(src, id[static_cast<std::size_t>(w0)], rest, true);  // W incomplete at w0
+  }
+  // The initial state with the fewest reachable states (the first such, for determinism).
+  State best = b.initial();
+  int best_count = m + 1;
+  for (State q = 0; q < m; ++q) {
+    std::vector<bool> seen(static_cast<std::size_t>(m), false);
+    std::vector<State> stack{q};
+    seen[static_cast<std::size_t>(q)] = true;
+    int count = 0;
+    while (!stack.empty()) {
+      const State s = stack.back();
+      stack.pop_back();
+      ++count;
+      for (int e : b.out(s)) {
+        const State d = b.edges()[static_cast<std::size_t>(e)].dst;
+        if (!seen[static_cast<std::size_t>(d)]) {
+          seen[static_cast<std::size_t>(d)] = true;
+          stack.push_back(d);
+        }
+      }
+    }
+    if (count < best_count) {
+      best_count = count;
+      best = q;
+    }
+  }
+  Buchi r(aps, m, best);
+  for (const Edge& e : b.edges()) r.add_edge(e.src, e.dst, e.guard, e.accepting);
+  return reduce(r);
+}
+
 }  // namespace
 
 Buchi translate(ltl::Formula f, const TranslateOptions& options) {
@@ -488,6 +585,11 @@ Buchi translate(ltl::Formula f, const TranslateOptions& options) {
         if (w->num_states() < result.num_states() ||
             (w->num_states() == result.num_states() && w->num_edges() < result.num_edges()))
           if (exact_wdba(*w, f, init, options)) result = std::move(*w);
+    if (options.reduce && options.minimize_obligations && result.num_states() > 1)
+      if (auto b = gf_guarantee(init, aps, options))
+        if (b->num_states() < result.num_states() ||
+            (b->num_states() == result.num_states() && b->num_edges() < result.num_edges()))
+          result = std::move(*b);
   }
   if (options.state_based) {
     result = to_state_based(result);

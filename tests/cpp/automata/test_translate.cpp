@@ -287,6 +287,43 @@ TEST_CASE("translate: iterated (co)simulation of the generalised automaton keeps
   CHECK(shrank > 50);
 }
 
+namespace {
+// A random syntactic guarantee over kAps: literals, &, |, X, F, U, M (U and M with guarantee sides).
+Formula random_guarantee(std::mt19937& rng, int size) {
+  if (size <= 1) {
+    Formula p = ltl::mk_ap(kAps[rng() % kAps.size()]);
+    return rng() % 2 ? p : ltl::mk_not(p);
+  }
+  const int left = 1 + static_cast<int>(rng() % static_cast<unsigned>(size - 1 > 0 ? size - 1 : 1));
+  switch (rng() % 7) {
+    case 0: return ltl::mk_unary(Op::X, random_guarantee(rng, size - 1));
+    case 1: return ltl::mk_unary(Op::F, random_guarantee(rng, size - 1));
+    case 2: return ltl::mk_and(random_guarantee(rng, left), random_guarantee(rng, size - left));
+    case 3: return ltl::mk_or(random_guarantee(rng, left), random_guarantee(rng, size - left));
+    case 4: return ltl::mk_binary(Op::U, random_guarantee(rng, left), random_guarantee(rng, size - left));
+    case 5: return ltl::mk_binary(Op::M, random_guarantee(rng, left), random_guarantee(rng, size - left));
+    default: return ltl::mk_unary(Op::X, ltl::mk_unary(Op::X, random_guarantee(rng, size - 1)));
+  }
+}
+}  // namespace
+
+// GF(guarantee) through the redirected minimal WDBA of F(guarantee) (session 8, Spot's
+// gf-guarantee): random guarantees, with X-chains, against the evaluator.
+TEST_CASE("translate: GF(guarantee) agrees with the evaluator", "[automata][translate][property]") {
+  const unsigned seed = 7117u;
+  std::mt19937 rng(seed);
+  for (int i = 0; i < 1500; ++i) {
+    const Formula g = random_guarantee(rng, 2 + static_cast<int>(rng() % 8));
+    const Formula f = ltl::mk_unary(Op::G, ltl::mk_unary(Op::F, g));
+    const std::string tag = "seed " + std::to_string(seed) + " case " + std::to_string(i);
+    if (!agrees(automata::translate(f), f, rng, 16, tag)) FAIL(tag << ": the automaton disagrees with the evaluator");
+  }
+  // genltl's gf-equiv-xn (Spot 2.13: 2, 4, 7 states); deterministic.
+  CHECK(automata::translate("GF(a <-> Xa)").num_states() == 2);
+  CHECK(automata::translate("GF(a <-> XXa)").num_states() <= 6);
+  CHECK(automata::translate("GF(a <-> XXXa)").num_states() <= 14);
+}
+
 TEST_CASE("translate: state-based variant agrees with the evaluator", "[automata][translate][property]") {
   const unsigned seed = 4242u;
   std::mt19937 rng(seed);
