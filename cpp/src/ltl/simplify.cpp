@@ -261,10 +261,32 @@ bool hoists_x(Formula a, Formula b) {
 }
 Formula strip_x(Formula f) { return f->op == Op::X ? lhs(f) : f; }
 
+// b without its disjunct (conj: conjunct) G a (F a), or nullptr when b has none; `whole` is set
+// when b is G a (F a) itself. For a U (b | G a) = a W b and its duals (Spot's rules).
+Formula without_kid(Formula b, Op op, Op wrap, Formula a, bool& whole) {
+  whole = false;
+  if (b->op == wrap && lhs(b) == a) {
+    whole = true;
+    return nullptr;
+  }
+  if (b->op != op) return nullptr;
+  std::vector<Formula> rest;
+  bool found = false;
+  for (Formula k : b->kids) {
+    if (!found && k->op == wrap && lhs(k) == a) found = true;
+    else rest.push_back(k);
+  }
+  if (!found) return nullptr;
+  return op == Op::Or ? mk_or(rest) : mk_and(rest);
+}
+
 Formula rewrite_U(Formula a, Formula b) {
   if (b->eventual) return b;                                            // a U e = e
   if (b->op == Op::U && lhs(b) == a) return b;                          // a U (a U b) = a U b
   if (a->op == Op::U && rhs(a) == b) return a;                          // (a U b) U b = a U b
+  bool whole = false;
+  if (Formula rest = without_kid(b, Op::Or, Op::G, a, whole)) return simp(mk2(Op::W, a, rest));  // a U (b | G a) = a W b
+  if (whole) return b;                                                  // a U G a = G a
   if (implies_rec(a, b)) return b;
   if (hoists_x(a, b)) return simp(mkX(mk2(Op::U, strip_x(a), strip_x(b))));
   return mk2(Op::U, a, b);
@@ -274,6 +296,9 @@ Formula rewrite_R(Formula a, Formula b) {
   if (b->universal) return b;                                           // a R u = u
   if (b->op == Op::R && lhs(b) == a) return b;
   if (a->op == Op::R && rhs(a) == b) return a;
+  bool whole = false;
+  if (Formula rest = without_kid(b, Op::And, Op::F, a, whole)) return simp(mk2(Op::M, a, rest));  // a R (b & F a) = a M b
+  if (whole) return b;                                                  // a R F a = F a
   if (implies_rec(b, a)) return b;
   if (hoists_x(a, b)) return simp(mkX(mk2(Op::R, strip_x(a), strip_x(b))));
   return mk2(Op::R, a, b);
@@ -284,6 +309,9 @@ Formula rewrite_W(Formula a, Formula b) {
   if (a->universal) return simp(mk_or(a, b));                           // u W b = u | b
   if (b->eventual) return simp(mk_or(mkG(a), b));                       // a W e = G a | e
   if (b->op == Op::W && lhs(b) == a) return b;
+  bool whole = false;
+  if (Formula rest = without_kid(b, Op::Or, Op::G, a, whole)) return simp(mk2(Op::W, a, rest));  // a W (b | G a) = a W b
+  if (whole) return b;                                                  // a W G a = G a
   if (hoists_x(a, b)) return simp(mkX(mk2(Op::W, strip_x(a), strip_x(b))));
   return mk2(Op::W, a, b);
 }
@@ -292,6 +320,9 @@ Formula rewrite_M(Formula a, Formula b) {
   if (implies_rec(b, a)) return b;
   if (a->eventual) return simp(mk_and(a, b));                           // e M b = e & b
   if (b->op == Op::M && lhs(b) == a) return b;
+  bool whole = false;
+  if (Formula rest = without_kid(b, Op::And, Op::F, a, whole)) return simp(mk2(Op::M, a, rest));  // a M (b & F a) = a M b
+  if (whole) return b;                                                  // a M F a = F a
   if (hoists_x(a, b)) return simp(mkX(mk2(Op::M, strip_x(a), strip_x(b))));
   return mk2(Op::M, a, b);
 }

@@ -187,6 +187,18 @@ TEST_CASE("simplify: each rule gives its normal form", "[ltl][simplify]") {
       {"a R (a & b)", "a & b"},
       {"b W (a | b)", "a | b"},
       {"a M (a & b)", "a & b"},
+      // a U (b | G a) = a W b, a W (b | G a) = a W b, a R (b & F a) = a M b, a M (b & F a) = a M b
+      // (Spot's rules; genltl's dac patterns "... U (p2 | G ...)"), and a U G a = a W G a = G a,
+      // a R F a = a M F a = F a
+      {"a U (b | G a)", "a W b"},
+      {"(a | c) U (b | G(a | c) | d)", "(a | c) W (b | d)"},
+      {"a W (b | G a)", "a W b"},
+      {"a R (b & F a)", "a M b"},
+      {"a M (b & F a)", "a M b"},
+      {"a U G a", "G a"},
+      {"a W G a", "G a"},
+      {"a R F a", "F a"},
+      {"a M F a", "F a"},
       // removal of implied conjuncts / disjuncts, contradictions, tautologies
       {"a & (a | b)", "a"},
       {"a | (a & b)", "a"},

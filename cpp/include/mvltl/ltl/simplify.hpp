@@ -9,6 +9,8 @@
 ///   F a | F b = F(a | b), G a & G b = G(a & b), X a & X b = X(a & b), X a | X b = X(a | b),
 ///   G F(a & e) = G F a & G e, F G(a | u) = F G a | F u, F(a & s) = F a & s, G(a | s) = G a | s,
 ///   a U (a U b) = a U b, (a U b) U b = a U b, a R (a R b) = a R b, (a R b) R b = a R b,
+///   a U (b | G a) = a W (b | G a) = a W b, a R (b & F a) = a M (b & F a) = a M b,
+///   a U G a = a W G a = G a, a R F a = a M F a = F a,
 ///   (a U c) & (b U c) = (a & b) U c, (a R c) | (b R c) = (a | b) R c, ...
 /// plus removal of conjuncts/disjuncts that are syntactically implied (implies() below).
 /// Every rule is an equivalence; tests/python/test_simplify.py checks each on random words.
