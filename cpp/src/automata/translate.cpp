@@ -342,7 +342,7 @@ struct SccInfo {
   std::vector<std::vector<int>> levels;  // the acceptance sets each accepting SCC must visit
 };
 
-SccInfo analyse_sccs(const Generalized& g) {
+SccInfo analyse_sccs(const Generalized& g, bool reversed) {
   const int n = static_cast<int>(g.states.size());
   Buchi shape(std::vector<std::string>{}, n, 0);
   for (int s = 0; s < n; ++s)
@@ -376,12 +376,14 @@ SccInfo analyse_sccs(const Generalized& g) {
     if (ok)
       for (int k = 0; k < g.num_sets; ++k)
         if (relevant[c][static_cast<std::size_t>(k)]) info.levels[c].push_back(k);
+    if (reversed) std::reverse(info.levels[c].begin(), info.levels[c].end());
   }
   return info;
 }
 
-Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, const Budget& budget) {
-  const SccInfo info = analyse_sccs(g);
+// `reversed`: the levels of each SCC in the reverse order of the sets (see translate()).
+Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, const Budget& budget, bool reversed = false) {
+  const SccInfo info = analyse_sccs(g, reversed);
   std::map<std::pair<int, int>, State> index;
   std::deque<std::pair<int, int>> todo;
   Buchi out(aps, 1, 0);
@@ -578,6 +580,19 @@ Buchi translate(ltl::Formula f, const TranslateOptions& options) {
     if (options.reduce) tgba = detail::reduce_generalized(tgba);
     Buchi ba = degeneralize(tgba, aps, budget);
     result = options.reduce ? reduce(ba) : remove_useless_states(ba);
+    // The order of the levels matters (G(p0 -> F(p1 & XF p2)): 6 states in the sets' order, 4 in
+    // the reverse one, as Spot's). With several sets, the reverse order is tried as well, on
+    // automata small enough to simulate, and the smaller result kept (the first on a tie).
+    // The attempt is optional: past the budget it is given up, not failed.
+    if (options.reduce && tgba.num_sets > 1 && ba.num_states() <= 512) {
+      try {
+        Buchi other = reduce(degeneralize(tgba, aps, budget, true));
+        if (other.num_states() < result.num_states() ||
+            (other.num_states() == result.num_states() && other.num_edges() < result.num_edges()))
+          result = std::move(other);
+      } catch (const TranslationLimit&) {
+      }
+    }
     if (options.reduce && options.minimize_obligations && (result.num_states() <= kMaxObligationStates ||
                                                                 (result.num_states() <= kMaxObligationStatesSparse &&
                                                                  result.num_edges() <= kMaxObligationEdgesSparse)))
