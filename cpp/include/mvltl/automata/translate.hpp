@@ -14,12 +14,16 @@
 ///    is absorbed on the letters where a term with a subset of its next-state conjuncts and at
 ///    least its acceptance applies (x | (x & y) = x, what Spot's BDDs do implicitly).
 /// 3. Degeneralisation to one acceptance set, per SCC, only on the sets an SCC needs,
-///    skipping levels when a letter fulfils several sets at once.
-/// 4. Reductions: the generalised automaton is quotiented by direct simulation before step 3;
+///    skipping levels when a letter fulfils several sets at once; in the sets' order and in
+///    the reverse one, the smaller reduced result kept.
+/// 4. Reductions: the generalised automaton is quotiented by iterated direct simulation and
+///    cosimulation before step 3;
 ///    then dead/unreachable states removed, edges merged, dominated edges dropped, states with
 ///    equal futures merged (bisimulation quotient), direct simulation again; for obligations
 ///    the minimal weak deterministic automaton replaces the result when it is smaller (checked
-///    against the negation's automaton unless the formula is a syntactic obligation).
+///    against the negation's automaton unless the formula is a syntactic obligation); for
+///    GF(guarantee), the minimal WDBA of F(guarantee) with its accepting edges redirected,
+///    when smaller (a deterministic automaton).
 /// Cost: linear in the output automaton on the formulas of this project; exponential in
 /// the worst case, as every LTL translation.
 #include <stdexcept>
