@@ -342,7 +342,7 @@ struct SccInfo {
   std::vector<std::vector<int>> levels;  // the acceptance sets each accepting SCC must visit
 };
 
-SccInfo analyse_sccs(const Generalized& g, bool reversed) {
+SccInfo analyse_sccs(const Generalized& g, int order) {
   const int n = static_cast<int>(g.states.size());
   Buchi shape(std::vector<std::string>{}, n, 0);
   for (int s = 0; s < n; ++s)
@@ -376,14 +376,17 @@ SccInfo analyse_sccs(const Generalized& g, bool reversed) {
     if (ok)
       for (int k = 0; k < g.num_sets; ++k)
         if (relevant[c][static_cast<std::size_t>(k)]) info.levels[c].push_back(k);
-    if (reversed) std::reverse(info.levels[c].begin(), info.levels[c].end());
+    // order 2r (2r + 1): the sets' order (reversed), rotated left by r.
+    auto& lv = info.levels[c];
+    if (order % 2) std::reverse(lv.begin(), lv.end());
+    if (!lv.empty()) std::rotate(lv.begin(), lv.begin() + static_cast<long>(static_cast<std::size_t>(order / 2) % lv.size()), lv.end());
   }
   return info;
 }
 
-// `reversed`: the levels of each SCC in the reverse order of the sets (see translate()).
-Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, const Budget& budget, bool reversed = false) {
-  const SccInfo info = analyse_sccs(g, reversed);
+// `order`: which order of the levels of each SCC (analyse_sccs; see translate()).
+Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, const Budget& budget, int order = 0) {
+  const SccInfo info = analyse_sccs(g, order);
   std::map<std::pair<int, int>, State> index;
   std::deque<std::pair<int, int>> todo;
   Buchi out(aps, 1, 0);
@@ -584,13 +587,17 @@ Buchi translate(ltl::Formula f, const TranslateOptions& options) {
     // the reverse one, as Spot's). With several sets, the reverse order is tried as well, on
     // automata small enough to simulate, and the smaller result kept (the first on a tie).
     // The attempt is optional: past the budget it is given up, not failed.
+    // With 3 or 4 sets and at most 32 states, the rotations of both orders are tried too.
     if (options.reduce && tgba.num_sets > 1 && ba.num_states() <= 512) {
-      try {
-        Buchi other = reduce(degeneralize(tgba, aps, budget, true));
-        if (other.num_states() < result.num_states() ||
-            (other.num_states() == result.num_states() && other.num_edges() < result.num_edges()))
-          result = std::move(other);
-      } catch (const TranslationLimit&) {
+      const int orders = tgba.num_sets <= 2 || tgba.num_sets > 4 || ba.num_states() > 32 ? 2 : 2 * tgba.num_sets;
+      for (int order = 1; order < orders; ++order) {
+        try {
+          Buchi other = reduce(degeneralize(tgba, aps, budget, order));
+          if (other.num_states() < result.num_states() ||
+              (other.num_states() == result.num_states() && other.num_edges() < result.num_edges()))
+            result = std::move(other);
+        } catch (const TranslationLimit&) {
+        }
       }
     }
     if (options.reduce && options.minimize_obligations && (result.num_states() <= kMaxObligationStates ||
