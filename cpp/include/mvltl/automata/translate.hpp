@@ -14,8 +14,9 @@
 ///    is absorbed on the letters where a term with a subset of its next-state conjuncts and at
 ///    least its acceptance applies (x | (x & y) = x, what Spot's BDDs do implicitly).
 /// 3. Degeneralisation to one acceptance set, per SCC, only on the sets an SCC needs,
-///    skipping levels when a letter fulfils several sets at once; in the sets' order and in
-///    the reverse one, the smaller reduced result kept.
+///    skipping levels when a letter fulfils several sets at once; in the sets' order, in the
+///    reverse one (and, for 3-4 sets and small automata, their rotations), the smallest
+///    reduced result kept.
 /// 4. Reductions: the generalised automaton is quotiented by iterated direct simulation and
 ///    cosimulation before step 3;
 ///    then dead/unreachable states removed, edges merged, dominated edges dropped, states with
