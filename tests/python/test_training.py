@@ -933,7 +933,7 @@ def test_a_free_worker_takes_over_pieces_of_a_busy_group(tiny, tmp_path):
     from mvltl.training.pool import groups, train_jobs
 
     _, spec, plan = tiny
-    long_cfg = TrainConfig(**dict(TINY_CONFIG, steps=4000, eval_every=500, checkpoint_every=500))
+    long_cfg = TrainConfig(**dict(TINY_CONFIG, steps=6000, eval_every=500, checkpoint_every=500))
     short_cfg = TrainConfig(**dict(TINY_CONFIG, steps=200, eval_every=200, learning_starts=100))
     base = tasks.jobs_for_plan(plan, spec, "car", "tube", long_cfg, str(tmp_path))[0]
     jobs = [replace(base, piece=0, pieces=3, out_dir=str(tmp_path / name), config=cfg.to_dict())
@@ -942,14 +942,15 @@ def test_a_free_worker_takes_over_pieces_of_a_busy_group(tiny, tmp_path):
     results = train_jobs(jobs, workers=2, progress=False)
     assert [r["status"] for r in results] == ["ok"] * 3
     moved = [r for r in (results[0], results[2]) if r["resumed_from"] is not None]
-    assert len(moved) == 1 and 0 < moved[0]["resumed_from"] < 2000, [r["resumed_from"] for r in results]
-    for r, steps in zip(results, (4000, 200, 4000)):
+    # (moved only before its last two evaluation periods: 6000 - 2 * 500)
+    assert len(moved) == 1 and 0 < moved[0]["resumed_from"] < 5000, [r["resumed_from"] for r in results]
+    for r, steps in zip(results, (6000, 200, 6000)):
         assert r["steps"] == steps
         folder = Path(r["out_dir"])
         assert not (folder / "release.request").exists()
         with open(folder / "log.csv") as f:
             logged = [int(x["steps"]) for x in csv.DictReader(f)]
-        every = 500 if steps == 4000 else 200
+        every = 500 if steps == 6000 else 200
         assert logged == list(range(every, steps + 1, every))       # no lost or repeated rows
         SAC.load(r["model"], device="cpu")
 
