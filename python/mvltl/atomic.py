@@ -1,14 +1,17 @@
 """Atomic file writes: write to a temporary name in the same folder, then rename it over the
 target (``os.replace``, atomic on POSIX), so a process killed at any instant leaves either the
-old file or the new one, never half of one. Used for plans, plots, logs and checkpoints."""
+old file or the new one, never half of one. Used for plans, plots, logs and checkpoints.
+``read_json`` is the reading side for files another process may be writing or not have written
+yet (a training piece's progress, result and checkpoint records)."""
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from pathlib import Path
 from typing import Any, Callable
 
-__all__ = ["atomic_write", "atomic_write_text"]
+__all__ = ["atomic_write", "atomic_write_text", "read_json"]
 
 
 def atomic_write(path: str | os.PathLike[str], write: Callable[[str], Any]) -> Path:
@@ -29,3 +32,11 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], Any]) -> P
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
     return atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+
+
+def read_json(path: str | os.PathLike[str]) -> Any:
+    """The JSON in ``path``, or None when it is missing or not (yet) valid JSON."""
+    try:
+        return json.loads(Path(path).read_text())
+    except (OSError, json.JSONDecodeError):
+        return None

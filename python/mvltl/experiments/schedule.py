@@ -14,21 +14,15 @@ Making the schedule makes (and caches) the plans of the worlds, as the experimen
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
+from mvltl.atomic import read_json
+
 from .runs import Run
 
 __all__ = ["Entry", "Schedule", "job_done", "make_schedule", "steps_of"]
-
-
-def _read(path: Path) -> dict | None:
-    try:
-        return json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):
-        return None
 
 
 def job_done(out_dir: str | Path, steps: int, since: float | None = None) -> int:
@@ -39,10 +33,10 @@ def job_done(out_dir: str | Path, steps: int, since: float | None = None) -> int
     written since then (steps trained after the last checkpoint of an interrupted run are lost,
     so an older progress.json does not count)."""
     out = Path(out_dir)
-    r = _read(out / "result.json")
+    r = read_json(out / "result.json")
     if r is not None and r.get("status") == "ok":
         return steps
-    ck = _read(out / "checkpoint.json")
+    ck = read_json(out / "checkpoint.json")
     if ck is not None and ck.get("stopped"):
         return steps
     done = int(ck.get("steps", 0)) if ck else 0
@@ -51,7 +45,7 @@ def job_done(out_dir: str | Path, steps: int, since: float | None = None) -> int
             fresh = (out / "progress.json").stat().st_mtime >= since
         except OSError:
             fresh = False
-        p = _read(out / "progress.json") if fresh else None
+        p = read_json(out / "progress.json") if fresh else None
         if p:
             done = max(done, int(p.get("steps", 0)))
     return min(steps, done)

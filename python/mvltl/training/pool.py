@@ -7,8 +7,8 @@ process by ``group.train_group`` (``slots`` pieces at once, default all of the g
 
 Local backend: one fresh process per unit (``spawn``: PyBullet and torch are not fork-safe), at
 most ``workers`` at a time; with the batched trainer, once a worker is free and no unit waits,
-pieces move from the busiest group to it (``_Balancer``: checkpoint, release, resume). A job that raises is reported by its worker (``status: failed``); a
-worker that dies outright (killed, segfault) is reported from its exit code for each of its jobs
+pieces move from the busiest group to it (``_Balancer``: checkpoint, release, resume). A job
+that raises is reported by its worker (``status: failed``); a worker that dies outright (killed, segfault) is reported from its exit code for each of its jobs
 without a result. Either way the other jobs go on. Ray backend: one task per unit
 (``num_cpus=1``) on ``ray.init(address=...)``, or a local Ray instance with ``workers`` CPUs; on
 a cluster ``out_dir`` must be a shared file system (models and logs are written there).
@@ -19,13 +19,15 @@ the piece's wall time, not over the run's), so the same code serves both backend
 """
 from __future__ import annotations
 
-import json
 import multiprocessing as mp
 import os
 import time
 from pathlib import Path
 from typing import Sequence
 
+from mvltl.atomic import read_json
+
+from .group import RELEASE_REQUEST, RELEASED
 from .tasks import SegmentJob
 
 __all__ = ["BACKENDS", "MAX_SLOTS", "TRAINERS", "groups", "train_jobs"]
@@ -82,13 +84,6 @@ def _train_unit(jobs: list[SegmentJob], resume: bool, trainer: str, slots: int |
     return train_group(jobs, resume=resume, slots=slots)
 
 
-def _read_json(path: Path) -> dict | None:
-    try:
-        return json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):
-        return None
-
-
 class _Bars:
     """One tqdm bar per job, fed from the jobs' progress.json files."""
 
@@ -105,7 +100,7 @@ class _Bars:
         if self.bars is None:
             return
         for job, bar in zip(self.jobs, self.bars):
-            p = _read_json(Path(job.out_dir) / "progress.json")
+            p = read_json(Path(job.out_dir) / "progress.json")
             # The bar's clock is the piece's own: its rate is steps over the piece's wall time.
             bar.start_t = bar._time() - (float(p.get("wall_s", 0.0)) if p else 0.0)
             if p:
@@ -123,7 +118,7 @@ class _Bars:
 def _fresh(job: SegmentJob, resume: bool) -> None:
     out = Path(job.out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    for name in ("result.json", "release.request") + (() if resume else ("progress.json",)):
+    for name in ("result.json", RELEASE_REQUEST) + (() if resume else ("progress.json",)):
         (out / name).unlink(missing_ok=True)
 
 
@@ -146,14 +141,12 @@ class _Balancer:
         self.waiting: set[int] = set()      # asked, not yet handed back (or finished first)
 
     def _status(self, i: int) -> str | None:
-        r = _read_json(Path(self.jobs[i].out_dir) / "result.json")
+        r = read_json(Path(self.jobs[i].out_dir) / "result.json")
         return None if r is None else r.get("status")
 
     def released(self, idx: Sequence[int]) -> list[int]:
         """The pieces of ``idx`` that their group has handed back (their ``released`` result
         is removed: the unit that takes them over writes the piece's result)."""
-        from .group import RELEASED
-
         out = []
         for i in [i for i in idx if i in self.waiting]:
             status = self._status(i)
@@ -167,8 +160,6 @@ class _Balancer:
     def request(self, live_units: dict[int, list[int]]) -> None:
         """Ask the busiest unit of ``live_units`` (unit -> its pieces) to release half of its
         live pieces, the least successful first."""
-        from .group import RELEASE_REQUEST
-
         if not self.enabled or self.waiting:
             return
         best: tuple[int, list] = (0, [])
@@ -179,7 +170,7 @@ class _Balancer:
                     continue
                 live += 1
                 job = self.jobs[i]
-                prog = _read_json(Path(job.out_dir) / "progress.json")
+                prog = read_json(Path(job.out_dir) / "progress.json")
                 cfg = job.train_config
                 if i not in self.moved and prog is not None and int(prog.get("steps", 0)) < cfg.steps - 2 * cfg.eval_every:
                     movable.append((float(prog.get("success") or 0.0), i))
@@ -232,7 +223,7 @@ def _local(jobs: Sequence[SegmentJob], units: list[list[int]], workers: int, res
                 del running[u]
                 move_released(u)                      # released just before it ended
                 for i in own(u):
-                    results[i] = _read_json(Path(jobs[i].out_dir) / "result.json") or _died(
+                    results[i] = read_json(Path(jobs[i].out_dir) / "result.json") or _died(
                         jobs[i], f"worker process died with exit code {proc.exitcode} (killed or crashed)")
             if not pending and len(running) < workers and running:
                 balance.request({u: own(u) for u in running})
