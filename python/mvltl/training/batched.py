@@ -315,12 +315,11 @@ class BatchedSAC:
         eps_pi, eps_next = eps if eps is not None else self.noise(batch, 2).unbind(0)
         if active is not None:
             active = np.asarray(active, bool)
-        if actor_active is not None:
-            actor_active = np.asarray(actor_active, bool) & (np.ones(self.k, bool) if active is None else active)
-            if actor_active.all():
-                actor_active = None
-        else:
+        if actor_active is None:
             actor_active = active
+        else:
+            actor_active = np.asarray(actor_active, bool) & (True if active is None else active)
+            actor_active = None if actor_active.all() else actor_active
         actor_weight = None if actor_active is None else torch.from_numpy(actor_active.astype(np.float32))
         weight = None if active is None else torch.from_numpy(active.astype(np.float32))
         crit_active = None if active is None else np.tile(active, 2)

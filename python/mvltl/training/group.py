@@ -336,21 +336,24 @@ class _Group:
 
     def _update(self) -> None:
         todo = np.zeros(self.k, np.int64)
-        actor = np.ones(self.k, bool)
         imitate = np.zeros(self.k, np.int64)
+        # SAC updates so far, per slot (checkpointed with the Adam states): the imitation comes
+        # before the first one, the critic warm-up lasts ``critic_warmup`` of them (a view of the
+        # counts, so it follows them through this call's gradient steps).
+        updates = self.model.critic_opt.step[:self.k]
         for k, slot in enumerate(self.slots):
             if slot is not None and slot.steps > slot.cfg.learning_starts and slot.steps % slot.train_freq == 0:
                 todo[k] = slot.gradient_steps
-                past = slot.steps - slot.cfg.learning_starts
-                actor[k] = past > slot.cfg.critic_warmup
-                if past == 1 and not slot.job.init_model:       # (fine-tuning keeps its trained policy)
+                if updates[k] == 0 and not slot.job.init_model:   # (fine-tuning keeps its trained policy)
                     imitate[k] = slot.cfg.prior_imitation
         rngs = [s.rng if s is not None else _IDLE_RNG for s in self.slots]
         for g in range(int(imitate.max(initial=0))):   # the prior's policy, before the first update
             mask = imitate > g
             self.model.imitate(self.buffer.sample(self.batch_size, rngs), None if mask.all() else mask)
+        warmup = np.array([s.cfg.critic_warmup if s is not None else 0 for s in self.slots])
         for g in range(int(todo.max(initial=0))):
             mask = todo > g
+            actor = updates >= warmup
             self.model.update(self.buffer.sample(self.batch_size, rngs), None if mask.all() else mask,
                               actor_active=None if actor.all() else actor)
 
