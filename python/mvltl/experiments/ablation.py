@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from .curves import RULE, compare
-from .report import machine_line, save_result, timing, timing_line, write_section
+from .report import save_result, section_header, timing, write_section
 from .runs import Run, evaluate_snapshots, plan_world, train_runs
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
 from .schedule import steps_of
@@ -204,10 +204,7 @@ def _reading(answers: list[dict]) -> list[str]:
 def _report(result: dict, budget: Budget, scen: Scenario, md: Path, fig: Path) -> None:
     s = result["summary"]
     lines = [
-        f"`mvltl experiment ablation {budget.cli_args()}` (records: `{result['csv']}`). " + machine_line(),
-        "",
-        timing_line(result["timing"]),
-        "",
+        *section_header(f"mvltl experiment ablation {budget.cli_args()}", result["timing"], result["csv"]),
         f"{scen.title} (`{Path(scen.spec).name}`, g2 sealed). The tube reward (D-RRT*) and NED under the paper's "
         f"protocol (no split, no lookahead, n̄ nominal) and with one factor changed at a time. Every variant has "
         f"the same total environment steps ({budget.steps:,} × the plan's {s['tube']['policies']} segments), dealt "

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .report import machine_line, save_result, timing, timing_line, write_section
+from .report import save_result, section_header, timing, write_section
 from .runs import Run, plan_world, train_runs, world_spec
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
 from .schedule import steps_of
@@ -138,10 +138,7 @@ def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results
 def _report(result: dict, budget: Budget, md: Path, fig: Path, protocol: Protocol) -> None:
     a = result["automaton"]
     lines = [
-        f"`mvltl experiment accepting-sets {budget.cli_args()} {protocol.cli_args()}`. " + machine_line(),
-        "",
-        timing_line(result["timing"]),
-        "",
+        *section_header(f"mvltl experiment accepting-sets {budget.cli_args()} {protocol.cli_args()}", result["timing"]),
         f"{result['title']} (`{result['task']}`), g2 sealed. Our automaton has {a['states']} states and one "
         f"accepting set ({len(a['accepting'])} accepting state(s): {a['accepting']}), like the paper's LDGBA of "
         f"φ1,fin (its figure of that automaton: F = {{q3}}). Standard (exact) product planning: "

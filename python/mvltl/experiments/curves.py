@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .report import machine_line, mean_std, save_result, timing, timing_line, write_section
+from .report import mean_std, save_result, section_header, timing, write_section
 from .runs import EPISODE_SEED, Run, evaluate_snapshots, train_runs
 from .scenarios import METHODS, Budget, Protocol, Scenario, scenarios_for
 from .schedule import steps_of
@@ -196,11 +196,8 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
             protocol: Protocol) -> None:
     s = result["summary"]
     lines = [
-        f"`mvltl experiment learning-curves {budget.cli_args()} {protocol.cli_args()}` "
-        f"(records: `{csv_path}`). " + machine_line(),
-        "",
-        timing_line(result["timing"]),
-        "",
+        *section_header(f"mvltl experiment learning-curves {budget.cli_args()} {protocol.cli_args()}", result["timing"],
+                        csv_path),
         f"Protocol: {protocol.describe()}. "
         f"Every method gets the same SAC settings (our defaults, docs/training.md; no restarts) and the same "
         f"total environment steps: D-RRT* (ours: tube reward per piece) and NED (the paper's D-NED: minus the "

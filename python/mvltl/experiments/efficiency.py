@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .feasibility import eval_points
-from .report import machine_line, save_result, timing, timing_line, write_section
+from .report import save_result, section_header, timing, write_section
 from .runs import Run, train_runs
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
 from .schedule import steps_of
@@ -162,10 +162,7 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
             protocol: Protocol) -> None:
     s = result["summary"]
     lines = [
-        f"`mvltl experiment efficiency {budget.cli_args()} {protocol.cli_args()}`. " + machine_line(),
-        "",
-        timing_line(result["timing"]),
-        "",
+        *section_header(f"mvltl experiment efficiency {budget.cli_args()} {protocol.cli_args()}", result["timing"]),
         f"Protocol: {protocol.describe()}.",
         "",
         "Wall time of each reach-avoid segment of the plan to reach 90 % success in its periodic "

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .report import machine_line, save_result, timing, timing_line, write_section
+from .report import save_result, section_header, timing, write_section
 from .runs import Run, plan_world, train_runs
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
 from .schedule import steps_of
@@ -75,10 +75,7 @@ def feasibility(budget: Budget, root: str | Path = "out/experiments", results_md
 
 def _report(result: dict, budget: Budget, md: Path, figs: dict, root: Path, protocol: Protocol) -> None:
     lines = [
-        f"`mvltl experiment feasibility {budget.cli_args()} {protocol.cli_args()}`. " + machine_line(),
-        "",
-        timing_line(result["timing"]),
-        "",
+        *section_header(f"mvltl experiment feasibility {budget.cli_args()} {protocol.cli_args()}", result["timing"]),
         f"Protocol: {protocol.describe()}.",
         "",
         f"The same tasks with the sealing walls around g2 removed. Planned with the same minimum-violation "

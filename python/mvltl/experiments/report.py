@@ -12,8 +12,8 @@ import re
 import time
 from pathlib import Path
 
-__all__ = ["replace_section", "write_section", "machine_line", "relative", "mean_std", "timing", "timing_line",
-           "save_result", "load_result"]
+__all__ = ["replace_section", "write_section", "machine_line", "section_header", "relative", "mean_std", "timing",
+           "timing_line", "save_result", "load_result"]
 
 HEADER = ("# Results\n\nExperiments of the paper reproduced with this project (`mvltl experiment ...`; "
           "`mvltl experiment all --budget small|paper` regenerates every section).\n")
@@ -31,6 +31,13 @@ def machine_line() -> str:
 
     return (f"Machine: {cpu_model()}, {os.cpu_count()} cores, python {platform.python_version()}, {torch_v}; "
             f"{time.strftime('%Y-%m-%d')}.")
+
+
+def section_header(command: str, timing_record: dict, records: str | Path | None = None) -> list[str]:
+    """The lines every section opens with: the command that made it (and its records file), the
+    machine and date, and the measured wall time."""
+    where = f" (records: `{records}`)" if records is not None else ""
+    return [f"`{command}`{where}. " + machine_line(), "", timing_line(timing_record), ""]
 
 
 def relative(path: Path, md: Path) -> str:
