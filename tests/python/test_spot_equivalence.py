@@ -252,3 +252,22 @@ def test_genltl_families_are_equivalent():
             failures.append((text, f"{name}: {_counterexample(aut, f)}"))
     assert len(fams) > 250
     assert not failures, _report("genltl families", failures, len(fams))
+
+
+def test_gf_guarantee_history_replay():
+    """GF(guarantee) (translate.cpp, gf_guarantee; session 9): genltl's gf-equiv-xn sizes 1-4
+    (`GF(a <-> X^n a)`) and X-heavy guarantees, equivalent to the formula and as small as Spot's
+    automaton (2, 4, 7, 9 states on gf-equiv-xn)."""
+    import spot.gen as gen
+
+    cases = [gen.ltl_pattern(gen.LTL_GF_EQUIV_XN, n) for n in range(1, 5)]
+    cases += [spot.formula(t) for t in ("GF((a & Xb) | XXc)", "GF(a xor XXb)", "GF((a & XXb) | (!a & Xc))",
+                                         "GF(a & X(b <-> XXa))", "GF(a U (b & XXc))", "GF(X(a xor XXb))")]
+    failures = []
+    for f in cases:
+        text = f.to_str("spot", True)
+        nba = mvltl.translate(text)
+        _check(text, f, nba.to_hoa(), failures)
+    sizes = [mvltl.translate(f.to_str("spot", True)).num_states for f in cases[:4]]
+    assert sizes == [2, 4, 7, 9]
+    assert not failures, _report("GF(guarantee)", failures, len(cases))

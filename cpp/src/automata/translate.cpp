@@ -469,27 +469,83 @@ bool exact_wdba(const Buchi& w, Formula f, Formula init, const TranslateOptions&
   }
 }
 
-// GF(g) for a syntactic guarantee F g (Spot's gf-guarantee): the minimal WDBA W of F g is
-// deterministic and terminal: it reaches its universal states T exactly when the word read so
-// far is a good prefix of F g (every extension satisfies F g). Every edge into T is made
-// accepting and redirected, letter by letter, to the state the initial state reaches on that
-// letter (or to the initial state itself when that one is in T): the next segment starts at
-// the letter that ended this one. T is dropped. An accepting run then cuts the word at
-// strictly increasing positions r1 < r2 < ..., each segment a good prefix of F g read from
-// its start, so F g holds at infinitely many positions: GF g. Conversely, every residual of F g
-// contains F g (a prefix cannot undo an F), so from any state W's run on a word satisfying GF g
-// reaches T again and again. So every state accepts exactly GF g, and the initial state can be
-// any of them: the one with the fewest reachable states is taken. Needs the APs of F g to be
-// those of the formula (the letters are the same bits then); std::nullopt otherwise, when W is
-// not found within its limits, or when W does not have that shape.
-std::optional<Buchi> gf_guarantee(Formula init, const std::vector<std::string>& aps, const TranslateOptions& options) {
-  if (init->op != Op::G || init->kids[0]->op != Op::F || !init->kids[0]->guarantee) return std::nullopt;
-  const Formula fg = init->kids[0];
-  if (ltl::atomic_propositions(fg) != aps) return std::nullopt;
-  TranslateOptions inner = options;
-  inner.state_based = false;
-  const auto w = wdba_candidate(translate(fg, inner));
-  if (!w) return std::nullopt;
+// Letter histories (used by gf_guarantee): h[q][d] is the union, over the edges entering q from
+// states reachable from the initial state, of the source's h[d-1] (h[q][0]: of the edges'
+// guards); q has a history of depth d+1 only when every such source has one of depth d. Then on
+// every finite run of `a` from its initial state that ends in q after p letters, the letter
+// d+1 steps before the end lies in h[q][d], for every d < min(p, h[q].size()) (induction on d:
+// the run's last edge comes from a reachable source whose history is one shorter). Letters
+// before position 0 are not constrained (the initial state may have a history). At most
+// `depth` letters.
+std::vector<std::vector<Guard>> letter_histories(const Buchi& a, std::size_t depth) {
+  const std::size_t n = static_cast<std::size_t>(a.num_states());
+  std::vector<bool> live(n, false);
+  {
+    std::vector<State> stack{a.initial()};
+    live[static_cast<std::size_t>(a.initial())] = true;
+    while (!stack.empty()) {
+      const State s = stack.back();
+      stack.pop_back();
+      for (int e : a.out(s)) {
+        const State d = a.edges()[static_cast<std::size_t>(e)].dst;
+        if (!live[static_cast<std::size_t>(d)]) {
+          live[static_cast<std::size_t>(d)] = true;
+          stack.push_back(d);
+        }
+      }
+    }
+  }
+  std::vector<std::vector<Guard>> h(n);
+  if (depth == 0) return h;
+  std::vector<Guard> next(n);
+  std::vector<bool> entered(n, false);
+  for (const Edge& e : a.edges()) {
+    if (!live[static_cast<std::size_t>(e.src)]) continue;
+    next[static_cast<std::size_t>(e.dst)] = next[static_cast<std::size_t>(e.dst)] | e.guard;
+    entered[static_cast<std::size_t>(e.dst)] = true;
+  }
+  for (std::size_t q = 0; q < n; ++q)
+    if (entered[q]) h[q].push_back(next[q]);
+  for (std::size_t d = 1; d < depth; ++d) {
+    std::fill(next.begin(), next.end(), Guard());
+    std::vector<bool> short_source(n, false);
+    for (const Edge& e : a.edges()) {
+      const std::size_t src = static_cast<std::size_t>(e.src), dst = static_cast<std::size_t>(e.dst);
+      if (!live[src] || h[dst].size() != d) continue;
+      if (h[src].size() >= d)
+        next[dst] = next[dst] | h[src][d - 1];
+      else
+        short_source[dst] = true;
+    }
+    bool grew = false;
+    for (std::size_t q = 0; q < n; ++q)
+      if (h[q].size() == d && !short_source[q] && !next[q].is_false()) {
+        h[q].push_back(next[q]);
+        grew = true;
+      }
+    if (!grew) break;
+  }
+  return h;
+}
+
+// GF(g) for a syntactic guarantee F g (Spot's gf-guarantee), from an automaton A of F g that is
+// terminal: it reaches its universal states T (all edges accepting, staying in T, covering every
+// letter) exactly when the word read so far is a good prefix of F g (every extension satisfies
+// F g), and no other edge accepts (std::nullopt otherwise, or when F g is true). Every edge into
+// T is made accepting and redirected so that a new segment starts; T is dropped. An accepting
+// run then cuts the word into segments whose starts grow without bound, each a good prefix of
+// F g read from its start, so F g holds at infinitely many positions: GF g. How the next segment
+// starts depends on A:
+// - deterministic A (the minimal WDBA): on the letter ℓ, to δ(δ*(A0, replayed letters), ℓ), the
+//   replayed letters being the last hlen ones before the edge (history replay, below; hlen = 0:
+//   the state the initial state reaches on ℓ, or the initial state when that one is in T).
+//   Every residual of F g contains F g (a prefix cannot undo an F), so from any state A's run on
+//   a word satisfying GF g reaches T again and again: every state accepts GF g, and the initial
+//   state may be any of them: the one with the fewest reachable states is taken;
+// - nondeterministic A: see below; the initial state stays.
+// A's APs must be those of the formula (the letters are the same bits then).
+std::optional<Buchi> gf_from_terminal(const Buchi& aut, const std::vector<std::string>& aps) {
+  const Buchi* w = &aut;
   // T: the states whose edges all accept and stay in T, covering every letter.
   const int n = w->num_states();
   std::vector<bool> in_t(static_cast<std::size_t>(n), true);
@@ -518,52 +574,246 @@ std::optional<Buchi> gf_guarantee(Formula init, const std::vector<std::string>& 
   int m = 0;
   for (State q = 0; q < n; ++q)
     if (!in_t[static_cast<std::size_t>(q)]) id[static_cast<std::size_t>(q)] = m++;
-  Buchi b(aps, m, id[static_cast<std::size_t>(w0)]);
-  for (const Edge& e : w->edges()) {
-    if (in_t[static_cast<std::size_t>(e.src)]) continue;
-    const int src = id[static_cast<std::size_t>(e.src)];
-    if (!in_t[static_cast<std::size_t>(e.dst)]) {
-      b.add_edge(src, id[static_cast<std::size_t>(e.dst)], e.guard, false);
-      continue;
-    }
-    Guard rest = e.guard;
-    for (int k : w->out(w0)) {  // W is deterministic: w0's guards are disjoint
-      const Edge& first = w->edges()[static_cast<std::size_t>(k)];
-      const Guard piece = rest & first.guard;
-      if (piece.is_false()) continue;
-      b.add_edge(src, in_t[static_cast<std::size_t>(first.dst)] ? id[static_cast<std::size_t>(w0)] : id[static_cast<std::size_t>(first.dst)], piece, true);
-      rest = rest & !first.guard;
-    }
-    if (!rest.is_false()) b.add_edge(src, id[static_cast<std::size_t>(w0)], rest, true);  // W incomplete at w0
-  }
-  // The initial state with the fewest reachable states (the first such, for determinism).
-  State best = b.initial();
-  int best_count = m + 1;
-  for (State q = 0; q < m; ++q) {
-    std::vector<bool> seen(static_cast<std::size_t>(m), false);
-    std::vector<State> stack{q};
-    seen[static_cast<std::size_t>(q)] = true;
-    int count = 0;
+  const auto wedge = [&](int k) -> const Edge& { return w->edges()[static_cast<std::size_t>(k)]; };
+  const auto terminal = [&](State q) { return static_cast<bool>(in_t[static_cast<std::size_t>(q)]); };
+  bool deterministic = true;
+  for (State q = 0; q < n && deterministic; ++q)
+    for (std::size_t i = 0; i < w->out(q).size() && deterministic; ++i)
+      for (std::size_t j = i + 1; j < w->out(q).size() && deterministic; ++j)
+        deterministic = !wedge(w->out(q)[i]).guard.intersects(wedge(w->out(q)[j]).guard);
+
+  if (!deterministic) {
+    // A nondeterministic terminal automaton (the tableau's, e.g. F(a <-> XXXa): a loop on the
+    // initial state that guesses where the window starts). Its other states need not accept all
+    // of F g, so the initial state stays. Every edge into T goes back to the initial state,
+    // accepting (the next segment starts at the next letter), or, when the initial state lies on
+    // no cycle (nothing else would enter it), it is combined with the initial state's edges on
+    // the same letter (the next segment starts at this letter; an initial edge into T gives the
+    // initial state). Sound as above; complete because from the initial state some run on a
+    // suffix satisfying F g reaches T, and each of its first edges is among the combinations.
+    std::vector<bool> back(static_cast<std::size_t>(n), false);  // reached from w0 by >= 1 edge
+    std::vector<State> stack{w0};
     while (!stack.empty()) {
-      const State s = stack.back();
+      const State q = stack.back();
       stack.pop_back();
-      ++count;
-      for (int e : b.out(s)) {
-        const State d = b.edges()[static_cast<std::size_t>(e)].dst;
-        if (!seen[static_cast<std::size_t>(d)]) {
-          seen[static_cast<std::size_t>(d)] = true;
-          stack.push_back(d);
+      for (int k : w->out(q))
+        if (!back[static_cast<std::size_t>(wedge(k).dst)]) {
+          back[static_cast<std::size_t>(wedge(k).dst)] = true;
+          stack.push_back(wedge(k).dst);
+        }
+    }
+    const bool restart = back[static_cast<std::size_t>(w0)];
+    const int i0 = id[static_cast<std::size_t>(w0)];
+    Buchi b(aps, m, i0);
+    for (const Edge& e : w->edges()) {
+      if (terminal(e.src)) continue;
+      const int src = id[static_cast<std::size_t>(e.src)];
+      if (!terminal(e.dst)) {
+        b.add_edge(src, id[static_cast<std::size_t>(e.dst)], e.guard, false);
+      } else if (restart || e.src == w0) {
+        b.add_edge(src, i0, e.guard, true);
+      } else {
+        Guard rest = e.guard;
+        for (int j : w->out(w0)) {
+          const Guard piece = e.guard & wedge(j).guard;
+          if (piece.is_false()) continue;
+          b.add_edge(src, terminal(wedge(j).dst) ? i0 : id[static_cast<std::size_t>(wedge(j).dst)], piece, true);
+          rest = rest & !wedge(j).guard;
+        }
+        if (!rest.is_false()) b.add_edge(src, i0, rest, true);
+      }
+    }
+    return reduce(b);
+  }
+
+  // History replay (the idea of Spot's gf-guarantee for a deterministic W): an edge src -> T on
+  // the letters g is redirected to δ(δ*(w0, h[hlen-1] ... h[0]), ℓ) for ℓ in g, where h are the
+  // letters W's histories say precede src, instead of δ(w0, ℓ): the next segment then starts
+  // hlen letters before this one ends, and keeps the window of the last letters (GF(a <-> XXa):
+  // 6 -> 4 states, GF(a <-> XXXa): 14 -> 8). hlen is the longest for which every replay step follows one edge whose
+  // guard contains h[pos], no step lands in T, and the steps on g cover g without reaching T;
+  // hlen = 0 is the plain restart. The letters replayed must be the real ones in the automaton
+  // B built here; that is checked on B's own histories below.
+  const auto hw = letter_histories(*w, static_cast<std::size_t>(n));
+  struct Replay {
+    int cap = 0;             // the longest hlen still allowed
+    int hlen = 0;
+    State moved = 0;         // δ*(w0, replayed letters)
+    std::vector<int> path;   // path[pos]: W's edge followed on the letter h[pos]
+  };
+  std::vector<Replay> replay(w->edges().size());
+  const auto choose = [&](int k) {
+    Replay& r = replay[static_cast<std::size_t>(k)];
+    const Edge& e = wedge(k);
+    const auto& h = hw[static_cast<std::size_t>(e.src)];
+    r.hlen = 0;
+    r.moved = w0;
+    r.path.clear();
+    for (int hlen = std::min(r.cap, static_cast<int>(h.size())); hlen > 0; --hlen) {
+      State q = w0;
+      std::vector<int> path(static_cast<std::size_t>(hlen), -1);
+      bool ok = true;
+      for (int pos = hlen - 1; pos >= 0 && ok; --pos) {
+        ok = false;
+        for (int j : w->out(q))
+          if (h[static_cast<std::size_t>(pos)].implies(wedge(j).guard)) {
+            ok = !terminal(wedge(j).dst);
+            path[static_cast<std::size_t>(pos)] = j;
+            q = wedge(j).dst;
+            break;
+          }
+      }
+      if (!ok) continue;
+      Guard covered;
+      for (int j : w->out(q))
+        if (wedge(j).guard.intersects(e.guard)) {
+          if (terminal(wedge(j).dst)) ok = false;
+          covered = covered | wedge(j).guard;
+        }
+      if (!ok || !e.guard.implies(covered)) continue;
+      r.hlen = hlen;
+      r.moved = q;
+      r.path = std::move(path);
+      return;
+    }
+  };
+  for (std::size_t k = 0; k < w->edges().size(); ++k) {
+    const Edge& e = w->edges()[k];
+    if (terminal(e.src) || !terminal(e.dst)) continue;
+    replay[k].cap = static_cast<int>(hw[static_cast<std::size_t>(e.src)].size());
+    choose(static_cast<int>(k));
+  }
+
+  const auto build = [&]() {
+    Buchi b(aps, m, id[static_cast<std::size_t>(w0)]);
+    for (std::size_t k = 0; k < w->edges().size(); ++k) {
+      const Edge& e = w->edges()[k];
+      if (terminal(e.src)) continue;
+      const int src = id[static_cast<std::size_t>(e.src)];
+      if (!terminal(e.dst)) {
+        b.add_edge(src, id[static_cast<std::size_t>(e.dst)], e.guard, false);
+        continue;
+      }
+      const State from = replay[k].moved;  // w0 when hlen = 0
+      Guard rest = e.guard;
+      for (int j : w->out(from)) {  // W is deterministic: the guards are disjoint
+        const Edge& next = wedge(j);
+        const Guard piece = rest & next.guard;
+        if (piece.is_false()) continue;
+        b.add_edge(src, terminal(next.dst) ? id[static_cast<std::size_t>(w0)] : id[static_cast<std::size_t>(next.dst)], piece, true);
+        rest = rest & !next.guard;
+      }
+      if (!rest.is_false()) b.add_edge(src, id[static_cast<std::size_t>(w0)], rest, true);  // W incomplete at w0
+    }
+    return b;
+  };
+
+  // The initial state with the fewest reachable states (the first such, for determinism).
+  const auto with_best_initial = [&](const Buchi& b) {
+    State best = b.initial();
+    int best_count = m + 1;
+    for (State q = 0; q < m; ++q) {
+      std::vector<bool> seen(static_cast<std::size_t>(m), false);
+      std::vector<State> stack{q};
+      seen[static_cast<std::size_t>(q)] = true;
+      int count = 0;
+      while (!stack.empty()) {
+        const State s = stack.back();
+        stack.pop_back();
+        ++count;
+        for (int e : b.out(s)) {
+          const State d = b.edges()[static_cast<std::size_t>(e)].dst;
+          if (!seen[static_cast<std::size_t>(d)]) {
+            seen[static_cast<std::size_t>(d)] = true;
+            stack.push_back(d);
+          }
+        }
+      }
+      if (count < best_count) {
+        best_count = count;
+        best = q;
+      }
+    }
+    Buchi r(aps, m, best);
+    for (const Edge& e : b.edges()) r.add_edge(e.src, e.dst, e.guard, e.accepting);
+    return r;
+  };
+
+  // Soundness of the replay, checked on the final automaton B: B's own histories bound the
+  // letters that really precede each state on every run of B (letter_histories; letters before
+  // position 0 are not constrained). A redirected edge from src is sound when, at each replayed
+  // depth pos < hlen, B's history of src at pos lies in the guard of W's edge followed at that
+  // step: then a run of B that takes the edge at a position i >= hlen drives W, on the letters
+  // i-hlen .. i, from w0 through `moved` to the state it enters, which is W's state after the
+  // word read from s = i - hlen; later non-accepting edges follow W, so the next accepting edge
+  // certifies a good prefix of F g read from s. Redirected edges taken before position H (the
+  // largest hlen) are finitely many; the segments after them start at s >= i - H, which grows
+  // without bound. W's histories do not guarantee this (a redirected edge brings its source's
+  // past into its target), so where the check fails, that edge's hlen is lowered and B rebuilt:
+  // hlen only decreases, and 0 needs no history, so this ends.
+  Buchi r;
+  for (;;) {
+    r = with_best_initial(build());
+    int depth = 0;
+    for (const Replay& rp : replay) depth = std::max(depth, rp.hlen);
+    if (depth == 0) break;
+    const auto hb = letter_histories(r, static_cast<std::size_t>(depth));
+    std::vector<bool> reach(static_cast<std::size_t>(m), false);
+    {
+      std::vector<State> stack{r.initial()};
+      reach[static_cast<std::size_t>(r.initial())] = true;
+      while (!stack.empty()) {
+        const State s = stack.back();
+        stack.pop_back();
+        for (int e : r.out(s)) {
+          const State d = r.edges()[static_cast<std::size_t>(e)].dst;
+          if (!reach[static_cast<std::size_t>(d)]) {
+            reach[static_cast<std::size_t>(d)] = true;
+            stack.push_back(d);
+          }
         }
       }
     }
-    if (count < best_count) {
-      best_count = count;
-      best = q;
+    bool lowered = false;
+    for (std::size_t k = 0; k < replay.size(); ++k) {
+      Replay& rp = replay[k];
+      if (rp.hlen == 0) continue;
+      const State src = id[static_cast<std::size_t>(w->edges()[k].src)];
+      if (!reach[static_cast<std::size_t>(src)]) continue;  // its edges are on no run of B
+      const auto& h = hb[static_cast<std::size_t>(src)];
+      bool ok = true;
+      for (int pos = 0; pos < rp.hlen && ok; ++pos)
+        ok = static_cast<std::size_t>(pos) < h.size() &&
+             h[static_cast<std::size_t>(pos)].implies(wedge(rp.path[static_cast<std::size_t>(pos)]).guard);
+      if (!ok) {
+        rp.cap = rp.hlen - 1;
+        choose(static_cast<int>(k));
+        lowered = true;
+      }
     }
+    if (!lowered) break;
   }
-  Buchi r(aps, m, best);
-  for (const Edge& e : b.edges()) r.add_edge(e.src, e.dst, e.guard, e.accepting);
   return reduce(r);
+}
+
+std::optional<Buchi> gf_guarantee(Formula init, const std::vector<std::string>& aps, const TranslateOptions& options) {
+  if (init->op != Op::G || init->kids[0]->op != Op::F || !init->kids[0]->guarantee) return std::nullopt;
+  const Formula fg = init->kids[0];
+  if (ltl::atomic_propositions(fg) != aps) return std::nullopt;
+  TranslateOptions inner = options;
+  inner.state_based = false;
+  inner.minimize_obligations = false;
+  // Two candidates, the smaller kept (the first on a tie): from the minimal WDBA of F g
+  // (deterministic: with history replay), and from the tableau's automaton of F g when it is
+  // terminal (often nondeterministic and smaller: GF(a <-> XXXa) 7 states against 8).
+  const Buchi a = translate(fg, inner);
+  std::optional<Buchi> best;
+  if (const auto w = wdba_candidate(a)) best = gf_from_terminal(*w, aps);
+  if (auto other = gf_from_terminal(a, aps))
+    if (!best || other->num_states() < best->num_states() ||
+        (other->num_states() == best->num_states() && other->num_edges() < best->num_edges()))
+      best = std::move(other);
+  return best;
 }
 
 }  // namespace

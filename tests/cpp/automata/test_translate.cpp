@@ -100,10 +100,11 @@ std::string sequence(int n) {
 
 // Compares the automaton with the oracle on `count` random words; returns false (after
 // reporting) on the first mismatch.
-bool agrees(const Buchi& a, Formula f, std::mt19937& rng, int count, const std::string& what) {
+bool agrees(const Buchi& a, Formula f, std::mt19937& rng, int count, const std::string& what, int max_prefix = 3,
+            int max_cycle = 4) {
   const std::vector<std::string> aps = ltl::atomic_propositions(f);
   for (int k = 0; k < count; ++k) {
-    const Lasso w = random_lasso(rng, aps.size());
+    const Lasso w = random_lasso(rng, aps.size(), max_prefix, max_cycle);
     const bool expected = oracle(f, w, aps);
     if (accepts(a, w, aps) != expected) {
       UNSCOPED_INFO(what << ": formula " << ltl::to_string(f) << ", word " << show(w, aps) << ": the formula is "
@@ -318,10 +319,60 @@ TEST_CASE("translate: GF(guarantee) agrees with the evaluator", "[automata][tran
     const std::string tag = "seed " + std::to_string(seed) + " case " + std::to_string(i);
     if (!agrees(automata::translate(f), f, rng, 16, tag)) FAIL(tag << ": the automaton disagrees with the evaluator");
   }
-  // genltl's gf-equiv-xn (Spot 2.13: 2, 4, 7 states); deterministic.
+  // genltl's gf-equiv-xn (Spot 2.13: 2, 4, 7 states; 9 for X^4).
   CHECK(automata::translate("GF(a <-> Xa)").num_states() == 2);
-  CHECK(automata::translate("GF(a <-> XXa)").num_states() <= 6);
-  CHECK(automata::translate("GF(a <-> XXXa)").num_states() <= 14);
+  CHECK(automata::translate("GF(a <-> XXa)").num_states() == 4);
+  CHECK(automata::translate("GF(a <-> XXXa)").num_states() == 7);
+  CHECK(automata::translate("GF(a <-> XXXXa)").num_states() == 9);
+}
+
+namespace {
+Formula x_power(Formula f, int k) {
+  for (int i = 0; i < k; ++i) f = ltl::mk_unary(Op::X, f);
+  return f;
+}
+// X-heavy guarantees, where the history replay of gf_guarantee matters: Boolean combinations of
+// literals under X^0..X^3, `l <-> X^k l'` and `l xor X^k l'`, now and then under F, X or inside
+// a U (genltl's gf-equiv-xn is `a <-> X^n a`).
+Formula random_x_guarantee(std::mt19937& rng, int size) {
+  auto literal = [&] {
+    Formula p = ltl::mk_ap(kAps[rng() % kAps.size()]);
+    return rng() % 2 ? p : ltl::mk_not(p);
+  };
+  if (size <= 1) return x_power(literal(), static_cast<int>(rng() % 4));
+  const int left = 1 + static_cast<int>(rng() % static_cast<unsigned>(size - 1 > 0 ? size - 1 : 1));
+  switch (rng() % 9) {
+    case 0:
+    case 1: return ltl::mk_and({random_x_guarantee(rng, left), random_x_guarantee(rng, size - left)});
+    case 2:
+    case 3: return ltl::mk_or({random_x_guarantee(rng, left), random_x_guarantee(rng, size - left)});
+    case 4: return ltl::mk_binary(Op::Equiv, literal(), x_power(literal(), 1 + static_cast<int>(rng() % 3)));
+    case 5: return ltl::mk_binary(Op::Xor, literal(), x_power(literal(), 1 + static_cast<int>(rng() % 3)));
+    case 6: return ltl::mk_unary(Op::X, random_x_guarantee(rng, size - 1));
+    case 7: return ltl::mk_unary(Op::F, random_x_guarantee(rng, size - 1));
+    default: return ltl::mk_binary(Op::U, random_x_guarantee(rng, left), random_x_guarantee(rng, size - left));
+  }
+}
+}  // namespace
+
+// The history replay of gf_guarantee (session 9): a redirected edge restarts the WDBA of F g
+// hlen letters back, which is only sound when those letters are the real ones on every run of
+// the final automaton. X-heavy guarantees against the evaluator, on longer words (prefix up to
+// 6, cycle up to 8 letters) so that windows of several letters recur in different contexts.
+TEST_CASE("translate: GF(X-heavy guarantee) agrees with the evaluator", "[automata][translate][property]") {
+  const unsigned seed = 9229u;
+  std::mt19937 rng(seed);
+  for (const char* text : {"GF(a <-> Xa)", "GF(a <-> XXa)", "GF(a <-> XXXa)", "GF(a <-> XXXXa)", "GF((a & Xb) | XXc)",
+                           "GF(a xor XXb)", "GF((a & XXb) | (!a & Xc))", "GF(a & X(b <-> XXa))"}) {
+    const Formula f = ltl::parse(text);
+    if (!agrees(automata::translate(f), f, rng, 400, text, 6, 8)) FAIL(text << ": the automaton disagrees with the evaluator");
+  }
+  for (int i = 0; i < 1500; ++i) {
+    const Formula g = random_x_guarantee(rng, 2 + static_cast<int>(rng() % 6));
+    const Formula f = ltl::mk_unary(Op::G, ltl::mk_unary(Op::F, g));
+    const std::string tag = "seed " + std::to_string(seed) + " case " + std::to_string(i);
+    if (!agrees(automata::translate(f), f, rng, 24, tag, 6, 8)) FAIL(tag << ": the automaton disagrees with the evaluator");
+  }
 }
 
 TEST_CASE("translate: state-based variant agrees with the evaluator", "[automata][translate][property]") {
