@@ -129,6 +129,10 @@ RULES = [
     ("(a R c) | (b R c)", "(a R c) | (b R c)", "(a | b) R c"),
     ("a U b | b", "(a U b) | b", "a U b"),
     ("a R b & b", "(a R b) & b", "a R b"),
+    # classes (session 9): a R e is eventual, a U u universal
+    ("F(a R F b)", "F(a R F b)", "a R F b"),
+    ("G(a U G b)", "G(a U G b)", "a U G b"),
+    ("F(a R (F b & F c))", "F(a R (F b & F c))", "a R (F b & F c)"),
 ]
 
 IDS = [r[0] for r in RULES]

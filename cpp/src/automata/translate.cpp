@@ -446,6 +446,8 @@ constexpr int kMaxObligationEdgesSparse = 2048;
 constexpr int kMaxNegationStates = 256;
 constexpr long kMaxNegationEdges = 4096;
 
+Buchi translate_one(Formula f, const TranslateOptions& options);
+
 // Is the candidate WDBA `w` of f's automaton (L(f) ⊆ L(w) is known) equivalent to f? For a
 // syntactic obligation it is (Spot skips the check then, too); otherwise L(w) ∩ L(¬f) = ∅ is
 // checked on the translation of the negation, under the same budget (no check possible past
@@ -461,7 +463,7 @@ bool exact_wdba(const Buchi& w, Formula f, Formula init, const TranslateOptions&
   negated.max_states = std::min(options.max_states > 0 ? options.max_states : kMaxNegationStates, kMaxNegationStates);
   negated.max_edges = std::min(options.max_edges > 0 ? options.max_edges : kMaxNegationEdges, kMaxNegationEdges);
   try {
-    const Buchi negation = translate(ltl::mk_not(f), negated);
+    const Buchi negation = translate_one(ltl::mk_not(f), negated);
     const auto empty = intersection_empty(w, negation);
     return empty && *empty;
   } catch (const TranslationLimit&) {
@@ -806,7 +808,7 @@ std::optional<Buchi> gf_guarantee(Formula init, const std::vector<std::string>& 
   // Two candidates, the smaller kept (the first on a tie): from the minimal WDBA of F g
   // (deterministic: with history replay), and from the tableau's automaton of F g when it is
   // terminal (often nondeterministic and smaller: GF(a <-> XXXa) 7 states against 8).
-  const Buchi a = translate(fg, inner);
+  const Buchi a = translate_one(fg, inner);
   std::optional<Buchi> best;
   if (const auto w = wdba_candidate(a)) best = gf_from_terminal(*w, aps);
   if (auto other = gf_from_terminal(a, aps))
@@ -816,9 +818,8 @@ std::optional<Buchi> gf_guarantee(Formula init, const std::vector<std::string>& 
   return best;
 }
 
-}  // namespace
-
-Buchi translate(ltl::Formula f, const TranslateOptions& options) {
+// One translation under the simplifier's current variant (translate() below chooses).
+Buchi translate_one(Formula f, const TranslateOptions& options) {
   const Budget budget(options);
   Formula init = options.simplify ? ltl::simplify(f) : ltl::nnf(f);
   std::vector<std::string> aps = ltl::atomic_propositions(f);
@@ -868,6 +869,32 @@ Buchi translate(ltl::Formula f, const TranslateOptions& options) {
     budget.states(static_cast<std::size_t>(result.num_states()), "the state-based automaton");
   }
   result.set_name(ltl::to_string(f));
+  return result;
+}
+
+}  // namespace
+
+// The simplifier rewrites a W e (e eventual) to G a | e; neither form gives the smaller automaton
+// every time (ltl::KeepEventualWeakUntil), so where the two simplified formulas differ both are
+// translated and the smaller automaton kept (states, then edges; the usual form on a tie). The
+// second attempt is optional: past the budget it is given up, not failed.
+Buchi translate(ltl::Formula f, const TranslateOptions& options) {
+  Buchi result = translate_one(f, options);
+  if (!options.simplify) return result;
+  Formula kept;
+  {
+    const ltl::KeepEventualWeakUntil keep;
+    kept = ltl::simplify(f);
+  }
+  if (kept == ltl::simplify(f)) return result;
+  try {
+    const ltl::KeepEventualWeakUntil keep;
+    Buchi other = translate_one(f, options);
+    if (other.num_states() < result.num_states() ||
+        (other.num_states() == result.num_states() && other.num_edges() < result.num_edges()))
+      result = std::move(other);
+  } catch (const TranslationLimit&) {
+  }
   return result;
 }
 

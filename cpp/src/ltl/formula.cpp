@@ -122,10 +122,15 @@ void classify(Node& n) {
     case Op::F: n.eventual = true; n.universal = k[0]->universal; break;
     case Op::G: n.eventual = k[0]->eventual; n.universal = true; break;
     // a U e == e and a R u == u (simplify.cpp), so these keep the class of the right side.
-    case Op::U: case Op::M: n.eventual = k[1]->eventual || (n.op == Op::U && k[0]->op == Op::True); n.universal = false;
-      if (n.op == Op::U) n.universal = k[0]->universal && k[1]->universal;
+    // Also a U u is universal and a R e eventual (session 9): if a U u holds at i (u from k on),
+    // it holds at every j <= k by the same k and at every j > k because u does (u = G u); if
+    // a R e holds at i, e holds at i, hence at every j < i (e = F e), so a R e holds at 0, and
+    // at every j < i. Dually a W b is eventual and a M b universal when both sides are.
+    case Op::U: case Op::M: n.eventual = k[1]->eventual || (n.op == Op::U && k[0]->op == Op::True);
+      n.universal = n.op == Op::U ? k[1]->universal : k[0]->universal && k[1]->universal;
       break;
-    case Op::R: case Op::W: n.eventual = k[0]->eventual && k[1]->eventual; n.universal = k[1]->universal;
+    case Op::R: case Op::W: n.universal = k[1]->universal;
+      n.eventual = n.op == Op::R ? k[1]->eventual : k[0]->eventual && k[1]->eventual;
       if (n.op == Op::W) n.universal = k[0]->universal && k[1]->universal;
       break;
     case Op::And: case Op::Or: n.eventual = all(&Node::eventual); n.universal = all(&Node::universal); break;

@@ -11,6 +11,9 @@ namespace {
 // Caches are per thread: formulas are global and immutable, so results are identical
 // across threads and no lock is needed (the bindings release the GIL).
 thread_local std::unordered_map<Formula, Formula> nnf_pos_cache, nnf_neg_cache, simp_cache, state_simp_cache;
+// The variant of KeepEventualWeakUntil (simplify.hpp): a W e stays; its own caches.
+thread_local bool keep_w = false;
+thread_local std::unordered_map<Formula, Formula> simp_cache_kw, state_simp_cache_kw;
 // State mode (simplify_state): conjuncts holding an eventuality are never dropped for being
 // implied by another conjunct, unless a G conjunct re-checks them (see simplify.hpp).
 thread_local bool state_mode = false;
@@ -307,7 +310,7 @@ Formula rewrite_R(Formula a, Formula b) {
 Formula rewrite_W(Formula a, Formula b) {
   if (implies_rec(a, b)) return b;
   if (a->universal) return simp(mk_or(a, b));                           // u W b = u | b
-  if (b->eventual) return simp(mk_or(mkG(a), b));                       // a W e = G a | e
+  if (b->eventual && !keep_w) return simp(mk_or(mkG(a), b));            // a W e = G a | e
   if (b->op == Op::W && lhs(b) == a) return b;
   bool whole = false;
   if (Formula rest = without_kid(b, Op::Or, Op::G, a, whole)) return simp(mk2(Op::W, a, rest));  // a W (b | G a) = a W b
@@ -429,7 +432,7 @@ Formula rewrite_nary(Op op, const std::vector<Formula>& kids_in) {
 thread_local int simp_depth = 0;
 
 Formula simp(Formula f) {
-  auto& cache = state_mode ? state_simp_cache : simp_cache;
+  auto& cache = keep_w ? (state_mode ? state_simp_cache_kw : simp_cache_kw) : (state_mode ? state_simp_cache : simp_cache);
   if (auto it = cache.find(f); it != cache.end()) return it->second;
   if (!f->nnf) return simp(nnf_rec(f, false));
   // Deep recursion guard: past this depth we stop rewriting (still a correct formula).
@@ -482,5 +485,8 @@ Formula simplify_state(Formula f) {
 }
 
 bool implies(Formula a, Formula b) { return implies_rec(a, b); }
+
+KeepEventualWeakUntil::KeepEventualWeakUntil() : saved_(keep_w) { keep_w = true; }
+KeepEventualWeakUntil::~KeepEventualWeakUntil() { keep_w = saved_; }
 
 }  // namespace mvltl::ltl

@@ -178,6 +178,14 @@ TEST_CASE("translate: genltl's kr-nlogn and sejk-f at Spot's size, quickly", "[a
   CHECK(agrees(sejk, ltl::parse(sejk_f_2), rng, 200, "sejk-f 2"));
 }
 
+// a W e (e eventual) is translated both as it is and as G a | e where the simplified formulas
+// differ, the smaller kept (session 9; Spot 2.13: 3 states on each).
+TEST_CASE("translate: both forms of a W e", "[automata][translate]") {
+  CHECK(automata::translate("p2 W FG p3").num_states() == 3);
+  CHECK(automata::translate("p3 | ((p0 | p1) W F p3)").num_states() == 3);
+  CHECK(automata::translate("F(p3 R F p0)").num_states() == 3);
+}
+
 TEST_CASE("translate: errors", "[automata][translate]") {
   CHECK_THROWS_AS(automata::translate("a &"), ltl::ParseError);
   std::string many = "p0";

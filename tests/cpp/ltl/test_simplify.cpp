@@ -134,6 +134,10 @@ TEST_CASE("simplify: each rule gives its normal form", "[ltl][simplify]") {
       {"a U GF b", "GF b"},
       {"a R G b", "G b"},
       {"a R FG b", "FG b"},
+      // a R e is eventual, a U u universal, a M b universal when both sides are (session 9)
+      {"F(a R F b)", "a R F b"},
+      {"G(a U G b)", "a U G b"},
+      {"G(G a M G b)", "G a M G b"},
       // F a | F b = F(a | b), G a & G b = G(a & b), X a & X b = X(a & b), X a | X b = X(a | b)
       {"F a | F b", "F(a | b)"},
       {"G a & G b", "G(a & b)"},
@@ -313,4 +317,20 @@ TEST_CASE("implies: sound on random formulas and words", "[ltl][simplify]") {
     }
   }
   CHECK(positives > 100);
+}
+
+TEST_CASE("simplify: KeepEventualWeakUntil keeps a W e", "[ltl][simplify]") {
+  CHECK(simplify(P("a W F b")) == P("G a | F b"));
+  {
+    const KeepEventualWeakUntil keep;
+    CHECK(simplify(P("a W F b")) == P("a W F b"));
+    CHECK(simplify(P("p2 W FG p3")) == P("p2 W FG p3"));
+    {
+      const KeepEventualWeakUntil nested;
+      CHECK(simplify(P("a W F b")) == P("a W F b"));
+    }
+    CHECK(simplify(P("a W F b")) == P("a W F b"));
+    CHECK(simplify(P("G(a W F b)")) == P("G(a | F b)"));  // G(a W b) = G(a | b) still applies
+  }
+  CHECK(simplify(P("a W F b")) == P("G a | F b"));  // the variant's cache is separate
 }

@@ -4,7 +4,8 @@
 ///
 /// The rules are Spot's basic rules (tl/simplify) and LTL3BA's suspension rules, stated
 /// with the syntactic classes of formula.hpp: an *eventual* formula e satisfies e = F e,
-/// a *universal* u satisfies u = G u, a *suspendable* s is both. Among them:
+/// a *universal* u satisfies u = G u, a *suspendable* s is both (formula.cpp: a R e is
+/// eventual and a U u universal whatever a is). Among them:
 ///   F e = e, G u = u, X s = s, a U e = e, a R u = u,
 ///   F a | F b = F(a | b), G a & G b = G(a & b), X a & X b = X(a & b), X a | X b = X(a | b),
 ///   G F(a & e) = G F a & G e, F G(a | u) = F G a | F u, F(a & s) = F a & s, G(a | s) = G a | s,
@@ -35,5 +36,21 @@ Formula simplify_state(Formula f);
 /// Sound, incomplete syntactic implication (Somenzi & Bloem 2000, Spot's `syntactic_implication`):
 /// true means every word satisfying `a` satisfies `b`. Both arguments must be in NNF.
 bool implies(Formula a, Formula b);
+
+/// While an object of this class lives, simplify() and simplify_state() on this thread leave
+/// `a W e` (e eventual) as it is instead of rewriting it to `G a | e` (session 9). Both forms are
+/// equivalent and neither gives the smaller automaton every time (`p2 W FG p3`: 3 states as it
+/// is, 4 as `G p2 | FG p3`; `p3 | ((p0 | p1) W F p3)`: 9 as it is, 6 as `G(p0 | p1) | F p3`),
+/// so automata::translate tries both where they differ. Nests; results are cached per variant.
+class KeepEventualWeakUntil {
+ public:
+  KeepEventualWeakUntil();
+  ~KeepEventualWeakUntil();
+  KeepEventualWeakUntil(const KeepEventualWeakUntil&) = delete;
+  KeepEventualWeakUntil& operator=(const KeepEventualWeakUntil&) = delete;
+
+ private:
+  bool saved_;
+};
 
 }  // namespace mvltl::ltl
