@@ -133,6 +133,8 @@ RULES = [
     ("F(a R F b)", "F(a R F b)", "a R F b"),
     ("G(a U G b)", "G(a U G b)", "a U G b"),
     ("F(a R (F b & F c))", "F(a R (F b & F c))", "a R (F b & F c)"),
+    ("G b | F(!b & e) = b W (!b & e)", "G !a | F(a & F b)", "!a W (a & F b)"),
+    ("G b | F(!b & e), two eventuals", "G b | F(!b & F c & (d U F e))", "b W (!b & F c & F e)"),
 ]
 
 IDS = [r[0] for r in RULES]

@@ -364,7 +364,7 @@ Formula rewrite_nary(Op op, const std::vector<Formula>& kids_in) {
   bool absorbed = false;
   std::vector<Formula> kids = drop_redundant(kids_in, conj, absorbed);
   if (absorbed) return conj ? FF() : T();
-  // G b | (a M b) = a R b and G a | (a U b) = a W b (Spot's basic rules).
+  // G b | (a M b) = a R b and G a | (a U b) = a W b (Spot's basic rules), G b | F(!b & e) = b W (!b & e).
   if (!conj) {
     for (std::size_t i = 0; i < kids.size(); ++i) {
       if (kids[i]->op != Op::G) continue;
@@ -374,6 +374,17 @@ Formula rewrite_nary(Op op, const std::vector<Formula>& kids_in) {
         Formula merged = nullptr;
         if (k->op == Op::M && rhs(k) == g) merged = mk2(Op::R, lhs(k), g);
         else if (k->op == Op::U && lhs(k) == g) merged = mk2(Op::W, g, rhs(k));
+        else if (k->op == Op::F && lhs(k)->op == Op::And) {
+          // G b | F(!b & e) = b W (!b & e) for e eventual (session 9): if b fails, it fails first
+          // at some k no later than the j where !b & e holds, and e at j means e at k (e = F e).
+          const Formula not_g = nnf_rec(g, true);
+          bool has_not_g = false, rest_eventual = true;
+          for (Formula c : lhs(k)->kids) {
+            if (c == not_g) has_not_g = true;
+            else if (!c->eventual) rest_eventual = false;
+          }
+          if (has_not_g && rest_eventual) merged = mk2(Op::W, g, lhs(k));
+        }
         if (!merged) continue;
         std::vector<Formula> rest;
         for (std::size_t m = 0; m < kids.size(); ++m)

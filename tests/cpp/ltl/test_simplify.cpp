@@ -178,6 +178,7 @@ TEST_CASE("simplify: each rule gives its normal form", "[ltl][simplify]") {
       {"F a M b", "F a & b"},
       {"G b | (a M b)", "a R b"},
       {"G a | (a U b)", "a W b"},
+      {"G !a | F(a & F b)", "!a W (a & F b)"},  // G b | F(!b & e) = b W (!b & e), e eventual
       {"GF a | GF b", "GF(a | b)"},
       {"FG a & FG b", "FG(a & b)"},
       {"X a U X b", "X(a U b)"},
