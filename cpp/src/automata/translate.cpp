@@ -818,10 +818,70 @@ std::optional<Buchi> gf_guarantee(Formula init, const std::vector<std::string>& 
   return best;
 }
 
+// Language-based removal of operands (session 9; Spot's simplifier has language-containment
+// checks of this kind). In an And (an Or) at the top of the formula, or under its leading
+// F, G and X operators: a conjunct that is valid (a disjunct that is unsatisfiable) is dropped,
+// and, with at most 4 operands, a conjunct implied by another conjunct (a disjunct implying
+// another disjunct). Each test translates a small formula (the operands have at most 24 nodes)
+// under a small budget and asks whether its automaton is empty: x valid iff L(!x) = ∅, x
+// implies y iff L(x & !y) = ∅. The tests are exact (our translation is) and replacing an
+// operand by an equivalent formula keeps the language in any context, so the formula keeps its
+// language; a test past the budget drops nothing. genltl's sb pattern
+// G(p0 -> F p1) & ((X p0 U p1) | !X(p0 U (p0 & p1))) has a valid second conjunct
+// (X(p0 U (p0 & p1)) implies X p0 U p1) that no syntactic rule sees: 6 -> 2 states (Spot 2);
+// sejk's FG(G p0 | F!p1 | GF(p0 & X p1)) is F(G p0 | GF(...)) where G p0 implies GF(...): 5 -> 3.
+constexpr std::uint32_t kMaxLanguageCheckSize = 24;
+constexpr std::size_t kMaxPairwiseOperands = 4;
+
+Formula drop_by_language(Formula init, const TranslateOptions& options, int depth = 0) {
+  if (depth < 3 && (init->op == Op::F || init->op == Op::G || init->op == Op::X)) {
+    const Formula inner = drop_by_language(init->kids[0], options, depth + 1);
+    return inner == init->kids[0] ? init : ltl::simplify(ltl::mk_unary(init->op, inner));
+  }
+  if (init->op != Op::And && init->op != Op::Or) return init;
+  const bool conj = init->op == Op::And;
+  TranslateOptions small = options;
+  small.state_based = false;
+  small.reduce = false;  // emptiness needs no reductions; and no language checks inside a check
+  small.max_states = 64;
+  small.max_edges = 1024;
+  const auto empty = [&](Formula g) {
+    try {
+      return translate_one(g, small).num_edges() == 0;
+    } catch (const TranslationLimit&) {
+      return false;
+    }
+  };
+  const auto small_enough = [](Formula k) { return k->size <= kMaxLanguageCheckSize && !k->boolean; };
+  std::vector<Formula> kept;
+  for (Formula k : init->kids)
+    if (!(small_enough(k) && empty(conj ? ltl::mk_not(k) : k))) kept.push_back(k);
+  if (kept.size() >= 2 && kept.size() <= kMaxPairwiseOperands) {
+    // x is dropped when another operand y still kept makes it redundant: And: y implies x; Or:
+    // x implies y. Two equivalent operands: the first one found redundant goes, the other stays.
+    std::vector<bool> gone(kept.size(), false);
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+      if (!small_enough(kept[i])) continue;
+      for (std::size_t j = 0; j < kept.size() && !gone[i]; ++j) {
+        if (i == j || gone[j] || !small_enough(kept[j])) continue;
+        const Formula x = kept[i], y = kept[j];
+        if (empty(conj ? ltl::mk_and(y, ltl::mk_not(x)) : ltl::mk_and(x, ltl::mk_not(y)))) gone[i] = true;
+      }
+    }
+    std::vector<Formula> rest;
+    for (std::size_t i = 0; i < kept.size(); ++i)
+      if (!gone[i]) rest.push_back(kept[i]);
+    kept = std::move(rest);
+  }
+  if (kept.size() == init->kids.size()) return init;
+  return ltl::simplify(conj ? ltl::mk_and(kept) : ltl::mk_or(kept));
+}
+
 // One translation under the simplifier's current variant (translate() below chooses).
 Buchi translate_one(Formula f, const TranslateOptions& options) {
   const Budget budget(options);
   Formula init = options.simplify ? ltl::simplify(f) : ltl::nnf(f);
+  if (options.simplify && options.reduce) init = drop_by_language(init, options);
   std::vector<std::string> aps = ltl::atomic_propositions(f);
   if (aps.size() > static_cast<std::size_t>(kMaxAps))
     throw std::invalid_argument("the formula has " + std::to_string(aps.size()) +

@@ -186,6 +186,14 @@ TEST_CASE("translate: both forms of a W e", "[automata][translate]") {
   CHECK(automata::translate("F(p3 R F p0)").num_states() == 3);
 }
 
+// Operands found redundant by language checks (drop_by_language, session 9; Spot 2.13: 2, 3, 2, 1).
+TEST_CASE("translate: operands dropped by language checks", "[automata][translate]") {
+  CHECK(automata::translate("G(p0 -> F p1) & ((X p0 U p1) | !X(p0 U (p0 & p1)))").num_states() == 2);  // valid conjunct
+  CHECK(automata::translate("FG(G p0 | F !p1 | GF(p0 & X p1))").num_states() == 3);                    // implied disjunct
+  CHECK(automata::translate("F a & (G b | F !b)").num_states() == 2);
+  CHECK(automata::translate("G(F a | F b) & (F a | F b)").num_states() == 1);
+}
+
 TEST_CASE("translate: errors", "[automata][translate]") {
   CHECK_THROWS_AS(automata::translate("a &"), ltl::ParseError);
   std::string many = "p0";
