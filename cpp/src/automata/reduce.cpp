@@ -210,6 +210,17 @@ Buchi to_state_based(const Buchi& a) {
   return reduce_direct_simulation(merge_bisimilar_states(remove_useless_states(r)));
 }
 
+Buchi mark_transient_edges(const Buchi& a, bool accepting) {
+  const Sccs sccs = strongly_connected_components(a);
+  Buchi r(a.aps(), a.num_states(), a.initial());
+  r.set_name(a.name());
+  for (const Edge& e : a.edges()) {
+    const bool transient = sccs.comp[static_cast<std::size_t>(e.src)] != sccs.comp[static_cast<std::size_t>(e.dst)];
+    r.add_edge(e.src, e.dst, e.guard, transient ? accepting : e.accepting);
+  }
+  return r;
+}
+
 Buchi reduce(const Buchi& a) {
   Buchi cur = remove_useless_states(a);
   for (int round = 0; round < 4; ++round) {

@@ -570,8 +570,11 @@ std::optional<Buchi> gf_from_terminal(const Buchi& aut, const std::vector<std::s
   }
   const State w0 = w->initial();
   if (in_t[static_cast<std::size_t>(w0)]) return std::nullopt;  // F g is true
-  for (const Edge& e : w->edges())
-    if (!in_t[static_cast<std::size_t>(e.src)] && e.accepting) return std::nullopt;  // not terminal
+  const Sccs sccs = strongly_connected_components(*w);
+  for (const Edge& e : w->edges())  // an edge between SCCs may accept: it is on no cycle
+    if (!in_t[static_cast<std::size_t>(e.src)] && e.accepting &&
+        sccs.comp[static_cast<std::size_t>(e.src)] == sccs.comp[static_cast<std::size_t>(e.dst)])
+      return std::nullopt;  // not terminal
   std::vector<int> id(static_cast<std::size_t>(n), -1);
   int m = 0;
   for (State q = 0; q < n; ++q)
@@ -923,6 +926,22 @@ Buchi translate_one(Formula f, const TranslateOptions& options) {
         if (b->num_states() < result.num_states() ||
             (b->num_states() == result.num_states() && b->num_edges() < result.num_edges()))
           result = std::move(*b);
+  }
+  // Edges between SCCs may accept or not as we please (they are on no cycle); the reductions
+  // run again with all of them accepting, the smaller kept (session 9: XF p2 & ((!p2 | G p3) R p2)
+  // 5 -> 4 states, Spot's 4: the copy of a state whose loop accepts, entered once, merges with it).
+  // Only on small automata (at most 64 states and 256 edges: lily's 75-state WDBA, 546 edges,
+  // took 4 s), and when a mark changes.
+  if (options.reduce && result.num_edges() > 0 && result.num_states() > 1 && result.num_states() <= 64 &&
+      result.num_edges() <= 256) {
+    Buchi marked = mark_transient_edges(result, true);
+    bool changed = false;
+    for (std::size_t i = 0; i < marked.edges().size() && !changed; ++i)
+      changed = marked.edges()[i].accepting != result.edges()[i].accepting;
+    Buchi other = changed ? reduce(marked) : result;
+    if (other.num_states() < result.num_states() ||
+        (other.num_states() == result.num_states() && other.num_edges() < result.num_edges()))
+      result = std::move(other);
   }
   if (options.state_based) {
     result = to_state_based(result);

@@ -194,6 +194,11 @@ TEST_CASE("translate: operands dropped by language checks", "[automata][translat
   CHECK(automata::translate("G(F a | F b) & (F a | F b)").num_states() == 1);
 }
 
+// Edges between SCCs made accepting before a last reduction (session 9; Spot 2.13: 4 states).
+TEST_CASE("translate: transient edges marked accepting", "[automata][translate]") {
+  CHECK(automata::translate("XF p2 & ((!p2 | G p3) R p2)").num_states() == 4);
+}
+
 TEST_CASE("translate: errors", "[automata][translate]") {
   CHECK_THROWS_AS(automata::translate("a &"), ltl::ParseError);
   std::string many = "p0";
@@ -456,6 +461,9 @@ TEST_CASE("reductions preserve acceptance and are idempotent in size", "[automat
         {"to_state_based", sb, automata::to_state_based(sb), &sb_stat},
         {"remove_useless_states", automata::remove_useless_states(a), automata::remove_useless_states(automata::remove_useless_states(a)), nullptr},
         {"drop_dominated_edges", automata::drop_dominated_edges(a), automata::drop_dominated_edges(automata::drop_dominated_edges(a)), nullptr},
+        {"mark_transient_edges", automata::mark_transient_edges(a, true), automata::mark_transient_edges(automata::mark_transient_edges(a, true), true), nullptr},
+        {"mark_transient_edges(false)", automata::mark_transient_edges(a, false), automata::mark_transient_edges(automata::mark_transient_edges(a, false), false), nullptr},
+        {"reduce(mark_transient_edges)", automata::reduce(automata::mark_transient_edges(red, true)), automata::reduce(automata::reduce(automata::mark_transient_edges(red, true))), nullptr},
     };
     CHECK(sb.is_state_based());
     for (const Variant& v : variants) {

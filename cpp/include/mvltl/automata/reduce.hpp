@@ -41,4 +41,9 @@ Buchi to_state_based(const Buchi& a);
 /// All reductions above (direct simulation, then cosimulation), until the size stops changing.
 Buchi reduce(const Buchi& a);
 
+/// The same automaton with every edge between two SCCs made accepting (`accepting`) or not: such
+/// an edge lies on no cycle, so no run's acceptance changes. Marks chosen this way can let the
+/// simulations merge more (a state whose loop accepts and its transient copy).
+Buchi mark_transient_edges(const Buchi& a, bool accepting);
+
 }  // namespace mvltl::automata
