@@ -394,6 +394,24 @@ Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, co
   todo.emplace_back(0, 0);
   std::vector<int> first_level(g.states.size(), -1);  // the level of each state's first copy
   first_level[0] = 0;
+  // common[s][k]: every edge from s inside its SCC fulfils the set levels[k] on all its letters.
+  // Arriving in s waiting for such a set, the next edge is sure to bring it, so the level can
+  // pass it at once (Spot's degeneralisation does the same with the marks common to a state's
+  // outgoing edges). An accepting run still takes every set between two accepting edges: the
+  // credited ones on the edge right after (edges leaving the SCC are on no accepting cycle).
+  std::vector<std::vector<bool>> common(g.states.size());
+  for (std::size_t s = 0; s < g.states.size(); ++s) {
+    const int c = info.comp[s];
+    if (!info.accepting[static_cast<std::size_t>(c)]) continue;
+    const auto& levels = info.levels[static_cast<std::size_t>(c)];
+    common[s].assign(levels.size(), true);
+    for (const GEdge& e : g.edges[s]) {
+      if (info.comp[static_cast<std::size_t>(e.dst)] != c) continue;
+      for (std::size_t k = 0; k < levels.size(); ++k)
+        for (const auto& [set, cg] : e.acc)
+          if (set == levels[k] && !e.guard.implies(cg)) common[s][k] = false;
+    }
+  }
   auto target = [&](int s, int level) {
     auto [it, fresh] = index.emplace(std::make_pair(s, level), 0);
     if (fresh) {
@@ -427,7 +445,13 @@ Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, co
           if (set == levels[j]) cond = &cg;
         const Guard fulfil = rest & *cond;
         const Guard stay = rest & !fulfil;
-        if (!stay.is_false()) out.add_edge(src, target(e.dst, static_cast<int>(j)), stay, false);
+        if (!stay.is_false()) {
+          std::size_t next = j;
+          const auto& credit = common[static_cast<std::size_t>(e.dst)];
+          while (next < levels.size() && credit[next]) ++next;
+          if (next == levels.size()) out.add_edge(src, target(e.dst, 0), stay, true);
+          else out.add_edge(src, target(e.dst, static_cast<int>(next)), stay, false);
+        }
         rest = fulfil;
       }
       if (!rest.is_false()) out.add_edge(src, target(e.dst, 0), rest, true);  // all sets seen: accept, restart
