@@ -454,7 +454,24 @@ Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, co
         }
         rest = fulfil;
       }
-      if (!rest.is_false()) out.add_edge(src, target(e.dst, 0), rest, true);  // all sets seen: accept, restart
+      // All sets seen: accept and restart, the new round counting this edge's sets from level 0
+      // again (the edge then ends one round and starts the next: an accepting run still sees
+      // every set in each round, and the rounds end at increasing positions).
+      for (std::size_t j = 0; j < levels.size() && !rest.is_false(); ++j) {
+        const Guard* cond = &rest;
+        for (const auto& [set, cg] : e.acc)
+          if (set == levels[j]) cond = &cg;
+        const Guard fulfil = rest & *cond;
+        const Guard stay = rest & !fulfil;
+        if (!stay.is_false()) {
+          std::size_t next = j;
+          const auto& credit = common[static_cast<std::size_t>(e.dst)];
+          while (next < levels.size() && credit[next]) ++next;
+          out.add_edge(src, target(e.dst, next == levels.size() ? 0 : static_cast<int>(next)), stay, true);
+        }
+        rest = fulfil;
+      }
+      if (!rest.is_false()) out.add_edge(src, target(e.dst, 0), rest, true);
     }
   }
   return out;
