@@ -385,7 +385,8 @@ SccInfo analyse_sccs(const Generalized& g, int order) {
 }
 
 // `order`: which order of the levels of each SCC (analyse_sccs; see translate()).
-Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, const Budget& budget, int order = 0) {
+Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, const Budget& budget, int order = 0,
+                   bool restart_counting = true) {
   const SccInfo info = analyse_sccs(g, order);
   std::map<std::pair<int, int>, State> index;
   std::deque<std::pair<int, int>> todo;
@@ -457,7 +458,7 @@ Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, co
       // All sets seen: accept and restart, the new round counting this edge's sets from level 0
       // again (the edge then ends one round and starts the next: an accepting run still sees
       // every set in each round, and the rounds end at increasing positions).
-      for (std::size_t j = 0; j < levels.size() && !rest.is_false(); ++j) {
+      for (std::size_t j = 0; restart_counting && j < levels.size() && !rest.is_false(); ++j) {
         const Guard* cond = &rest;
         for (const auto& [set, cg] : e.acc)
           if (set == levels[j]) cond = &cg;
@@ -943,11 +944,14 @@ Buchi translate_one(Formula f, const TranslateOptions& options) {
     // automata small enough to simulate, and the smaller result kept (the first on a tie).
     // The attempt is optional: past the budget it is given up, not failed.
     // With 3 or 4 sets and at most 32 states, the rotations of both orders are tried too.
+    // The restart that counts the accepting edge's sets again (degeneralize) can add edges for
+    // no state saved (G!o & GF g1 & ... & GF g12: 145 edges instead of 90), so the sets' order
+    // is also degeneralised without it, the smaller kept (states, then edges).
     if (options.reduce && tgba.num_sets > 1 && ba.num_states() <= 512) {
       const int orders = tgba.num_sets <= 2 || tgba.num_sets > 4 || ba.num_states() > 32 ? 2 : 2 * tgba.num_sets;
-      for (int order = 1; order < orders; ++order) {
+      for (int order = 0; order < orders; ++order) {
         try {
-          Buchi other = reduce(degeneralize(tgba, aps, budget, order));
+          Buchi other = reduce(degeneralize(tgba, aps, budget, order, order != 0));
           if (other.num_states() < result.num_states() ||
               (other.num_states() == result.num_states() && other.num_edges() < result.num_edges()))
             result = std::move(other);
