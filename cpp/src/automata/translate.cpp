@@ -937,21 +937,28 @@ Buchi translate_one(Formula f, const TranslateOptions& options) {
   } else {
     Generalized tgba = build_tgba(init, aps, budget);
     if (options.reduce) tgba = detail::reduce_generalized(tgba);
-    Buchi ba = degeneralize(tgba, aps, budget);
+    // The restart that counts the accepting edge's sets again (degeneralize) can add edges for
+    // no state saved (G!o & GF g1 & ... & GF g12: 145 edges instead of 90), so with several sets
+    // each order is degeneralised both ways and the one with fewer states before the reductions
+    // kept (without the counting restart on a tie); only that one is reduced.
+    const auto degeneralize_best = [&](int order) {
+      Buchi counting = degeneralize(tgba, aps, budget, order, true);
+      if (tgba.num_sets <= 1) return counting;
+      Buchi plain = degeneralize(tgba, aps, budget, order, false);
+      return plain.num_states() <= counting.num_states() ? plain : counting;
+    };
+    Buchi ba = degeneralize_best(0);
     result = options.reduce ? reduce(ba) : remove_useless_states(ba);
     // The order of the levels matters (G(p0 -> F(p1 & XF p2)): 6 states in the sets' order, 4 in
     // the reverse one, as Spot's). With several sets, the reverse order is tried as well, on
     // automata small enough to simulate, and the smaller result kept (the first on a tie).
     // The attempt is optional: past the budget it is given up, not failed.
     // With 3 or 4 sets and at most 32 states, the rotations of both orders are tried too.
-    // The restart that counts the accepting edge's sets again (degeneralize) can add edges for
-    // no state saved (G!o & GF g1 & ... & GF g12: 145 edges instead of 90), so the sets' order
-    // is also degeneralised without it, the smaller kept (states, then edges).
     if (options.reduce && tgba.num_sets > 1 && ba.num_states() <= 512) {
       const int orders = tgba.num_sets <= 2 || tgba.num_sets > 4 || ba.num_states() > 32 ? 2 : 2 * tgba.num_sets;
-      for (int order = 0; order < orders; ++order) {
+      for (int order = 1; order < orders; ++order) {
         try {
-          Buchi other = reduce(degeneralize(tgba, aps, budget, order, order != 0));
+          Buchi other = reduce(degeneralize_best(order));
           if (other.num_states() < result.num_states() ||
               (other.num_states() == result.num_states() && other.num_edges() < result.num_edges()))
             result = std::move(other);
