@@ -385,7 +385,8 @@ SccInfo analyse_sccs(const Generalized& g, int order) {
 }
 
 // `order`: which order of the levels of each SCC (analyse_sccs; see translate()).
-Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, const Budget& budget, int order = 0) {
+Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, const Budget& budget, int order = 0,
+                   bool restart_counting = true) {
   const SccInfo info = analyse_sccs(g, order);
   std::map<std::pair<int, int>, State> index;
   std::deque<std::pair<int, int>> todo;
@@ -394,6 +395,24 @@ Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, co
   todo.emplace_back(0, 0);
   std::vector<int> first_level(g.states.size(), -1);  // the level of each state's first copy
   first_level[0] = 0;
+  // common[s][k]: every edge from s inside its SCC fulfils the set levels[k] on all its letters.
+  // Arriving in s waiting for such a set, the next edge is sure to bring it, so the level can
+  // pass it at once (Spot's degeneralisation does the same with the marks common to a state's
+  // outgoing edges). An accepting run still takes every set between two accepting edges: the
+  // credited ones on the edge right after (edges leaving the SCC are on no accepting cycle).
+  std::vector<std::vector<bool>> common(g.states.size());
+  for (std::size_t s = 0; s < g.states.size(); ++s) {
+    const int c = info.comp[s];
+    if (!info.accepting[static_cast<std::size_t>(c)]) continue;
+    const auto& levels = info.levels[static_cast<std::size_t>(c)];
+    common[s].assign(levels.size(), true);
+    for (const GEdge& e : g.edges[s]) {
+      if (info.comp[static_cast<std::size_t>(e.dst)] != c) continue;
+      for (std::size_t k = 0; k < levels.size(); ++k)
+        for (const auto& [set, cg] : e.acc)
+          if (set == levels[k] && !e.guard.implies(cg)) common[s][k] = false;
+    }
+  }
   auto target = [&](int s, int level) {
     auto [it, fresh] = index.emplace(std::make_pair(s, level), 0);
     if (fresh) {
@@ -427,10 +446,33 @@ Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, co
           if (set == levels[j]) cond = &cg;
         const Guard fulfil = rest & *cond;
         const Guard stay = rest & !fulfil;
-        if (!stay.is_false()) out.add_edge(src, target(e.dst, static_cast<int>(j)), stay, false);
+        if (!stay.is_false()) {
+          std::size_t next = j;
+          const auto& credit = common[static_cast<std::size_t>(e.dst)];
+          while (next < levels.size() && credit[next]) ++next;
+          if (next == levels.size()) out.add_edge(src, target(e.dst, 0), stay, true);
+          else out.add_edge(src, target(e.dst, static_cast<int>(next)), stay, false);
+        }
         rest = fulfil;
       }
-      if (!rest.is_false()) out.add_edge(src, target(e.dst, 0), rest, true);  // all sets seen: accept, restart
+      // All sets seen: accept and restart, the new round counting this edge's sets from level 0
+      // again (the edge then ends one round and starts the next: an accepting run still sees
+      // every set in each round, and the rounds end at increasing positions).
+      for (std::size_t j = 0; restart_counting && j < levels.size() && !rest.is_false(); ++j) {
+        const Guard* cond = &rest;
+        for (const auto& [set, cg] : e.acc)
+          if (set == levels[j]) cond = &cg;
+        const Guard fulfil = rest & *cond;
+        const Guard stay = rest & !fulfil;
+        if (!stay.is_false()) {
+          std::size_t next = j;
+          const auto& credit = common[static_cast<std::size_t>(e.dst)];
+          while (next < levels.size() && credit[next]) ++next;
+          out.add_edge(src, target(e.dst, next == levels.size() ? 0 : static_cast<int>(next)), stay, true);
+        }
+        rest = fulfil;
+      }
+      if (!rest.is_false()) out.add_edge(src, target(e.dst, 0), rest, true);
     }
   }
   return out;
@@ -445,6 +487,8 @@ constexpr int kMaxObligationEdgesSparse = 2048;
 
 constexpr int kMaxNegationStates = 256;
 constexpr long kMaxNegationEdges = 4096;
+
+Buchi translate_one(Formula f, const TranslateOptions& options);
 
 // Is the candidate WDBA `w` of f's automaton (L(f) ⊆ L(w) is known) equivalent to f? For a
 // syntactic obligation it is (Spot skips the check then, too); otherwise L(w) ∩ L(¬f) = ∅ is
@@ -461,7 +505,7 @@ bool exact_wdba(const Buchi& w, Formula f, Formula init, const TranslateOptions&
   negated.max_states = std::min(options.max_states > 0 ? options.max_states : kMaxNegationStates, kMaxNegationStates);
   negated.max_edges = std::min(options.max_edges > 0 ? options.max_edges : kMaxNegationEdges, kMaxNegationEdges);
   try {
-    const Buchi negation = translate(ltl::mk_not(f), negated);
+    const Buchi negation = translate_one(ltl::mk_not(f), negated);
     const auto empty = intersection_empty(w, negation);
     return empty && *empty;
   } catch (const TranslationLimit&) {
@@ -469,27 +513,83 @@ bool exact_wdba(const Buchi& w, Formula f, Formula init, const TranslateOptions&
   }
 }
 
-// GF(g) for a syntactic guarantee F g (Spot's gf-guarantee): the minimal WDBA W of F g is
-// deterministic and terminal: it reaches its universal states T exactly when the word read so
-// far is a good prefix of F g (every extension satisfies F g). Every edge into T is made
-// accepting and redirected, letter by letter, to the state the initial state reaches on that
-// letter (or to the initial state itself when that one is in T): the next segment starts at
-// the letter that ended this one. T is dropped. An accepting run then cuts the word at
-// strictly increasing positions r1 < r2 < ..., each segment a good prefix of F g read from
-// its start, so F g holds at infinitely many positions: GF g. Conversely, every residual of F g
-// contains F g (a prefix cannot undo an F), so from any state W's run on a word satisfying GF g
-// reaches T again and again. So every state accepts exactly GF g, and the initial state can be
-// any of them: the one with the fewest reachable states is taken. Needs the APs of F g to be
-// those of the formula (the letters are the same bits then); std::nullopt otherwise, when W is
-// not found within its limits, or when W does not have that shape.
-std::optional<Buchi> gf_guarantee(Formula init, const std::vector<std::string>& aps, const TranslateOptions& options) {
-  if (init->op != Op::G || init->kids[0]->op != Op::F || !init->kids[0]->guarantee) return std::nullopt;
-  const Formula fg = init->kids[0];
-  if (ltl::atomic_propositions(fg) != aps) return std::nullopt;
-  TranslateOptions inner = options;
-  inner.state_based = false;
-  const auto w = wdba_candidate(translate(fg, inner));
-  if (!w) return std::nullopt;
+// Letter histories (used by gf_guarantee): h[q][d] is the union, over the edges entering q from
+// states reachable from the initial state, of the source's h[d-1] (h[q][0]: of the edges'
+// guards); q has a history of depth d+1 only when every such source has one of depth d. Then on
+// every finite run of `a` from its initial state that ends in q after p letters, the letter
+// d+1 steps before the end lies in h[q][d], for every d < min(p, h[q].size()) (induction on d:
+// the run's last edge comes from a reachable source whose history is one shorter). Letters
+// before position 0 are not constrained (the initial state may have a history). At most
+// `depth` letters.
+std::vector<std::vector<Guard>> letter_histories(const Buchi& a, std::size_t depth) {
+  const std::size_t n = static_cast<std::size_t>(a.num_states());
+  std::vector<bool> live(n, false);
+  {
+    std::vector<State> stack{a.initial()};
+    live[static_cast<std::size_t>(a.initial())] = true;
+    while (!stack.empty()) {
+      const State s = stack.back();
+      stack.pop_back();
+      for (int e : a.out(s)) {
+        const State d = a.edges()[static_cast<std::size_t>(e)].dst;
+        if (!live[static_cast<std::size_t>(d)]) {
+          live[static_cast<std::size_t>(d)] = true;
+          stack.push_back(d);
+        }
+      }
+    }
+  }
+  std::vector<std::vector<Guard>> h(n);
+  if (depth == 0) return h;
+  std::vector<Guard> next(n);
+  std::vector<bool> entered(n, false);
+  for (const Edge& e : a.edges()) {
+    if (!live[static_cast<std::size_t>(e.src)]) continue;
+    next[static_cast<std::size_t>(e.dst)] = next[static_cast<std::size_t>(e.dst)] | e.guard;
+    entered[static_cast<std::size_t>(e.dst)] = true;
+  }
+  for (std::size_t q = 0; q < n; ++q)
+    if (entered[q]) h[q].push_back(next[q]);
+  for (std::size_t d = 1; d < depth; ++d) {
+    std::fill(next.begin(), next.end(), Guard());
+    std::vector<bool> short_source(n, false);
+    for (const Edge& e : a.edges()) {
+      const std::size_t src = static_cast<std::size_t>(e.src), dst = static_cast<std::size_t>(e.dst);
+      if (!live[src] || h[dst].size() != d) continue;
+      if (h[src].size() >= d)
+        next[dst] = next[dst] | h[src][d - 1];
+      else
+        short_source[dst] = true;
+    }
+    bool grew = false;
+    for (std::size_t q = 0; q < n; ++q)
+      if (h[q].size() == d && !short_source[q] && !next[q].is_false()) {
+        h[q].push_back(next[q]);
+        grew = true;
+      }
+    if (!grew) break;
+  }
+  return h;
+}
+
+// GF(g) for a syntactic guarantee F g (Spot's gf-guarantee), from an automaton A of F g that is
+// terminal: it reaches its universal states T (all edges accepting, staying in T, covering every
+// letter) exactly when the word read so far is a good prefix of F g (every extension satisfies
+// F g), and no other edge accepts (std::nullopt otherwise, or when F g is true). Every edge into
+// T is made accepting and redirected so that a new segment starts; T is dropped. An accepting
+// run then cuts the word into segments whose starts grow without bound, each a good prefix of
+// F g read from its start, so F g holds at infinitely many positions: GF g. How the next segment
+// starts depends on A:
+// - deterministic A (the minimal WDBA): on the letter ℓ, to δ(δ*(A0, replayed letters), ℓ), the
+//   replayed letters being the last hlen ones before the edge (history replay, below; hlen = 0:
+//   the state the initial state reaches on ℓ, or the initial state when that one is in T).
+//   Every residual of F g contains F g (a prefix cannot undo an F), so from any state A's run on
+//   a word satisfying GF g reaches T again and again: every state accepts GF g, and the initial
+//   state may be any of them: the one with the fewest reachable states is taken;
+// - nondeterministic A: see below; the initial state stays.
+// A's APs must be those of the formula (the letters are the same bits then).
+std::optional<Buchi> gf_from_terminal(const Buchi& aut, const std::vector<std::string>& aps) {
+  const Buchi* w = &aut;
   // T: the states whose edges all accept and stay in T, covering every letter.
   const int n = w->num_states();
   std::vector<bool> in_t(static_cast<std::size_t>(n), true);
@@ -512,65 +612,321 @@ std::optional<Buchi> gf_guarantee(Formula init, const std::vector<std::string>& 
   }
   const State w0 = w->initial();
   if (in_t[static_cast<std::size_t>(w0)]) return std::nullopt;  // F g is true
-  for (const Edge& e : w->edges())
-    if (!in_t[static_cast<std::size_t>(e.src)] && e.accepting) return std::nullopt;  // not terminal
+  const Sccs sccs = strongly_connected_components(*w);
+  for (const Edge& e : w->edges())  // an edge between SCCs may accept: it is on no cycle
+    if (!in_t[static_cast<std::size_t>(e.src)] && e.accepting &&
+        sccs.comp[static_cast<std::size_t>(e.src)] == sccs.comp[static_cast<std::size_t>(e.dst)])
+      return std::nullopt;  // not terminal
   std::vector<int> id(static_cast<std::size_t>(n), -1);
   int m = 0;
   for (State q = 0; q < n; ++q)
     if (!in_t[static_cast<std::size_t>(q)]) id[static_cast<std::size_t>(q)] = m++;
-  Buchi b(aps, m, id[static_cast<std::size_t>(w0)]);
-  for (const Edge& e : w->edges()) {
-    if (in_t[static_cast<std::size_t>(e.src)]) continue;
-    const int src = id[static_cast<std::size_t>(e.src)];
-    if (!in_t[static_cast<std::size_t>(e.dst)]) {
-      b.add_edge(src, id[static_cast<std::size_t>(e.dst)], e.guard, false);
-      continue;
-    }
-    Guard rest = e.guard;
-    for (int k : w->out(w0)) {  // W is deterministic: w0's guards are disjoint
-      const Edge& first = w->edges()[static_cast<std::size_t>(k)];
-      const Guard piece = rest & first.guard;
-      if (piece.is_false()) continue;
-      b.add_edge(src, in_t[static_cast<std::size_t>(first.dst)] ? id[static_cast<std::size_t>(w0)] : id[static_cast<std::size_t>(first.dst)], piece, true);
-      rest = rest & !first.guard;
-    }
-    if (!rest.is_false()) b.add_edge(src, id[static_cast<std::size_t>(w0)], rest, true);  // W incomplete at w0
-  }
-  // The initial state with the fewest reachable states (the first such, for determinism).
-  State best = b.initial();
-  int best_count = m + 1;
-  for (State q = 0; q < m; ++q) {
-    std::vector<bool> seen(static_cast<std::size_t>(m), false);
-    std::vector<State> stack{q};
-    seen[static_cast<std::size_t>(q)] = true;
-    int count = 0;
+  const auto wedge = [&](int k) -> const Edge& { return w->edges()[static_cast<std::size_t>(k)]; };
+  const auto terminal = [&](State q) { return static_cast<bool>(in_t[static_cast<std::size_t>(q)]); };
+  bool deterministic = true;
+  for (State q = 0; q < n && deterministic; ++q)
+    for (std::size_t i = 0; i < w->out(q).size() && deterministic; ++i)
+      for (std::size_t j = i + 1; j < w->out(q).size() && deterministic; ++j)
+        deterministic = !wedge(w->out(q)[i]).guard.intersects(wedge(w->out(q)[j]).guard);
+
+  if (!deterministic) {
+    // A nondeterministic terminal automaton (the tableau's, e.g. F(a <-> XXXa): a loop on the
+    // initial state that guesses where the window starts). Its other states need not accept all
+    // of F g, so the initial state stays. Every edge into T goes back to the initial state,
+    // accepting (the next segment starts at the next letter), or, when the initial state lies on
+    // no cycle (nothing else would enter it), it is combined with the initial state's edges on
+    // the same letter (the next segment starts at this letter; an initial edge into T gives the
+    // initial state). Sound as above; complete because from the initial state some run on a
+    // suffix satisfying F g reaches T, and each of its first edges is among the combinations.
+    std::vector<bool> back(static_cast<std::size_t>(n), false);  // reached from w0 by >= 1 edge
+    std::vector<State> stack{w0};
     while (!stack.empty()) {
-      const State s = stack.back();
+      const State q = stack.back();
       stack.pop_back();
-      ++count;
-      for (int e : b.out(s)) {
-        const State d = b.edges()[static_cast<std::size_t>(e)].dst;
-        if (!seen[static_cast<std::size_t>(d)]) {
-          seen[static_cast<std::size_t>(d)] = true;
-          stack.push_back(d);
+      for (int k : w->out(q))
+        if (!back[static_cast<std::size_t>(wedge(k).dst)]) {
+          back[static_cast<std::size_t>(wedge(k).dst)] = true;
+          stack.push_back(wedge(k).dst);
+        }
+    }
+    const bool restart = back[static_cast<std::size_t>(w0)];
+    const int i0 = id[static_cast<std::size_t>(w0)];
+    Buchi b(aps, m, i0);
+    for (const Edge& e : w->edges()) {
+      if (terminal(e.src)) continue;
+      const int src = id[static_cast<std::size_t>(e.src)];
+      if (!terminal(e.dst)) {
+        b.add_edge(src, id[static_cast<std::size_t>(e.dst)], e.guard, false);
+      } else if (restart || e.src == w0) {
+        b.add_edge(src, i0, e.guard, true);
+      } else {
+        Guard rest = e.guard;
+        for (int j : w->out(w0)) {
+          const Guard piece = e.guard & wedge(j).guard;
+          if (piece.is_false()) continue;
+          b.add_edge(src, terminal(wedge(j).dst) ? i0 : id[static_cast<std::size_t>(wedge(j).dst)], piece, true);
+          rest = rest & !wedge(j).guard;
+        }
+        if (!rest.is_false()) b.add_edge(src, i0, rest, true);
+      }
+    }
+    return reduce(b);
+  }
+
+  // History replay (the idea of Spot's gf-guarantee for a deterministic W): an edge src -> T on
+  // the letters g is redirected to δ(δ*(w0, h[hlen-1] ... h[0]), ℓ) for ℓ in g, where h are the
+  // letters W's histories say precede src, instead of δ(w0, ℓ): the next segment then starts
+  // hlen letters before this one ends, and keeps the window of the last letters (GF(a <-> XXa):
+  // 6 -> 4 states, GF(a <-> XXXa): 14 -> 8). hlen is the longest for which every replay step follows one edge whose
+  // guard contains h[pos], no step lands in T, and the steps on g cover g without reaching T;
+  // hlen = 0 is the plain restart. The letters replayed must be the real ones in the automaton
+  // B built here; that is checked on B's own histories below.
+  const auto hw = letter_histories(*w, static_cast<std::size_t>(n));
+  struct Replay {
+    int cap = 0;             // the longest hlen still allowed
+    int hlen = 0;
+    State moved = 0;         // δ*(w0, replayed letters)
+    std::vector<int> path;   // path[pos]: W's edge followed on the letter h[pos]
+  };
+  std::vector<Replay> replay(w->edges().size());
+  const auto choose = [&](int k) {
+    Replay& r = replay[static_cast<std::size_t>(k)];
+    const Edge& e = wedge(k);
+    const auto& h = hw[static_cast<std::size_t>(e.src)];
+    r.hlen = 0;
+    r.moved = w0;
+    r.path.clear();
+    for (int hlen = std::min(r.cap, static_cast<int>(h.size())); hlen > 0; --hlen) {
+      State q = w0;
+      std::vector<int> path(static_cast<std::size_t>(hlen), -1);
+      bool ok = true;
+      for (int pos = hlen - 1; pos >= 0 && ok; --pos) {
+        ok = false;
+        for (int j : w->out(q))
+          if (h[static_cast<std::size_t>(pos)].implies(wedge(j).guard)) {
+            ok = !terminal(wedge(j).dst);
+            path[static_cast<std::size_t>(pos)] = j;
+            q = wedge(j).dst;
+            break;
+          }
+      }
+      if (!ok) continue;
+      Guard covered;
+      for (int j : w->out(q))
+        if (wedge(j).guard.intersects(e.guard)) {
+          if (terminal(wedge(j).dst)) ok = false;
+          covered = covered | wedge(j).guard;
+        }
+      if (!ok || !e.guard.implies(covered)) continue;
+      r.hlen = hlen;
+      r.moved = q;
+      r.path = std::move(path);
+      return;
+    }
+  };
+  for (std::size_t k = 0; k < w->edges().size(); ++k) {
+    const Edge& e = w->edges()[k];
+    if (terminal(e.src) || !terminal(e.dst)) continue;
+    replay[k].cap = static_cast<int>(hw[static_cast<std::size_t>(e.src)].size());
+    choose(static_cast<int>(k));
+  }
+
+  const auto build = [&]() {
+    Buchi b(aps, m, id[static_cast<std::size_t>(w0)]);
+    for (std::size_t k = 0; k < w->edges().size(); ++k) {
+      const Edge& e = w->edges()[k];
+      if (terminal(e.src)) continue;
+      const int src = id[static_cast<std::size_t>(e.src)];
+      if (!terminal(e.dst)) {
+        b.add_edge(src, id[static_cast<std::size_t>(e.dst)], e.guard, false);
+        continue;
+      }
+      const State from = replay[k].moved;  // w0 when hlen = 0
+      Guard rest = e.guard;
+      for (int j : w->out(from)) {  // W is deterministic: the guards are disjoint
+        const Edge& next = wedge(j);
+        const Guard piece = rest & next.guard;
+        if (piece.is_false()) continue;
+        b.add_edge(src, terminal(next.dst) ? id[static_cast<std::size_t>(w0)] : id[static_cast<std::size_t>(next.dst)], piece, true);
+        rest = rest & !next.guard;
+      }
+      if (!rest.is_false()) b.add_edge(src, id[static_cast<std::size_t>(w0)], rest, true);  // W incomplete at w0
+    }
+    return b;
+  };
+
+  // The initial state with the fewest reachable states (the first such, for determinism).
+  const auto with_best_initial = [&](const Buchi& b) {
+    State best = b.initial();
+    int best_count = m + 1;
+    for (State q = 0; q < m; ++q) {
+      std::vector<bool> seen(static_cast<std::size_t>(m), false);
+      std::vector<State> stack{q};
+      seen[static_cast<std::size_t>(q)] = true;
+      int count = 0;
+      while (!stack.empty()) {
+        const State s = stack.back();
+        stack.pop_back();
+        ++count;
+        for (int e : b.out(s)) {
+          const State d = b.edges()[static_cast<std::size_t>(e)].dst;
+          if (!seen[static_cast<std::size_t>(d)]) {
+            seen[static_cast<std::size_t>(d)] = true;
+            stack.push_back(d);
+          }
+        }
+      }
+      if (count < best_count) {
+        best_count = count;
+        best = q;
+      }
+    }
+    Buchi r(aps, m, best);
+    for (const Edge& e : b.edges()) r.add_edge(e.src, e.dst, e.guard, e.accepting);
+    return r;
+  };
+
+  // Soundness of the replay, checked on the final automaton B: B's own histories bound the
+  // letters that really precede each state on every run of B (letter_histories; letters before
+  // position 0 are not constrained). A redirected edge from src is sound when, at each replayed
+  // depth pos < hlen, B's history of src at pos lies in the guard of W's edge followed at that
+  // step: then a run of B that takes the edge at a position i >= hlen drives W, on the letters
+  // i-hlen .. i, from w0 through `moved` to the state it enters, which is W's state after the
+  // word read from s = i - hlen; later non-accepting edges follow W, so the next accepting edge
+  // certifies a good prefix of F g read from s. Redirected edges taken before position H (the
+  // largest hlen) are finitely many; the segments after them start at s >= i - H, which grows
+  // without bound. W's histories do not guarantee this (a redirected edge brings its source's
+  // past into its target), so where the check fails, that edge's hlen is lowered and B rebuilt:
+  // hlen only decreases, and 0 needs no history, so this ends.
+  Buchi r;
+  for (;;) {
+    r = with_best_initial(build());
+    int depth = 0;
+    for (const Replay& rp : replay) depth = std::max(depth, rp.hlen);
+    if (depth == 0) break;
+    const auto hb = letter_histories(r, static_cast<std::size_t>(depth));
+    std::vector<bool> reach(static_cast<std::size_t>(m), false);
+    {
+      std::vector<State> stack{r.initial()};
+      reach[static_cast<std::size_t>(r.initial())] = true;
+      while (!stack.empty()) {
+        const State s = stack.back();
+        stack.pop_back();
+        for (int e : r.out(s)) {
+          const State d = r.edges()[static_cast<std::size_t>(e)].dst;
+          if (!reach[static_cast<std::size_t>(d)]) {
+            reach[static_cast<std::size_t>(d)] = true;
+            stack.push_back(d);
+          }
         }
       }
     }
-    if (count < best_count) {
-      best_count = count;
-      best = q;
+    bool lowered = false;
+    for (std::size_t k = 0; k < replay.size(); ++k) {
+      Replay& rp = replay[k];
+      if (rp.hlen == 0) continue;
+      const State src = id[static_cast<std::size_t>(w->edges()[k].src)];
+      if (!reach[static_cast<std::size_t>(src)]) continue;  // its edges are on no run of B
+      const auto& h = hb[static_cast<std::size_t>(src)];
+      bool ok = true;
+      for (int pos = 0; pos < rp.hlen && ok; ++pos)
+        ok = static_cast<std::size_t>(pos) < h.size() &&
+             h[static_cast<std::size_t>(pos)].implies(wedge(rp.path[static_cast<std::size_t>(pos)]).guard);
+      if (!ok) {
+        rp.cap = rp.hlen - 1;
+        choose(static_cast<int>(k));
+        lowered = true;
+      }
     }
+    if (!lowered) break;
   }
-  Buchi r(aps, m, best);
-  for (const Edge& e : b.edges()) r.add_edge(e.src, e.dst, e.guard, e.accepting);
   return reduce(r);
 }
 
-}  // namespace
+std::optional<Buchi> gf_guarantee(Formula init, const std::vector<std::string>& aps, const TranslateOptions& options) {
+  if (init->op != Op::G || init->kids[0]->op != Op::F || !init->kids[0]->guarantee) return std::nullopt;
+  const Formula fg = init->kids[0];
+  if (ltl::atomic_propositions(fg) != aps) return std::nullopt;
+  TranslateOptions inner = options;
+  inner.state_based = false;
+  inner.minimize_obligations = false;
+  // Two candidates, the smaller kept (the first on a tie): from the minimal WDBA of F g
+  // (deterministic: with history replay), and from the tableau's automaton of F g when it is
+  // terminal (often nondeterministic and smaller: GF(a <-> XXXa) 7 states against 8).
+  const Buchi a = translate_one(fg, inner);
+  std::optional<Buchi> best;
+  if (const auto w = wdba_candidate(a)) best = gf_from_terminal(*w, aps);
+  if (auto other = gf_from_terminal(a, aps))
+    if (!best || other->num_states() < best->num_states() ||
+        (other->num_states() == best->num_states() && other->num_edges() < best->num_edges()))
+      best = std::move(other);
+  return best;
+}
 
-Buchi translate(ltl::Formula f, const TranslateOptions& options) {
+// Language-based removal of operands (session 9; Spot's simplifier has language-containment
+// checks of this kind). In an And (an Or) at the top of the formula, or under its leading
+// F, G and X operators: a conjunct that is valid (a disjunct that is unsatisfiable) is dropped,
+// and, with at most 4 operands, a conjunct implied by another conjunct (a disjunct implying
+// another disjunct). Each test translates a small formula (the operands have at most 24 nodes)
+// under a small budget and asks whether its automaton is empty: x valid iff L(!x) = ∅, x
+// implies y iff L(x & !y) = ∅. The tests are exact (our translation is) and replacing an
+// operand by an equivalent formula keeps the language in any context, so the formula keeps its
+// language; a test past the budget drops nothing. genltl's sb pattern
+// G(p0 -> F p1) & ((X p0 U p1) | !X(p0 U (p0 & p1))) has a valid second conjunct
+// (X(p0 U (p0 & p1)) implies X p0 U p1) that no syntactic rule sees: 6 -> 2 states (Spot 2);
+// sejk's FG(G p0 | F!p1 | GF(p0 & X p1)) is F(G p0 | GF(...)) where G p0 implies GF(...): 5 -> 3.
+constexpr std::uint32_t kMaxLanguageCheckSize = 24;
+constexpr std::size_t kMaxPairwiseOperands = 4;
+
+Formula drop_by_language(Formula init, const TranslateOptions& options, int depth = 0) {
+  if (depth < 3 && (init->op == Op::F || init->op == Op::G || init->op == Op::X)) {
+    const Formula inner = drop_by_language(init->kids[0], options, depth + 1);
+    return inner == init->kids[0] ? init : ltl::simplify(ltl::mk_unary(init->op, inner));
+  }
+  if (init->op != Op::And && init->op != Op::Or) return init;
+  const bool conj = init->op == Op::And;
+  TranslateOptions small = options;
+  small.state_based = false;
+  small.reduce = false;  // emptiness needs no reductions; and no language checks inside a check
+  small.max_states = 64;
+  small.max_edges = 1024;
+  const auto empty = [&](Formula g) {
+    try {
+      return translate_one(g, small).num_edges() == 0;
+    } catch (const TranslationLimit&) {
+      return false;
+    }
+  };
+  const auto small_enough = [](Formula k) { return k->size <= kMaxLanguageCheckSize && !k->boolean; };
+  std::vector<Formula> kept;
+  for (Formula k : init->kids)
+    if (!(small_enough(k) && empty(conj ? ltl::mk_not(k) : k))) kept.push_back(k);
+  if (kept.size() >= 2 && kept.size() <= kMaxPairwiseOperands) {
+    // x is dropped when another operand y still kept makes it redundant: And: y implies x; Or:
+    // x implies y. Two equivalent operands: the first one found redundant goes, the other stays.
+    std::vector<bool> gone(kept.size(), false);
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+      if (!small_enough(kept[i])) continue;
+      for (std::size_t j = 0; j < kept.size() && !gone[i]; ++j) {
+        if (i == j || gone[j] || !small_enough(kept[j])) continue;
+        const Formula x = kept[i], y = kept[j];
+        if (empty(conj ? ltl::mk_and(y, ltl::mk_not(x)) : ltl::mk_and(x, ltl::mk_not(y)))) gone[i] = true;
+      }
+    }
+    std::vector<Formula> rest;
+    for (std::size_t i = 0; i < kept.size(); ++i)
+      if (!gone[i]) rest.push_back(kept[i]);
+    kept = std::move(rest);
+  }
+  if (kept.size() == init->kids.size()) return init;
+  return ltl::simplify(conj ? ltl::mk_and(kept) : ltl::mk_or(kept));
+}
+
+// One translation under the simplifier's current variant (translate() below chooses).
+Buchi translate_one(Formula f, const TranslateOptions& options) {
   const Budget budget(options);
   Formula init = options.simplify ? ltl::simplify(f) : ltl::nnf(f);
+  if (options.simplify && options.reduce) init = drop_by_language(init, options);
   std::vector<std::string> aps = ltl::atomic_propositions(f);
   if (aps.size() > static_cast<std::size_t>(kMaxAps))
     throw std::invalid_argument("the formula has " + std::to_string(aps.size()) +
@@ -581,7 +937,17 @@ Buchi translate(ltl::Formula f, const TranslateOptions& options) {
   } else {
     Generalized tgba = build_tgba(init, aps, budget);
     if (options.reduce) tgba = detail::reduce_generalized(tgba);
-    Buchi ba = degeneralize(tgba, aps, budget);
+    // The restart that counts the accepting edge's sets again (degeneralize) can add edges for
+    // no state saved (G!o & GF g1 & ... & GF g12: 145 edges instead of 90), so with several sets
+    // each order is degeneralised both ways and the one with fewer states before the reductions
+    // kept (without the counting restart on a tie); only that one is reduced.
+    const auto degeneralize_best = [&](int order) {
+      Buchi counting = degeneralize(tgba, aps, budget, order, true);
+      if (tgba.num_sets <= 1) return counting;
+      Buchi plain = degeneralize(tgba, aps, budget, order, false);
+      return plain.num_states() <= counting.num_states() ? plain : counting;
+    };
+    Buchi ba = degeneralize_best(0);
     result = options.reduce ? reduce(ba) : remove_useless_states(ba);
     // The order of the levels matters (G(p0 -> F(p1 & XF p2)): 6 states in the sets' order, 4 in
     // the reverse one, as Spot's). With several sets, the reverse order is tried as well, on
@@ -592,7 +958,7 @@ Buchi translate(ltl::Formula f, const TranslateOptions& options) {
       const int orders = tgba.num_sets <= 2 || tgba.num_sets > 4 || ba.num_states() > 32 ? 2 : 2 * tgba.num_sets;
       for (int order = 1; order < orders; ++order) {
         try {
-          Buchi other = reduce(degeneralize(tgba, aps, budget, order));
+          Buchi other = reduce(degeneralize_best(order));
           if (other.num_states() < result.num_states() ||
               (other.num_states() == result.num_states() && other.num_edges() < result.num_edges()))
             result = std::move(other);
@@ -613,11 +979,53 @@ Buchi translate(ltl::Formula f, const TranslateOptions& options) {
             (b->num_states() == result.num_states() && b->num_edges() < result.num_edges()))
           result = std::move(*b);
   }
+  // Edges between SCCs may accept or not as we please (they are on no cycle); the reductions
+  // run again with all of them accepting, the smaller kept (session 9: XF p2 & ((!p2 | G p3) R p2)
+  // 5 -> 4 states, Spot's 4: the copy of a state whose loop accepts, entered once, merges with it).
+  // Only on small automata (at most 64 states and 256 edges: lily's 75-state WDBA, 546 edges,
+  // took 4 s), and when a mark changes.
+  if (options.reduce && result.num_edges() > 0 && result.num_states() > 1 && result.num_states() <= 64 &&
+      result.num_edges() <= 256) {
+    Buchi marked = mark_transient_edges(result, true);
+    bool changed = false;
+    for (std::size_t i = 0; i < marked.edges().size() && !changed; ++i)
+      changed = marked.edges()[i].accepting != result.edges()[i].accepting;
+    Buchi other = changed ? reduce(marked) : result;
+    if (other.num_states() < result.num_states() ||
+        (other.num_states() == result.num_states() && other.num_edges() < result.num_edges()))
+      result = std::move(other);
+  }
   if (options.state_based) {
     result = to_state_based(result);
     budget.states(static_cast<std::size_t>(result.num_states()), "the state-based automaton");
   }
   result.set_name(ltl::to_string(f));
+  return result;
+}
+
+}  // namespace
+
+// The simplifier rewrites a W e (e eventual) to G a | e; neither form gives the smaller automaton
+// every time (ltl::KeepEventualWeakUntil), so where the two simplified formulas differ both are
+// translated and the smaller automaton kept (states, then edges; the usual form on a tie). The
+// second attempt is optional: past the budget it is given up, not failed.
+Buchi translate(ltl::Formula f, const TranslateOptions& options) {
+  Buchi result = translate_one(f, options);
+  if (!options.simplify) return result;
+  Formula kept;
+  {
+    const ltl::KeepEventualWeakUntil keep;
+    kept = ltl::simplify(f);
+  }
+  if (kept == ltl::simplify(f)) return result;
+  try {
+    const ltl::KeepEventualWeakUntil keep;
+    Buchi other = translate_one(f, options);
+    if (other.num_states() < result.num_states() ||
+        (other.num_states() == result.num_states() && other.num_edges() < result.num_edges()))
+      result = std::move(other);
+  } catch (const TranslationLimit&) {
+  }
   return result;
 }
 
