@@ -439,39 +439,33 @@ Buchi degeneralize(const Generalized& g, const std::vector<std::string>& aps, co
         out.add_edge(src, target(e.dst, internal || entry < 0 ? 0 : entry), e.guard, false);
         continue;
       }
-      Guard rest = e.guard;
-      for (std::size_t j = static_cast<std::size_t>(level); j < levels.size() && !rest.is_false(); ++j) {
-        const Guard* cond = &rest;  // absent: the whole guard fulfils the set
-        for (const auto& [set, cg] : e.acc)
-          if (set == levels[j]) cond = &cg;
-        const Guard fulfil = rest & *cond;
-        const Guard stay = rest & !fulfil;
-        if (!stay.is_false()) {
-          std::size_t next = j;
-          const auto& credit = common[static_cast<std::size_t>(e.dst)];
-          while (next < levels.size() && credit[next]) ++next;
-          if (next == levels.size()) out.add_edge(src, target(e.dst, 0), stay, true);
-          else out.add_edge(src, target(e.dst, static_cast<int>(next)), stay, false);
+      // Climbs the levels from `from` on the letters `rest`: the letters that miss levels[j]
+      // stay at j (or past the levels the next edge is sure to bring, accepting when that ends
+      // the round); the rest goes on. Returns the letters that fulfil every level from `from`.
+      // `ends_round`: the edge already accepts (a counting restart).
+      const auto climb = [&](Guard rest, std::size_t from, bool ends_round) {
+        for (std::size_t j = from; j < levels.size() && !rest.is_false(); ++j) {
+          const Guard* cond = &rest;  // absent: the whole guard fulfils the set
+          for (const auto& [set, cg] : e.acc)
+            if (set == levels[j]) cond = &cg;
+          const Guard fulfil = rest & *cond;
+          const Guard stay = rest & !fulfil;
+          if (!stay.is_false()) {
+            std::size_t next = j;
+            const auto& credit = common[static_cast<std::size_t>(e.dst)];
+            while (next < levels.size() && credit[next]) ++next;
+            const bool round = next == levels.size();
+            out.add_edge(src, target(e.dst, round ? 0 : static_cast<int>(next)), stay, ends_round || round);
+          }
+          rest = fulfil;
         }
-        rest = fulfil;
-      }
+        return rest;
+      };
+      Guard rest = climb(e.guard, static_cast<std::size_t>(level), false);
       // All sets seen: accept and restart, the new round counting this edge's sets from level 0
       // again (the edge then ends one round and starts the next: an accepting run still sees
       // every set in each round, and the rounds end at increasing positions).
-      for (std::size_t j = 0; restart_counting && j < levels.size() && !rest.is_false(); ++j) {
-        const Guard* cond = &rest;
-        for (const auto& [set, cg] : e.acc)
-          if (set == levels[j]) cond = &cg;
-        const Guard fulfil = rest & *cond;
-        const Guard stay = rest & !fulfil;
-        if (!stay.is_false()) {
-          std::size_t next = j;
-          const auto& credit = common[static_cast<std::size_t>(e.dst)];
-          while (next < levels.size() && credit[next]) ++next;
-          out.add_edge(src, target(e.dst, next == levels.size() ? 0 : static_cast<int>(next)), stay, true);
-        }
-        rest = fulfil;
-      }
+      if (restart_counting) rest = climb(rest, 0, true);
       if (!rest.is_false()) out.add_edge(src, target(e.dst, 0), rest, true);
     }
   }
@@ -513,6 +507,25 @@ bool exact_wdba(const Buchi& w, Formula f, Formula init, const TranslateOptions&
   }
 }
 
+// The states reachable from `from` (itself included).
+std::vector<bool> reachable_from(const Buchi& a, State from) {
+  std::vector<bool> seen(static_cast<std::size_t>(a.num_states()), false);
+  std::vector<State> stack{from};
+  seen[static_cast<std::size_t>(from)] = true;
+  while (!stack.empty()) {
+    const State s = stack.back();
+    stack.pop_back();
+    for (int e : a.out(s)) {
+      const State d = a.edges()[static_cast<std::size_t>(e)].dst;
+      if (!seen[static_cast<std::size_t>(d)]) {
+        seen[static_cast<std::size_t>(d)] = true;
+        stack.push_back(d);
+      }
+    }
+  }
+  return seen;
+}
+
 // Letter histories (used by gf_guarantee): h[q][d] is the union, over the edges entering q from
 // states reachable from the initial state, of the source's h[d-1] (h[q][0]: of the edges'
 // guards); q has a history of depth d+1 only when every such source has one of depth d. Then on
@@ -523,22 +536,7 @@ bool exact_wdba(const Buchi& w, Formula f, Formula init, const TranslateOptions&
 // `depth` letters.
 std::vector<std::vector<Guard>> letter_histories(const Buchi& a, std::size_t depth) {
   const std::size_t n = static_cast<std::size_t>(a.num_states());
-  std::vector<bool> live(n, false);
-  {
-    std::vector<State> stack{a.initial()};
-    live[static_cast<std::size_t>(a.initial())] = true;
-    while (!stack.empty()) {
-      const State s = stack.back();
-      stack.pop_back();
-      for (int e : a.out(s)) {
-        const State d = a.edges()[static_cast<std::size_t>(e)].dst;
-        if (!live[static_cast<std::size_t>(d)]) {
-          live[static_cast<std::size_t>(d)] = true;
-          stack.push_back(d);
-        }
-      }
-    }
-  }
+  const std::vector<bool> live = reachable_from(a, a.initial());
   std::vector<std::vector<Guard>> h(n);
   if (depth == 0) return h;
   std::vector<Guard> next(n);
@@ -760,22 +758,8 @@ std::optional<Buchi> gf_from_terminal(const Buchi& aut, const std::vector<std::s
     State best = b.initial();
     int best_count = m + 1;
     for (State q = 0; q < m; ++q) {
-      std::vector<bool> seen(static_cast<std::size_t>(m), false);
-      std::vector<State> stack{q};
-      seen[static_cast<std::size_t>(q)] = true;
-      int count = 0;
-      while (!stack.empty()) {
-        const State s = stack.back();
-        stack.pop_back();
-        ++count;
-        for (int e : b.out(s)) {
-          const State d = b.edges()[static_cast<std::size_t>(e)].dst;
-          if (!seen[static_cast<std::size_t>(d)]) {
-            seen[static_cast<std::size_t>(d)] = true;
-            stack.push_back(d);
-          }
-        }
-      }
+      const auto seen = reachable_from(b, q);
+      const int count = static_cast<int>(std::count(seen.begin(), seen.end(), true));
       if (count < best_count) {
         best_count = count;
         best = q;
@@ -805,22 +789,7 @@ std::optional<Buchi> gf_from_terminal(const Buchi& aut, const std::vector<std::s
     for (const Replay& rp : replay) depth = std::max(depth, rp.hlen);
     if (depth == 0) break;
     const auto hb = letter_histories(r, static_cast<std::size_t>(depth));
-    std::vector<bool> reach(static_cast<std::size_t>(m), false);
-    {
-      std::vector<State> stack{r.initial()};
-      reach[static_cast<std::size_t>(r.initial())] = true;
-      while (!stack.empty()) {
-        const State s = stack.back();
-        stack.pop_back();
-        for (int e : r.out(s)) {
-          const State d = r.edges()[static_cast<std::size_t>(e)].dst;
-          if (!reach[static_cast<std::size_t>(d)]) {
-            reach[static_cast<std::size_t>(d)] = true;
-            stack.push_back(d);
-          }
-        }
-      }
-    }
+    const std::vector<bool> reach = reachable_from(r, r.initial());
     bool lowered = false;
     for (std::size_t k = 0; k < replay.size(); ++k) {
       Replay& rp = replay[k];
