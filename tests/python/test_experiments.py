@@ -227,6 +227,21 @@ def test_claims_have_verdicts_from_the_records(ran, tmp_path):
     assert text.index("## Claims of Sec. V") < text.index("## Other")
 
 
+def test_learning_claim_says_when_no_method_succeeded():
+    from mvltl.experiments.claims import _learning
+
+    def c(scen, base, ours, theirs):
+        return dict(scenario=scen, baseline=base, holds=False, verdict="tie", ours_final=ours, ours_std=0.0,
+                    baseline_final=theirs, baseline_std=0.0)
+
+    rec = dict(budget="paper", claims=[c("car_phi1_fin", "NED", 0.0, 0.0), c("car_phi1_fin", "TL", 0.0, 0.0),
+                                       c("car_phi1_inf", "NED", 0.0, 0.4)])
+    car = _learning(rec)[0]
+    assert car["verdict"] == "does not hold"
+    assert "no method succeeded at the end on car_phi1_fin:" in car["numbers"]
+    assert "car_phi1_inf:" not in car["numbers"].split("—")[1]   # NED succeeded there
+
+
 def test_overall_progress_reads_the_pieces_files(tmp_path):
     from mvltl.experiments.progress import Overall
     from mvltl.experiments.schedule import Entry, Schedule
