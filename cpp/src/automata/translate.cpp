@@ -507,6 +507,12 @@ bool exact_wdba(const Buchi& w, Formula f, Formula init, const TranslateOptions&
   }
 }
 
+// Whether `a` is the smaller automaton: fewer states, then fewer edges (a tie is not smaller,
+// so the candidate tried first is kept).
+bool smaller(const Buchi& a, const Buchi& b) {
+  return a.num_states() < b.num_states() || (a.num_states() == b.num_states() && a.num_edges() < b.num_edges());
+}
+
 // The states reachable from `from` (itself included).
 std::vector<bool> reachable_from(const Buchi& a, State from) {
   std::vector<bool> seen(static_cast<std::size_t>(a.num_states()), false);
@@ -826,8 +832,7 @@ std::optional<Buchi> gf_guarantee(Formula init, const std::vector<std::string>& 
   std::optional<Buchi> best;
   if (const auto w = wdba_candidate(a)) best = gf_from_terminal(*w, aps);
   if (auto other = gf_from_terminal(a, aps))
-    if (!best || other->num_states() < best->num_states() ||
-        (other->num_states() == best->num_states() && other->num_edges() < best->num_edges()))
+    if (!best || smaller(*other, *best))
       best = std::move(other);
   return best;
 }
@@ -928,8 +933,7 @@ Buchi translate_one(Formula f, const TranslateOptions& options) {
       for (int order = 1; order < orders; ++order) {
         try {
           Buchi other = reduce(degeneralize_best(order));
-          if (other.num_states() < result.num_states() ||
-              (other.num_states() == result.num_states() && other.num_edges() < result.num_edges()))
+          if (smaller(other, result))
             result = std::move(other);
         } catch (const TranslationLimit&) {
         }
@@ -939,13 +943,11 @@ Buchi translate_one(Formula f, const TranslateOptions& options) {
                                                                 (result.num_states() <= kMaxObligationStatesSparse &&
                                                                  result.num_edges() <= kMaxObligationEdgesSparse)))
       if (auto w = wdba_candidate(result))
-        if (w->num_states() < result.num_states() ||
-            (w->num_states() == result.num_states() && w->num_edges() < result.num_edges()))
+        if (smaller(*w, result))
           if (exact_wdba(*w, f, init, options)) result = std::move(*w);
     if (options.reduce && options.minimize_obligations && result.num_states() > 1)
       if (auto b = gf_guarantee(init, aps, options))
-        if (b->num_states() < result.num_states() ||
-            (b->num_states() == result.num_states() && b->num_edges() < result.num_edges()))
+        if (smaller(*b, result))
           result = std::move(*b);
   }
   // Edges between SCCs may accept or not as we please (they are on no cycle); the reductions
@@ -960,8 +962,7 @@ Buchi translate_one(Formula f, const TranslateOptions& options) {
     for (std::size_t i = 0; i < marked.edges().size() && !changed; ++i)
       changed = marked.edges()[i].accepting != result.edges()[i].accepting;
     Buchi other = changed ? reduce(marked) : result;
-    if (other.num_states() < result.num_states() ||
-        (other.num_states() == result.num_states() && other.num_edges() < result.num_edges()))
+    if (smaller(other, result))
       result = std::move(other);
   }
   if (options.state_based) {
@@ -990,8 +991,7 @@ Buchi translate(ltl::Formula f, const TranslateOptions& options) {
   try {
     const ltl::KeepEventualWeakUntil keep;
     Buchi other = translate_one(f, options);
-    if (other.num_states() < result.num_states() ||
-        (other.num_states() == result.num_states() && other.num_edges() < result.num_edges()))
+    if (smaller(other, result))
       result = std::move(other);
   } catch (const TranslationLimit&) {
   }
