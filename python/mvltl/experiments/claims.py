@@ -46,8 +46,8 @@ def _learning(rec: dict | None) -> list[dict]:
         nums = "; ".join(f"{c['scenario']} vs {c['baseline']}: {c['ours_final']:.2f} ± {c['ours_std']:.2f} vs "
                          f"{c['baseline_final']:.2f} ± {c['baseline_std']:.2f} ({c['verdict']})" for c in mine)
         # A tie at zero is not a loss: say when the budget let no method succeed at all.
-        idle = sorted({c["scenario"] for c in mine} - {c["scenario"] for c in mine
-                                                       if c["ours_final"] > 0 or c["baseline_final"] > 0})
+        succeeded = {c["scenario"] for c in mine if c["ours_final"] > 0 or c["baseline_final"] > 0}
+        idle = sorted({c["scenario"] for c in mine} - succeeded)
         if idle:
             nums += (f" — no method succeeded at the end on {', '.join(idle)}: this budget does not separate "
                      "the methods there")
