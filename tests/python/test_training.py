@@ -589,6 +589,25 @@ def test_groups_share_out_the_first_pieces_of_segments(tiny, tmp_path):
     assert [len(g) for g in dealt] == [6, 6]
 
 
+def test_tl_jobs_of_automata_of_different_sizes_get_their_own_groups(tiny, tmp_path):
+    """TL observes the one-hot of its automaton's state: TL jobs of two tasks whose automata
+    differ in size must not share a batched learner (the paper run trained φ2,fin and φ2,inf
+    together and failed with "observation/action sizes differ from its group's")."""
+    from mvltl.training.pool import groups
+
+    _, spec, plan = tiny
+    other = mvltl.plan(spec, task="G !o & F a & F b", seed=0)
+    assert other.automaton.num_states != plan.automaton.num_states
+    config = TrainConfig(steps=100)
+    jobs = [j for k, p in enumerate((plan, other, plan))
+            for j in tasks.jobs_for_plan(p, spec, "car", "tl", config, str(tmp_path / str(k)))]
+    dealt = groups(jobs, 1)
+    assert sorted(sorted(g) for g in dealt) == [[0, 2], [1]]
+    for g in dealt:
+        sizes = {tasks.make_training_env(jobs[i]).observation_space.shape for i in g}
+        assert len(sizes) == 1, sizes
+
+
 def test_chain_runs_and_the_monitor_is_rechecked(trained, tiny):
     out, _ = trained
     _, spec, plan = tiny

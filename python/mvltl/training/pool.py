@@ -41,10 +41,12 @@ POLL_S = 0.5
 
 def _group_key(job: SegmentJob) -> tuple:
     """Jobs that can share a batched learner: same robot, reward (observation layout), lookahead,
-    net and batch size."""
+    net and batch size, and the same observation size: TL observes the one-hot of its automaton's
+    state, so TL jobs of tasks whose automata differ in size cannot share one."""
     cfg = job.config
+    automaton_states = job.plan.automaton.num_states if job.reward == "tl" else 0
     return (job.robot, job.reward, job.index < 0, cfg.get("lookahead"), tuple(cfg.get("net", ())),
-            cfg.get("batch_size"))
+            cfg.get("batch_size"), automaton_states)
 
 
 def groups(jobs: Sequence[SegmentJob], workers: int) -> list[list[int]]:
