@@ -81,6 +81,24 @@ def test_learning_curves_compare_methods_at_equal_steps(ran):
     assert Path(ran["curves"]["figures"]["car_tiny_fin"]).stat().st_size > 10_000
 
 
+def test_learning_curves_count_each_methods_policies_by_their_own_evaluations(ran):
+    """The report says how many policies of each method ever succeeded on their own: a chain's
+    success of 0 is explained by the pieces that never did. Recounted from the pieces' files."""
+    b, summary = ran["budget"], ran["curves"]["summary"]
+    for method in experiments.METHODS:
+        slug = method.lower().replace("*", "star").replace("-", "_")
+        folders = sorted((ran["dir"] / "runs" / "car_tiny_fin" / "sealed" / slug / experiments.Protocol().tag).glob("*"))
+        results = [json.loads(f.read_text()) for d in folders for f in d.glob("*/result.json")]
+        counts = summary[f"car_tiny_fin/{method}"]
+        assert counts["policies"] == len(results) > 0
+        if method in ("G-RRT*", "TL"):
+            assert counts["policies"] == b.seeds            # one policy for the whole task per seed
+        assert counts["policies_any"] == sum(r["best_success"] > 0 for r in results)
+        assert counts["policies_90"] == sum(r["best_success"] >= 0.9 for r in results) <= counts["policies_any"]
+    section = (ran["dir"] / "results.md").read_text()
+    assert "any own evaluation > 0 / ≥ 90 %" in section
+
+
 def test_snapshots_are_kept_at_every_point(ran):
     b = ran["budget"]
     every = b.steps // b.points

@@ -100,6 +100,23 @@ def _summary(rows: list[dict]) -> dict:
     return out
 
 
+def _policy_counts(runs: list[Run], root: Path) -> dict:
+    """Per (scenario, method), over its seeds: how many policies it trained, how many of them
+    succeeded in any of their own periodic evaluations and how many reached 90 % there. A chain
+    succeeds only when every one of its policies does, so these say why a chain's success is 0."""
+    out: dict = {}
+    for run in runs:
+        manifest = run.manifest(root)
+        if manifest is None:
+            continue
+        best = [float(r.get("best_success") or 0.0) for r in manifest["results"]]
+        c = out.setdefault(f"{run.scenario.name}/{run.method}", dict(policies=0, policies_any=0, policies_90=0))
+        c["policies"] += len(best)
+        c["policies_any"] += sum(b > 0 for b in best)
+        c["policies_90"] += sum(b >= 0.9 for b in best)
+    return out
+
+
 #: The rule of "A beats B" (stated in the report): A's final mean success exceeds B's by more
 #: than the larger of the two seed standard deviations, and A's mean over the curve is at least
 #: B's; "B beats A" the same way round; anything else is within the seeds' spread.
@@ -165,6 +182,8 @@ def learning_curves(budget: Budget, root: str | Path = "out/experiments", result
         figs[name] = figures / f"learning_{name}{protocol.file_suffix}.png"
         _plot(name, scenarios[name].title, [r for r in rows if r["scenario"] == name], figs[name])
     summary = _summary(rows)
+    for key, counts in _policy_counts(runs, root).items():
+        summary.setdefault(key, {}).update(counts)
     claims = _claims(summary, list(budget.learning))
     episodes = _trajectories(runs, summary, root, figures, protocol)
     result = dict(budget=budget.name, protocol=protocol.tag, section=protocol.section(SECTION), rows=rows,
@@ -208,12 +227,15 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
         f"At {budget.points} points along the budget the chained policy is rebuilt from snapshots (each "
         f"policy: its best so far by its own periodic evaluation, the same rule for every method) and run "
         f"{budget.episodes} times from the start under the runtime monitor: success = no collision and "
-        f"monitored violation = the plan's minimum. {budget.seeds} seeds; mean ± std. The goal g2 is sealed.",
+        f"monitored violation = the plan's minimum. {budget.seeds} seeds; mean ± std. The goal g2 is sealed. "
+        f"The last column counts each method's policies by their own periodic evaluations during training "
+        f"(the piece or, for G-RRT* and TL, the whole task run alone from its training starts): a chain "
+        f"succeeds only when all of its policies do.",
         "",
         "| task | world | method | success at the end (mean ± std) | success by point (mean over seeds) | "
         "mean success over the curve | monitored violation at the end (plan minimum) | collisions per "
-        f"{budget.episodes} episodes at the end |",
-        "|---|---|---|---|---|---|---|---|",
+        f"{budget.episodes} episodes at the end | policies (all seeds): any own evaluation > 0 / ≥ 90 % |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for name in budget.learning:
         for method in METHODS:
@@ -224,7 +246,8 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
             lines.append(f"| {scenarios[name].title} | `{Path(scenarios[name].spec).name}` | {method} | "
                          f"{v['final_mean']:.2f} ± {v['final_std']:.2f} | {by_point} (at {v['total_steps'][0]:,} … "
                          f"{v['total_steps'][-1]:,} steps) | {v['auc']:.2f} | {v['final_violation']} "
-                         f"({v['plan_minimum']}) | {v['final_collisions']:.1f} |")
+                         f"({v['plan_minimum']}) | {v['final_collisions']:.1f} | "
+                         f"{v.get('policies_any', 0)} / {v.get('policies_90', 0)} of {v.get('policies', 0)} |")
     lines += ["", f"Claim: D-RRT* beats each baseline in success rate at equal steps. Rule: {RULE}.", ""]
     for c in result["claims"]:
         how = {"better": "**holds**", "worse": "**does not hold** (the baseline is better)",
