@@ -131,6 +131,15 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     from .atomic import atomic_write_text
 
     policy = ChainedPolicy.load(args.train_dir, laps=args.laps)
+    if args.pieces:
+        from .piece_eval import evaluate_pieces, pieces_table
+
+        rows = evaluate_pieces(policy, args.episodes, seed=args.seed)
+        out = Path(args.out) if args.out else Path(args.train_dir) / "eval_pieces.json"
+        atomic_write_text(out, json.dumps(rows, indent=1) + "\n")
+        print(pieces_table(rows))
+        print(f"wrote {out}")
+        return 0
     result = evaluate_chain(policy, args.episodes, seed=args.seed, progress=not args.quiet)
     out = Path(args.out) if args.out else Path(args.train_dir) / "eval.json"
     atomic_write_text(out, json.dumps(result, indent=1) + "\n")
@@ -299,7 +308,11 @@ def add_parsers(sub) -> None:
     ev.add_argument("--episodes", type=int, default=50)
     ev.add_argument("--seed", type=int, default=1000, help="first episode seed (default 1000)")
     ev.add_argument("--laps", type=int, help="suffix laps (default: as trained)")
-    ev.add_argument("--out", metavar="FILE", help="results JSON (default TRAIN_DIR/eval.json)")
+    ev.add_argument("--out", metavar="FILE", help="results JSON (default TRAIN_DIR/eval.json, with --pieces "
+                                                  "TRAIN_DIR/eval_pieces.json)")
+    ev.add_argument("--pieces", action="store_true",
+                    help="run each policy alone on its own piece instead of the chain: outcomes, distance "
+                         "driven, progress along its path")
     ev.add_argument("--quiet", action="store_true")
     ev.set_defaults(func=_cmd_eval)
 

@@ -672,6 +672,40 @@ def test_cli_run_and_eval(trained, tmp_path):
     assert json.loads((tmp_path / "e.json").read_text())["episodes"] == 1
 
 
+def test_path_progress_follows_the_path_in_order():
+    """Progress along a path: it grows as the robot moves along it, not when it stands beside
+    the path's end of a loop that returns to the start, nor when it is off the path."""
+    from mvltl.piece_eval import path_progress
+
+    square = np.array([[0, 0], [2, 0], [2, 2], [0, 2], [0, 0.1]], float)   # a loop back to the start
+    assert path_progress(square, np.array([[0, 0], [0, 0.05]])) == pytest.approx(0.0)
+    along = np.array([[x, 0.1] for x in np.linspace(0, 2, 21)] + [[2.1, y] for y in np.linspace(0, 2, 21)])
+    assert path_progress(square, along) == pytest.approx(4.0)
+    assert path_progress(square, along[::-1]) == pytest.approx(1.0)       # backwards: only the first metre
+    assert path_progress(square, np.array([[1, 1]])) == pytest.approx(0.0)   # the middle: 1 m from any edge
+    jump = np.array([[0.5, 0], [1.5, 0], [2, 1.2]])     # the last is on the path, but 1.7 m ahead
+    assert path_progress(square, jump) == pytest.approx(1.5)
+    assert path_progress(square, jump, ahead=3.0) == pytest.approx(3.2)
+
+
+def test_eval_pieces_runs_each_policy_alone(trained, tmp_path, capsys):
+    """``mvltl eval --pieces``: one record per policy in chain order, outcomes that add up, and
+    a progress no longer than the path."""
+    from mvltl.cli import main
+    from mvltl.piece_eval import evaluate_pieces
+
+    out, _ = trained
+    policy = ChainedPolicy.load(out)
+    rows = evaluate_pieces(policy, episodes=2, seed=7)
+    assert [(r["segment"], r["piece"]) for r in rows] == sorted(policy.by_key)
+    for r in rows:
+        assert r["reached"] + r["collisions"] + r["timeouts"] == 2
+        assert 0 <= r["median_progress"] <= r["path_length"] + 1e-9 and r["median_driven"] >= 0
+    assert main(["eval", str(out), "--pieces", "--episodes", "1", "--out", str(tmp_path / "p.json")]) == 0
+    assert "along the path m" in capsys.readouterr().out
+    assert len(json.loads((tmp_path / "p.json").read_text())) == len(rows)
+
+
 def test_a_moved_training_folder_still_loads(trained, tmp_path):
     import shutil
 
