@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -26,7 +27,7 @@ from .pieces import hops_after, is_hop
 from .training.manifest import MANIFEST, model_path, read_manifest
 from .training.tasks import SegmentJob, job_step_limit, make_eval_env, segment_reward
 
-__all__ = ["ChainedPolicy", "Episode", "evaluate_chain", "model_path", "summary_line"]
+__all__ = ["ChainedPolicy", "Episode", "drive", "evaluate_chain", "model_path", "summary_line"]
 
 
 @dataclass
@@ -80,6 +81,23 @@ def _fast(model):
         return NumpyActor.from_sb3(model)
     except (AttributeError, ValueError):
         return model
+
+
+def drive(env, actor, obs, on_step: Callable[[dict], None]) -> tuple[str, object]:
+    """Step ``actor``'s deterministic actions in ``env`` from ``obs`` until the robot collides,
+    reaches the goal of the env's current segment or the segment's steps run out; ``on_step``
+    sees every step's info. Returns the outcome ("collision", "reached" or "timeout") and the
+    last observation."""
+    while True:
+        action, _ = actor.predict(obs, deterministic=True)
+        obs, _r, terminated, truncated, info = env.step(action)
+        on_step(info)
+        if info["collided"]:
+            return "collision", obs
+        if info["reached"]:
+            return "reached", obs
+        if terminated or truncated:
+            return "timeout", obs
 
 
 class ChainedPolicy:
@@ -183,6 +201,13 @@ class ChainedPolicy:
             monitor = TraceMonitor(self.plan.automaton, labeler_from_spec(first_job.spec_json), self.visits_needed())
             positions = [info["x"].tolist()]
             monitor.observe(info["x"])
+
+            def observe(info: dict) -> None:
+                positions.append(info["x"].tolist())
+                monitor.observe(info["x"])
+                if render and (len(positions) - 1) % frame_every == 0:
+                    frames.append(env.render())
+
             segments, goals, timeouts, collided, steps, handovers = [], [], 0, False, 0, []
             suffix = [] if self.whole_task else self._suffix_keys()
             laps_done, lap_clean = 0, True     # a lap counts when every suffix policy reached its goal
@@ -193,23 +218,9 @@ class ChainedPolicy:
                     limit = job_step_limit(job)
                     obs = env.set_segment(job.segment, segment_reward(job, limit), max_steps=limit)
                 first = steps
-                outcome = "timeout"
-                while True:
-                    action, _ = model.predict(obs, deterministic=True)
-                    obs, _r, terminated, truncated, info = env.step(action)
-                    steps += 1
-                    positions.append(info["x"].tolist())
-                    monitor.observe(info["x"])
-                    if render and steps % frame_every == 0:
-                        frames.append(env.render())
-                    if info["collided"]:
-                        outcome, collided = "collision", True
-                        break
-                    if info["reached"]:
-                        outcome = "reached"
-                        break
-                    if terminated or truncated:
-                        break
+                outcome, obs = drive(env, model, obs, observe)
+                steps = len(positions) - 1
+                collided = outcome == "collision"
                 timeouts += outcome == "timeout"
                 if k > 0:
                     handovers[-1][2] = outcome

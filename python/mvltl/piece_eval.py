@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from .chain import ChainedPolicy
+from .chain import ChainedPolicy, drive
 from .training.tasks import make_eval_env
 
 __all__ = ["evaluate_pieces", "path_progress", "pieces_table", "REACH", "AHEAD"]
@@ -49,19 +49,7 @@ def _episode(env, actor, waypoints: np.ndarray, seed: int) -> dict:
     obs, info = env.reset(seed=seed)
     dim = waypoints.shape[1]
     positions = [np.asarray(info["x"], float)[:dim]]
-    outcome = "timeout"
-    while True:
-        action, _ = actor.predict(obs, deterministic=True)
-        obs, _r, terminated, truncated, info = env.step(action)
-        positions.append(np.asarray(info["x"], float)[:dim])
-        if info["collided"]:
-            outcome = "collision"
-            break
-        if info["reached"]:
-            outcome = "reached"
-            break
-        if terminated or truncated:
-            break
+    outcome, _ = drive(env, actor, obs, lambda info: positions.append(np.asarray(info["x"], float)[:dim]))
     xs = np.asarray(positions)
     return dict(outcome=outcome, steps=len(xs) - 1, driven=float(np.linalg.norm(np.diff(xs, axis=0), axis=1).sum()),
                 progress=path_progress(waypoints, xs))
