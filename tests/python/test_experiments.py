@@ -90,9 +90,9 @@ def test_learning_curves_count_each_methods_policies_by_their_own_evaluations(ra
         folders = sorted((ran["dir"] / "runs" / "car_tiny_fin" / "sealed" / slug / experiments.Protocol().tag).glob("*"))
         results = [json.loads(f.read_text()) for d in folders for f in d.glob("*/result.json")]
         counts = summary[f"car_tiny_fin/{method}"]
-        assert counts["policies"] == len(results) > 0
+        assert counts["policies_trained"] == len(results) > 0
         if method in ("G-RRT*", "TL"):
-            assert counts["policies"] == b.seeds            # one policy for the whole task per seed
+            assert counts["policies_trained"] == b.seeds            # one policy for the whole task per seed
         assert counts["policies_any"] == sum(r["best_success"] > 0 for r in results)
         assert counts["policies_90"] == sum(r["best_success"] >= 0.9 for r in results) <= counts["policies_any"]
     section = (ran["dir"] / "results.md").read_text()
@@ -208,6 +208,9 @@ def test_ablation_compares_variants_at_equal_total_steps(ran):
     # equal up to rounding: steps per policy T // pieces, snapshots every (steps // points) steps
     assert max(totals.values()) - min(totals.values()) <= max(v["policies"] for v in s.values()) * ran["budget"].points, totals
     assert {x["verdict"] for x in a["answers"]} <= {"better", "worse", "tie"} and len(a["answers"]) == 8
+    for v in s.values():        # every seed's policies counted by their own evaluations
+        assert v["policies_trained"] == v["policies"] * ran["budget"].seeds
+        assert 0 <= v["policies_90"] <= v["policies_any"] <= v["policies_trained"]
     assert a["reading"] and Path(a["figure"]).stat().st_size > 10_000
     # the paper-protocol variants are the learning curves' runs: trained once
     assert s["tube"]["steps_per_policy"] == ran["budget"].steps

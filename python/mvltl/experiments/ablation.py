@@ -28,7 +28,7 @@ import numpy as np
 
 from .curves import RULE, compare
 from .report import save_result, section_header, timing, write_section
-from .runs import Run, evaluate_snapshots, plan_world, train_runs
+from .runs import Run, evaluate_snapshots, own_evaluation_counts, plan_world, train_runs
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
 from .schedule import steps_of
 
@@ -124,7 +124,9 @@ def ablation(budget: Budget, root: str | Path = "out/experiments", results_md: s
                       steps_per_policy=p["steps_per_policy"], total_steps=p["total_steps"],
                       success_rate=p["success_rate"], mean_violation=p["mean_violation"], collisions=p["collisions"])
                  for p in pts]
-    summary = {k: dict(_summary(pts), label=next(v.label for v in VARIANTS if v.key == k),
+    variant_of = {(v.method, v.protocol): v.key for v in VARIANTS}
+    counts = own_evaluation_counts(runs, root, lambda r: variant_of[(r.method, r.protocol)])
+    summary = {k: dict(_summary(pts), **counts.get(k, {}), label=next(v.label for v in VARIANTS if v.key == k),
                        policies=_pieces(scen, root, next(v.protocol.split_length for v in VARIANTS if v.key == k)),
                        steps_per_policy=int(pts[0][-1]["steps_per_policy"]) if pts[0] else None)
                for k, pts in by_variant.items()}
@@ -212,12 +214,14 @@ def _report(result: dict, budget: Budget, scen: Scenario, md: Path, fig: Path) -
         f"episodes of the chained policy per point (success: no collision and violation = the plan's minimum). "
         f"The paper-protocol variants are the learning curves' runs.",
         "",
-        "| variant | policies | steps per policy | final success (mean ± std) | success by point | mean over the curve |",
-        "|---|---|---|---|---|---|",
+        "| variant | policies | steps per policy | final success (mean ± std) | success by point | mean over the curve "
+        "| policies (all seeds): any own evaluation > 0 / ≥ 90 % |",
+        "|---|---|---|---|---|---|---|",
     ]
     for k, v in s.items():
         lines.append(f"| {v['label']} | {v['policies']} | {v['steps_per_policy']:,} | {v['final_mean']:.2f} ± "
-                     f"{v['final_std']:.2f} | {' '.join(f'{x:.2f}' for x in v['by_point'])} | {v['auc']:.2f} |")
+                     f"{v['final_std']:.2f} | {' '.join(f'{x:.2f}' for x in v['by_point'])} | {v['auc']:.2f} | "
+                     f"{v.get('policies_any', 0)} / {v.get('policies_90', 0)} of {v.get('policies_trained', 0)} |")
     lines += ["", f"Comparisons (A vs B; rule: {RULE}):", ""]
     for x in result["answers"]:
         a, b = s[x["a"]], s[x["b"]]

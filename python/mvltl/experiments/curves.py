@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .report import mean_std, save_result, section_header, timing, write_section
-from .runs import EPISODE_SEED, Run, evaluate_snapshots, train_runs
+from .runs import EPISODE_SEED, Run, evaluate_snapshots, own_evaluation_counts, train_runs
 from .scenarios import METHODS, Budget, Protocol, Scenario, scenarios_for
 from .schedule import steps_of
 from .trajectories import best_baseline, trajectory_figure
@@ -100,23 +100,6 @@ def _summary(rows: list[dict]) -> dict:
     return out
 
 
-def _policy_counts(runs: list[Run], root: Path) -> dict:
-    """Per (scenario, method), over its seeds: how many policies it trained, how many of them
-    succeeded in any of their own periodic evaluations and how many reached 90 % there. A chain
-    succeeds only when every one of its policies does, so these say why a chain's success is 0."""
-    out: dict = {}
-    for run in runs:
-        manifest = run.manifest(root)
-        if manifest is None:
-            continue
-        best = [float(r.get("best_success") or 0.0) for r in manifest["results"]]
-        c = out.setdefault(f"{run.scenario.name}/{run.method}", dict(policies=0, policies_any=0, policies_90=0))
-        c["policies"] += len(best)
-        c["policies_any"] += sum(b > 0 for b in best)
-        c["policies_90"] += sum(b >= 0.9 for b in best)
-    return out
-
-
 #: The rule of "A beats B" (stated in the report): A's final mean success exceeds B's by more
 #: than the larger of the two seed standard deviations, and A's mean over the curve is at least
 #: B's; "B beats A" the same way round; anything else is within the seeds' spread.
@@ -182,7 +165,7 @@ def learning_curves(budget: Budget, root: str | Path = "out/experiments", result
         figs[name] = figures / f"learning_{name}{protocol.file_suffix}.png"
         _plot(name, scenarios[name].title, [r for r in rows if r["scenario"] == name], figs[name])
     summary = _summary(rows)
-    for key, counts in _policy_counts(runs, root).items():
+    for key, counts in own_evaluation_counts(runs, root, lambda r: f"{r.scenario.name}/{r.method}").items():
         summary.setdefault(key, {}).update(counts)
     claims = _claims(summary, list(budget.learning))
     episodes = _trajectories(runs, summary, root, figures, protocol)
@@ -247,7 +230,7 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
                          f"{v['final_mean']:.2f} ± {v['final_std']:.2f} | {by_point} (at {v['total_steps'][0]:,} … "
                          f"{v['total_steps'][-1]:,} steps) | {v['auc']:.2f} | {v['final_violation']} "
                          f"({v['plan_minimum']}) | {v['final_collisions']:.1f} | "
-                         f"{v.get('policies_any', 0)} / {v.get('policies_90', 0)} of {v.get('policies', 0)} |")
+                         f"{v.get('policies_any', 0)} / {v.get('policies_90', 0)} of {v.get('policies_trained', 0)} |")
     lines += ["", f"Claim: D-RRT* beats each baseline in success rate at equal steps. Rule: {RULE}.", ""]
     for c in result["claims"]:
         how = {"better": "**holds**", "worse": "**does not hold** (the baseline is better)",

@@ -21,11 +21,12 @@ import json
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import Callable, Sequence
 
 from .scenarios import METHODS, Budget, Protocol, Scenario
 
-__all__ = ["Run", "PLAN_CLEARANCE", "plan_world", "world_spec", "train_runs", "evaluate_snapshots", "snapshot_steps"]
+__all__ = ["Run", "PLAN_CLEARANCE", "plan_world", "world_spec", "train_runs", "evaluate_snapshots", "own_evaluation_counts",
+           "snapshot_steps"]
 
 #: Margin (m) the experiments plan with around the robot, as ``mvltl demo`` (policies track the
 #: plan with some error).
@@ -147,6 +148,24 @@ class Run:
         if any(r.get("status") != "ok" for r in m["results"]):
             return None
         return m
+
+
+def own_evaluation_counts(runs: Sequence[Run], root: Path, key: Callable[[Run], str]) -> dict[str, dict]:
+    """Per ``key(run)``, over its (finished) runs: how many policies they trained, how many of
+    them succeeded in any of their own periodic evaluations and how many reached 90 % there (each
+    piece's ``best_success``). A chain succeeds only when every one of its policies does, so these
+    say why a chain's success is 0."""
+    out: dict[str, dict] = {}
+    for run in runs:
+        manifest = run.manifest(root)
+        if manifest is None:
+            continue
+        best = [float(r.get("best_success") or 0.0) for r in manifest["results"]]
+        c = out.setdefault(key(run), dict(policies_trained=0, policies_any=0, policies_90=0))
+        c["policies_trained"] += len(best)
+        c["policies_any"] += sum(b > 0 for b in best)
+        c["policies_90"] += sum(b >= 0.9 for b in best)
+    return out
 
 
 def train_runs(runs: Sequence[Run], root: Path, workers: int = 2, progress: bool = True,
