@@ -73,7 +73,7 @@ def evaluate_pieces(policy: ChainedPolicy, episodes: int = 5, seed: int = 0) -> 
             env.close()
         out.append(dict(
             segment=int(job.index), piece=int(job.piece), name=job.name,
-            path_length=float(np.sum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))),
+            path_length=float(job.segment.length),
             episodes=episodes,
             reached=sum(e["outcome"] == "reached" for e in eps),
             collisions=sum(e["outcome"] == "collision" for e in eps),
