@@ -40,6 +40,7 @@ def _cmd_infeasibility(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         results_md=None if args.no_report else args.results_md,
         figure=None if args.no_report else args.figure,
+        budget=args.budget if args.trials is None else None,
     )
     return _infeasibility_verdict(result, args.out, None if args.no_report else (args.results_md, args.figure))
 
@@ -213,7 +214,7 @@ def _cmd_all(args: argparse.Namespace) -> int:
     t1 = time.monotonic()
     result = experiments.infeasibility(trials=budget.infeasibility_trials, out_dir=out, progress=not args.quiet,
                                        results_md=None if args.no_report else args.results_md,
-                                       figure=None if args.no_report else figure)
+                                       figure=None if args.no_report else figure, budget=budget.name)
     sections.append(dict(section="infeasibility", wall_s=round(time.monotonic() - t1, 1), steps=0, trained_steps=0))
     code = _infeasibility_verdict(result, out, None if args.no_report else (args.results_md, figure))
     wall = time.monotonic() - t0

@@ -176,6 +176,21 @@ def test_infeasibility_tiny(tmp_path):
                for t in r["config"]["tasks"] for m in ("relaxed", "no_relax"))
 
 
+def test_infeasibility_report_names_the_budget_it_ran_for(tmp_path):
+    """The small and paper budgets run the same 50 trials: the section's command must be the one
+    that made it (the paper run's section once said --budget small), read from the record."""
+    r = experiments.infeasibility(trials=2, goals=4, out_dir=tmp_path, iterations=300, time_limit=0.3,
+                                  progress=False, results_md=None, figure=None, budget="paper")
+    assert r["config"]["budget"] == "paper"
+    for name in ("paper", "small"):
+        r["config"]["budget"] = name
+        experiments.write_report(r, results_md=tmp_path / f"{name}.md", figure=None)
+        assert f"mvltl experiment infeasibility --budget {name}`" in (tmp_path / f"{name}.md").read_text()
+    del r["config"]["budget"]  # a record without it and with 2 trials: the tiny budget's count
+    experiments.write_report(r, results_md=tmp_path / "old.md", figure=None)
+    assert "mvltl experiment infeasibility --budget tiny`" in (tmp_path / "old.md").read_text()
+
+
 def test_budget_rejects_unknown_names():
     with pytest.raises(ValueError, match="unknown budget"):
         experiments.budget("huge")

@@ -234,8 +234,12 @@ def infeasibility(
     progress: bool = True,
     results_md: str | Path | None = "docs/results.md",
     figure: str | Path | None = "docs/figures/infeasibility.png",
+    budget: str | None = None,
 ) -> dict:
     """Run the infeasibility study; returns {"config", "trials", "summary"}.
+
+    ``budget`` names the ``--budget`` this run was made for (recorded, so that the report
+    names the command that made it: the small and paper budgets run the same 50 trials).
 
     Defaults (2000 iterations per tree, 0.75 s limit) keep every plan under 1 s on a 2-core
     shared machine; with them most runs end on the time limit (the planner gives its prefix
@@ -254,6 +258,8 @@ def infeasibility(
               "seal_probability": seal_probability, "workspace": f"{SIZE:g} x {SIZE:g}, robot radius {ROBOT_RADIUS}, "
               f"{N_CLUTTER} clutter obstacles, goal radius {GOAL_RADIUS}", "tasks": tasks,
               "bound_factor": {name: bound_factor(task) for name, task in tasks.items()}}
+    if budget is not None:
+        config["budget"] = budget
     bar = None
     if progress:
         try:
@@ -404,7 +410,9 @@ def write_report(result: dict, results_md: str | Path | None = "docs/results.md"
     from .report import machine_line, write_section
     from .scenarios import BUDGETS
 
-    budget = next((b.name for b in BUDGETS.values() if b.infeasibility_trials == len(result["trials"])), None)
+    # Older records lack "budget": name the budget of that many trials (paper first, the default).
+    budget = cfg.get("budget") or next((b.name for b in sorted(BUDGETS.values(), key=lambda b: b.name != "paper")
+                                         if b.infeasibility_trials == len(result["trials"])), None)
     cmd = "mvltl experiment infeasibility" + (f" --budget {budget}" if budget else f" --trials {len(result['trials'])}")
     body = [
         "The paper's Sec. V-5.5 (`mvltl.experiments.infeasibility`; run with "
