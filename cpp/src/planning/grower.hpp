@@ -137,18 +137,17 @@ class Grower {
     // The product edges into x_new: from each node (near position, q) along each transition
     // q -> q' (issue 16, item 5: the successors of the near nodes' states, not all |Q|^2
     // pairs), grouped by q' and, within q', in the order (near position, q).
-    struct Entry { int q2; std::size_t i; int node; int first; };
-    std::vector<Entry> entries;
+    edges_in_.clear();
     for (std::size_t i = 0; i < near.size(); ++i) {
       if (length[i] <= 1e-12) continue;
       for (const auto& [q, v] : tree_.nodes_at(near[i]))
         for (int t = product_.first_transition(q); t < product_.first_transition(q + 1); ++t) {
           const int first = tree_.leave(near[i], t);
           if (!product_.relax() && first > 0) continue;
-          entries.push_back({product_.target(t), i, v, first});
+          edges_in_.push_back({product_.target(t), static_cast<int>(i), v, first});
         }
     }
-    std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.q2 < b.q2; });
+    const std::vector<EdgeIn>& entries = group_by_target(edges_in_);
     struct Candidate { Cost bound; std::size_t i; int node; int first; };
     std::vector<std::pair<int, std::pair<int, Cost>>> chosen;  // q -> (parent, cost)
     std::vector<Candidate> cands;
@@ -158,9 +157,10 @@ class Grower {
       for (; g < entries.size() && entries[g].q2 == q2;) {
         // All nodes at one position share the segment (its collision check and crossed
         // labels): only the cheapest of them can be the parent through it.
-        const std::size_t i = entries[g].i;
+        const int near_index = entries[g].i;
+        const auto i = static_cast<std::size_t>(near_index);
         Candidate best_here{Cost{}, i, -1, 0};
-        for (; g < entries.size() && entries[g].q2 == q2 && entries[g].i == i; ++g) {
+        for (; g < entries.size() && entries[g].q2 == q2 && entries[g].i == near_index; ++g) {
           const int v = entries[g].node, first = entries[g].first;
           const Cost bound = tree_.node(v).cost + Cost{first, length[i]};
           if (best_here.node < 0 || objective_.less(bound, best_here.bound) ||
@@ -355,6 +355,34 @@ class Grower {
     return pareto_;
   }
 
+  // An edge into a new point: from node `node` at near position `i` to automaton state q2,
+  // `first` = D_V of leaving that position on the transition.
+  struct EdgeIn { int q2; int i; int node; int first; };
+
+  // `edges` grouped by q2 (increasing), each group in its input order: a counting sort over
+  // the states that occur, O(edges + groups log groups) and no allocation once the buffers
+  // have grown (a stable_sort per new point, with its merge buffer, made iterations 1.7x
+  // slower on 13-state automata: docs/benchmarks.md).
+  const std::vector<EdgeIn>& group_by_target(const std::vector<EdgeIn>& edges) {
+    if (group_start_.size() != static_cast<std::size_t>(product_.num_states()))
+      group_start_.assign(static_cast<std::size_t>(product_.num_states()), 0);  // once per tree: O(|Q|)
+    groups_.clear();
+    for (const EdgeIn& e : edges)
+      if (group_start_[static_cast<std::size_t>(e.q2)]++ == 0) groups_.push_back(e.q2);
+    std::sort(groups_.begin(), groups_.end());
+    int offset = 0;
+    for (int q2 : groups_) {
+      int& start = group_start_[static_cast<std::size_t>(q2)];
+      const int count = start;
+      start = offset;
+      offset += count;
+    }
+    grouped_.resize(edges.size());
+    for (const EdgeIn& e : edges) grouped_[static_cast<std::size_t>(group_start_[static_cast<std::size_t>(e.q2)]++)] = e;
+    for (int q2 : groups_) group_start_[static_cast<std::size_t>(q2)] = 0;  // all zero again
+    return grouped_;
+  }
+
   Point uniform_point() {
     Point p = Point::Zero();
     for (int i = 0; i < world_.dim; ++i)
@@ -434,6 +462,9 @@ class Grower {
   std::vector<int> target_dist_;
   std::function<bool(int, int)> feasible_;  // transitions some point can enable
   Tree tree_;
+  // Scratch buffers of connect (kept between iterations so that they allocate only to grow).
+  std::vector<EdgeIn> edges_in_, grouped_;
+  std::vector<int> group_start_, groups_;  // group_by_target's counters (all zero between calls)
   std::vector<int> pareto_;  // pareto_states(), valid for tree epoch pareto_epoch_
   std::uint64_t pareto_epoch_ = 0;
   bool pareto_valid_ = false;
