@@ -161,7 +161,7 @@ class Grower {
         const auto i = static_cast<std::size_t>(near_index);
         Candidate best_here{Cost{}, i, -1, 0};
         for (; g < entries.size() && entries[g].q2 == q2 && entries[g].i == near_index; ++g) {
-          const int v = entries[g].node, first = entries[g].first;
+          const int v = entries[g].node, first = entries[g].violation;
           const Cost bound = tree_.node(v).cost + Cost{first, length[i]};
           if (best_here.node < 0 || objective_.less(bound, best_here.bound) ||
               (!objective_.less(best_here.bound, bound) && v < best_here.node))
@@ -228,13 +228,12 @@ class Grower {
     if (!seg.free || seg.length <= 1e-12) return;
     // Transitions out of the nodes at `from`, grouped by q' (increasing), each group in
     // increasing q: the order of the loops over all state pairs this replaces.
-    struct Entry { int q2; int node; int violation; };
-    std::vector<Entry> entries;
+    edges_in_.clear();
     for (const auto& [q, v] : tree_.nodes_at(from))
       for (int t = product_.first_transition(q); t < product_.first_transition(q + 1); ++t)
         if (const auto violation = product_.edge_violation(seg.labels, q, product_.target(t)))
-          entries.push_back({product_.target(t), v, *violation});
-    std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.q2 < b.q2; });
+          edges_in_.push_back({product_.target(t), 0, v, *violation});
+    const std::vector<EdgeIn>& entries = group_by_target(edges_in_);
     for (std::size_t g = 0; g < entries.size();) {
       const int q2 = entries[g].q2;
       int parent = -1;
@@ -355,9 +354,10 @@ class Grower {
     return pareto_;
   }
 
-  // An edge into a new point: from node `node` at near position `i` to automaton state q2,
-  // `first` = D_V of leaving that position on the transition.
-  struct EdgeIn { int q2; int i; int node; int first; };
+  // A product edge into a point: from node `node` (at near position `i` of connect) to
+  // automaton state q2, with the violation known before the point's own crossings (connect:
+  // D_V of leaving the near position; join: the whole segment's).
+  struct EdgeIn { int q2; int i; int node; int violation; };
 
   // `edges` grouped by q2 (increasing), each group in its input order: a counting sort over
   // the states that occur, O(edges + groups log groups) and no allocation once the buffers
@@ -462,7 +462,7 @@ class Grower {
   std::vector<int> target_dist_;
   std::function<bool(int, int)> feasible_;  // transitions some point can enable
   Tree tree_;
-  // Scratch buffers of connect (kept between iterations so that they allocate only to grow).
+  // Scratch buffers of connect and join (kept between iterations so that they allocate only to grow).
   std::vector<EdgeIn> edges_in_, grouped_;
   std::vector<int> group_start_, groups_;  // group_by_target's counters (all zero between calls)
   std::vector<int> pareto_;  // pareto_states(), valid for tree epoch pareto_epoch_
