@@ -107,7 +107,7 @@ class ChainedPolicy:
     policies (same order). ``laps``: suffix rounds per episode.
     """
 
-    def __init__(self, jobs: list[SegmentJob], models: list, laps: int = 1):
+    def __init__(self, jobs: list[SegmentJob], models: list, laps: int = 1, prior: bool = False):
         if not jobs or len(jobs) != len(models):
             raise ValueError("ChainedPolicy needs one model per job")
         if int(laps) < 0:
@@ -115,6 +115,9 @@ class ChainedPolicy:
         self.jobs = jobs
         self.models = models
         self.laps = int(laps)
+        #: the chain of priors: every piece driven by the env's path-following prior alone
+        #: (``load(..., prior=True)``: no learned policy), to measure what learning adds
+        self.prior = bool(prior)
         self.plan = jobs[0].plan
         self.whole_task = jobs[0].index < 0
         self.by_key = {j.key: (j, _fast(m)) for j, m in zip(jobs, models)}
@@ -125,8 +128,12 @@ class ChainedPolicy:
                 raise ValueError(f"no trained policy for segment(s) {missing}")
 
     @classmethod
-    def load(cls, train_dir: str | Path, laps: int | None = None) -> "ChainedPolicy":
-        """The policies ``mvltl train`` wrote to ``train_dir`` (``train.json`` names them)."""
+    def load(cls, train_dir: str | Path, laps: int | None = None, prior: bool = False,
+             dynamics=None) -> "ChainedPolicy":
+        """The policies ``mvltl train`` wrote to ``train_dir`` (``train.json`` names them).
+        ``prior``: the chain of the env's path-following priors on the same pieces instead (no
+        model is read). ``dynamics``: run under other dynamics than the training's
+        (``envs.dynamics``: "nominal", "perturbed" or a mapping)."""
         from stable_baselines3 import SAC
 
         train_dir = Path(train_dir)
@@ -141,10 +148,21 @@ class ChainedPolicy:
             raise ValueError(f"{manifest_file}: malformed ({type(e).__name__}: {e}); rerun mvltl train") from None
         if not jobs:
             raise ValueError(f"{manifest_file}: malformed (no jobs); rerun mvltl train")
+        if dynamics is not None:
+            from .envs.dynamics import dynamics_for
+
+            dynamics_for(jobs[0].robot, dynamics)        # a bad value fails here, with its key
+            jobs = [SegmentJob(**dict(_job_fields(j), config=dict(j.config, dynamics=dynamics))) for j in jobs]
         if not manifest.get("plan_check_skipped"):   # trained with --force: the user's choice
             from .planning import check_plan_matches
 
             check_plan_matches(jobs[0].plan, jobs[0].spec, plan_name=f"{manifest_file} (its plan)")
+        if prior:
+            from .envs import env_class
+            from .training.worker import ZeroActor
+
+            zero = ZeroActor(env_class(jobs[0].robot).action_dim)
+            return cls(jobs, [zero] * len(jobs), laps=trained_laps if laps is None else laps, prior=True)
         models = []
         for job in jobs:
             model_file = model_path(train_dir, job)
@@ -193,7 +211,7 @@ class ChainedPolicy:
         if not order:
             raise ValueError("nothing to run: the plan has no prefix segments and laps is 0")
         first_job = self.by_key[order[0]][0]
-        env = make_eval_env(first_job, render_mode="rgb_array" if render else None)
+        env = make_eval_env(first_job, render_mode="rgb_array" if render else None, prior=self.prior)
         frames: list = []
         try:
             start = np.asarray(json.loads(first_job.spec_json)["start"], float)
@@ -246,6 +264,13 @@ class ChainedPolicy:
         return episode, frames
 
 
+def _job_fields(job: SegmentJob) -> dict:
+    """A job's plain fields (what ``SegmentJob(**...)`` takes back)."""
+    from dataclasses import fields
+
+    return {f.name: getattr(job, f.name) for f in fields(job)}
+
+
 def evaluate_chain(policy: ChainedPolicy, episodes: int, seed: int = 0, progress: bool = True) -> dict:
     """``episodes`` runs from seeds ``seed .. seed + episodes - 1``: success rate, mean violation
     (over the runs long enough to have one; ``unfinished`` counts the others, e.g. an early
@@ -260,6 +285,7 @@ def evaluate_chain(policy: ChainedPolicy, episodes: int, seed: int = 0, progress
     finite = [e.violation for e in runs if np.isfinite(e.violation)]
     return dict(
         episodes=episodes,
+        policies="prior" if policy.prior else "learned",
         successes=sum(e.success for e in runs),
         success_rate=sum(e.success for e in runs) / max(1, episodes),
         mean_violation=float(np.mean(finite)) if finite else None,

@@ -17,36 +17,57 @@ from .training.plans import train_plan
 __all__ = ["add_parsers", "train_plan"]
 
 DEMO_SPEC = Path(__file__).resolve().parents[2] / "examples" / "demo_car.yaml"
-#: Margin (m) the demo plans with around the robot, per robot: the policies track the plan with
-#: some error, the quadrotor's more (its velocity loop lags; with 0.1 m its chain collided in
-#: 9 of 50 evaluation runs, all at the same sphere; with 0.3 m in none, docs/benchmarks.md).
-DEMO_CLEARANCE = {"car": 0.1, "drone": 0.3}
+#: Margin (m) the demo plans with around the robot: the policies track the plan with some error.
+#: (The quadrotor's plain-SAC policies needed 0.3 m; the residual policies over the prior fly the
+#: 0.1 m plans, docs/benchmarks.md "Learning".)
+DEMO_CLEARANCE = 0.1
 #: Steps per policy in the demo (each stops earlier once its evaluation succeeds every time).
 DEMO_BUDGET = 30_000
-#: The quadrotor demo's training changes (unless --config is given): SAC starts from the warm-up
-#: prior's policy, fitted by behaviour cloning, and its critic learns that policy's value first.
-#: With SAC alone the drone's pieces were at 0-75 % after 22.5 k steps where the prior flies
-#: 98 % of the same evaluation starts (docs/benchmarks.md, "Learning pipeline").
-DEMO_DRONE_CONFIG = dict(prior_imitation=1000, critic_warmup=1000)
 
 
 def _print_results(manifest: dict) -> int:
+    """The per-piece table of a training: best periodic evaluation, steps to 90 %, and on the
+    held-out starts the kept policy against the prior alone."""
     failed = 0
-    print(f"{'job':<12} {'status':<7} {'steps':>7} {'success':>8} {'to 90%':>8} {'wall s':>7}")
+    print(f"{'job':<14} {'status':<7} {'steps':>7} {'success':>8} {'to 90%':>8} {'held-out':>9} {'prior':>6} {'wall s':>7}")
     for r in manifest["results"]:
         if r.get("status") != "ok":
             failed += 1
-            print(f"{r['name']:<12} failed  {r.get('error', '')}")
+            print(f"{r['name']:<14} failed  {r.get('error', '')}")
             continue
         to90 = "-" if r.get("steps_to_90") is None else str(r["steps_to_90"])
-        print(f"{r['name']:<12} {'ok':<7} {r['steps']:>7} {r['best_success']:>8.0%} {to90:>8} {r['wall_s']:>7.1f}")
+        h = r.get("heldout") or {}
+        kept = f"{h['success']:.0%}" if h else "-"
+        prior = f"{h['prior_success']:.0%}" if h else "-"
+        print(f"{r['name']:<14} {'ok':<7} {r['steps']:>7} {r['best_success']:>8.0%} {to90:>8} {kept:>9} {prior:>6} "
+              f"{r['wall_s']:>7.1f}")
     return failed
 
 
 def _config(args):
     from .training.config import load_config
 
-    return load_config(args.config, steps=args.budget)
+    return load_config(args.config, protocol=args.protocol, steps=args.budget, dynamics=_dynamics_arg(args))
+
+
+def _dynamics_arg(args):
+    """``--dynamics``: nominal, perturbed, or a YAML/JSON mapping of the robot's fields (or a file
+    of one); None when not given."""
+    value = getattr(args, "dynamics", None)
+    if value is None or value in ("nominal", "perturbed"):
+        return value
+    import yaml
+
+    path = Path(value)
+    text = path.read_text() if path.is_file() else value
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise ValueError(f"--dynamics: cannot parse {value!r} ({e})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"--dynamics: expected nominal, perturbed or a mapping such as '{{steering_bias: 0.5}}', "
+                         f"got {value!r}")
+    return data
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
@@ -120,8 +141,8 @@ def _run_and_report(policy, args, out_dir: Path) -> dict:
 def _cmd_run(args: argparse.Namespace) -> int:
     from .chain import ChainedPolicy
 
-    policy = ChainedPolicy.load(args.train_dir, laps=args.laps)
-    out = Path(args.out) if args.out else Path(args.train_dir) / "run"
+    policy = ChainedPolicy.load(args.train_dir, laps=args.laps, prior=args.prior, dynamics=_dynamics_arg(args))
+    out = Path(args.out) if args.out else Path(args.train_dir) / ("run_prior" if args.prior else "run")
     ep = _run_and_report(policy, args, out)
     return 0 if ep["success"] else 1
 
@@ -130,18 +151,19 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     from .chain import ChainedPolicy, evaluate_chain, summary_line
     from .atomic import atomic_write_text
 
-    policy = ChainedPolicy.load(args.train_dir, laps=args.laps)
+    policy = ChainedPolicy.load(args.train_dir, laps=args.laps, prior=args.prior, dynamics=_dynamics_arg(args))
     if args.pieces:
         from .piece_eval import evaluate_pieces, pieces_table
 
         rows = evaluate_pieces(policy, args.episodes, seed=args.seed)
-        out = Path(args.out) if args.out else Path(args.train_dir) / "eval_pieces.json"
+        name = "eval_pieces_prior.json" if args.prior else "eval_pieces.json"
+        out = Path(args.out) if args.out else Path(args.train_dir) / name
         atomic_write_text(out, json.dumps(rows, indent=1) + "\n")
         print(pieces_table(rows))
         print(f"wrote {out}")
         return 0
     result = evaluate_chain(policy, args.episodes, seed=args.seed, progress=not args.quiet)
-    out = Path(args.out) if args.out else Path(args.train_dir) / "eval.json"
+    out = Path(args.out) if args.out else Path(args.train_dir) / ("eval_prior.json" if args.prior else "eval.json")
     atomic_write_text(out, json.dumps(result, indent=1) + "\n")
     print(f"wrote {out}")
     print(summary_line(result))
@@ -168,7 +190,7 @@ def _demo(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     print(f"[1/4] planning {spec_path.name}: {spec.task}")
-    clearance = DEMO_CLEARANCE[robot] if args.clearance is None else args.clearance
+    clearance = DEMO_CLEARANCE if args.clearance is None else args.clearance
     result = plan(spec, seed=args.seed, clearance=clearance)
     if not result.found:
         print("mvltl demo: no plan found", file=sys.stderr)
@@ -178,15 +200,13 @@ def _demo(args: argparse.Namespace) -> int:
           f"{len(result.segments)} segments, {result.stats['time_s']:.2f} s")
     plot_plan(result, spec, out / "plan.png")
     cfg = _config(args)
-    if robot == "drone" and not args.config:
-        cfg = cfg.replace(**DEMO_DRONE_CONFIG)
-        print("      quadrotor: " + ", ".join(f"{k} {v}" for k, v in DEMO_DRONE_CONFIG.items())
-              + " (docs/training.md; --config to choose)")
     from .pieces import chain_units
 
     units = len(chain_units(result, cfg.split_length))
-    print(f"[2/4] training {units} policies with SAC for the {len(result.segments)} segments (pieces of at most "
-          f"{cfg.split_length:g} m; {cfg.steps} steps each at most, {args.workers} workers)")
+    split = f"pieces of at most {cfg.split_length:g} m" if cfg.split_length else "whole segments"
+    print(f"[2/4] training {units} policies with SAC for the {len(result.segments)} segments ({split}, "
+          f"{'residual over the path-following prior' if cfg.residual else 'plain SAC'}; {cfg.steps} steps each at "
+          f"most, {args.workers} workers)")
     manifest = train_plan(result, spec, robot, "tube", cfg, out, workers=args.workers, laps=args.laps,
                           seed=args.seed, progress=not args.quiet, trainer=args.trainer, slots=args.slots)
     failed = _print_results(manifest)
@@ -201,9 +221,12 @@ def _demo(args: argparse.Namespace) -> int:
     print("[3/4] running the chained policy once")
     run_args = argparse.Namespace(seed=args.seed, gif=str(out / "run.gif") if args.gif else None)
     _run_and_report(policy, run_args, out / "run")
-    print(f"[4/4] evaluating {args.episodes} episodes")
+    print(f"[4/4] evaluating {args.episodes} episodes (and the chain of priors alone, for comparison)")
     ev = evaluate_chain(policy, args.episodes, seed=1000, progress=not args.quiet)
     atomic_write_text(out / "eval.json", json.dumps(ev, indent=1) + "\n")
+    ev_prior = evaluate_chain(ChainedPolicy.load(final, laps=args.laps, prior=True), args.episodes, seed=1000,
+                              progress=False)
+    atomic_write_text(out / "eval_prior.json", json.dumps(ev_prior, indent=1) + "\n")
     wall = time.monotonic() - t0
     print(f"\n{'stage':<10} {'result':<60}")
     print(f"{'plan':<10} violation {v['total']} in {result.stats['time_s']:.2f} s")
@@ -213,6 +236,8 @@ def _demo(args: argparse.Namespace) -> int:
               + (f" in {wall_ft:.0f} s -> {folder}" if names else ""))
     print(f"{'evaluate':<10} {ev['successes']}/{ev['episodes']} successes, {ev['collisions']} collisions, "
           f"{ev['timeouts']} segment timeouts")
+    print(f"{'prior':<10} {ev_prior['successes']}/{ev_prior['episodes']} successes, {ev_prior['collisions']} "
+          f"collisions (the path-following prior alone on the same pieces)")
     print(f"wrote {out}/ (plan.png, learning_curves.png, run/trajectory.png, eval.json)")
     print(summary_line(ev, wall_s=wall))
     return 0
@@ -251,10 +276,24 @@ def _finetune_rounds(out: Path, args) -> tuple[Path, list]:
     return final, rounds
 
 
+def _add_dynamics_option(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument("--dynamics", metavar="D",
+                   help=f"{what}: nominal, perturbed (the robot's preset) or a mapping of its fields, e.g. "
+                        "'{steering_bias: 0.5, lag: 2}' (car) or '{mass: 1.1, wind: [0.5, 0, 0], drag: 0.5}' "
+                        "(quadrotor), or a YAML file of one (docs/envs.md, \"Dynamics\")")
+
+
 def _add_training_options(p: argparse.ArgumentParser, budget_default: int | None) -> None:
+    from .training.config import PROTOCOLS
+
     p.add_argument("--budget", type=int, metavar="STEPS", default=budget_default,
                    help="environment steps per segment (default: the config's steps)")
     p.add_argument("--config", metavar="FILE", help="training config (YAML/JSON; keys of TrainConfig, docs/training.md)")
+    p.add_argument("--protocol", choices=list(PROTOCOLS), default="product",
+                   help="product: pieces, starts along the path, a residual policy over the path-following "
+                        "prior (default); paper: the paper's method, plain SAC on whole segments "
+                        "(docs/training.md, \"Protocols\")")
+    _add_dynamics_option(p, "the robot's physics while training (and in the trained folder's runs)")
     p.add_argument("--workers", type=int, default=2, help="segments trained at once (default 2)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--laps", type=int, default=1, help="suffix laps of the chained policy (default 1)")
@@ -301,6 +340,9 @@ def add_parsers(sub) -> None:
     rn.add_argument("--laps", type=int, help="suffix laps (default: as trained)")
     rn.add_argument("--out", metavar="DIR", help="output folder (default TRAIN_DIR/run)")
     rn.add_argument("--gif", metavar="FILE.gif", help="also render an animation (slower)")
+    rn.add_argument("--prior", action="store_true",
+                    help="run the chain of priors instead (the path-following prior alone on every piece)")
+    _add_dynamics_option(rn, "run under these dynamics instead of the training's")
     rn.set_defaults(func=_cmd_run)
 
     ev = sub.add_parser("eval", help="run the chained policy N times: success rate, violation, collisions")
@@ -313,6 +355,10 @@ def add_parsers(sub) -> None:
     ev.add_argument("--pieces", action="store_true",
                     help="run each policy alone on its own piece instead of the chain: outcomes, distance "
                          "driven, progress along its path")
+    ev.add_argument("--prior", action="store_true",
+                    help="the chain of priors instead: every piece driven by the env's path-following prior "
+                         "alone, no learned policy (what learning adds; writes eval_prior.json)")
+    _add_dynamics_option(ev, "run under these dynamics instead of the training's")
     ev.add_argument("--quiet", action="store_true")
     ev.set_defaults(func=_cmd_eval)
 
@@ -343,8 +389,7 @@ def add_parsers(sub) -> None:
     dm.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     dm.add_argument("--episodes", type=int, default=50, help="evaluation episodes (default 50)")
     dm.add_argument("--clearance", type=float, default=None,
-                    help="planning margin around the robot, m (default "
-                         + ", ".join(f"{v:g} for the {k}" for k, v in DEMO_CLEARANCE.items()) + ")")
+                    help=f"planning margin around the robot, m (default {DEMO_CLEARANCE:g})")
     dm.add_argument("--gif", action="store_true", help="also render the run as a GIF")
     dm.add_argument("--finetune-rounds", type=int, default=2, metavar="N",
                     help="rounds of hand-over fine-tuning after training (mvltl finetune; default 2, 0: none)")

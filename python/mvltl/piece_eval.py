@@ -65,7 +65,7 @@ def evaluate_pieces(policy: ChainedPolicy, episodes: int = 5, seed: int = 0) -> 
     for key in sorted(policy.by_key):       # chain order, each policy once
         job, actor = policy.by_key[key]
         waypoints = np.asarray(job.segment.waypoints, float)
-        env = make_eval_env(job)
+        env = make_eval_env(job, prior=policy.prior)
         t0 = time.monotonic()
         try:
             eps = [_episode(env, actor, waypoints, seed + k) for k in range(episodes)]

@@ -10,7 +10,7 @@ policy (``mvltl.chain``) and the experiments count and order the pieces with the
   in a region) gets no policy: the segment before it ends where both transitions are taken;
 * ``start_noises`` / ``arrival_headings``: where and facing which way each piece starts (the
   hand-over ball of the piece before it, the direction the chain arrives from);
-* ``thin_waypoints``: drop bunched-up waypoints from a piece's tube;
+* ``resample_path`` / ``resample_segment``: a piece's tube waypoints at even spacing;
 * ``extend_into_goal`` / ``segment_goal_test``: the goal point pushed inside its region, and the
   test that the label there takes the segment's transition at its planned cost.
 """
@@ -22,7 +22,8 @@ from typing import Any, Callable
 import numpy as np
 
 __all__ = ["FIRST_SEGMENT_NOISE", "HOP_LENGTH", "arrival_headings", "chain_units", "extend_into_goal", "hops_after",
-           "is_hop", "pieces_for", "segment_goal_test", "split_segment", "start_noises", "thin_waypoints"]
+           "is_hop", "pieces_for", "resample_path", "resample_segment", "segment_goal_test", "split_segment",
+           "start_noises"]
 
 #: Start spread (m) of a segment that nothing hands over to (the plan's first segment).
 FIRST_SEGMENT_NOISE = 0.05
@@ -103,16 +104,14 @@ def chain_units(plan, split_length: float) -> list[tuple[int, int, int]]:
             for n in [pieces_for(s, split_length)] for k in range(n)]
 
 
-def _default_goal_radius(segment) -> float:
-    from mvltl.rewards import TubeReward
+def start_noises(plan, units: list[tuple[int, int, int]], spacing: float = 0.0) -> list[float]:
+    """Start spread (std, m) of each chain unit: half the tube radius (``rewards.default_radius``
+    of the piece resampled at ``spacing``, 0: as planned) of every unit that can hand over to it
+    (the previous one; for the first suffix unit also the last one, for laps)."""
+    from mvltl.rewards import default_radius
 
-    return float(TubeReward(segment).goal_radius)
-
-
-def start_noises(plan, units: list[tuple[int, int, int]]) -> list[float]:
-    """Start spread (std, m) of each chain unit: half the goal radius of every unit that can hand
-    over to it (the previous one; for the first suffix unit also the last one, for laps)."""
-    radii = [_default_goal_radius(split_segment(plan.segments[i], n)[k]) for i, k, n in units]
+    radii = [default_radius(resample_segment(split_segment(plan.segments[i], n)[k], spacing).waypoints)
+             for i, k, n in units]
     first_suffix = next((u for u, (i, k, _n) in enumerate(units) if plan.segments[i].part == "suffix"), None)
     out = []
     for u in range(len(units)):
@@ -161,26 +160,50 @@ def arrival_headings(plan, units: list[tuple[int, int, int]], spread: float = ma
     return out
 
 
-def thin_waypoints(segment, min_spacing: float):
-    """``segment`` without the waypoints closer than ``min_spacing`` to the previous kept one
-    (the first and last are kept; cost_to_go is the plan's at the kept ones). The planner's paths
-    bunch up where edges were rewired near a goal (20 waypoints in the last 0.3 m): every one is
-    a tube ball, the Theorem-1 r++ grows with their number N, and with the reward scaled to
-    r++ each r+ becomes too small to steer by (a piece with N = 21 was never learned)."""
+def resample_path(points, spacing: float) -> np.ndarray:
+    """The polyline ``points`` resampled at equal arc-length steps of at most ``spacing``: its
+    first and last point and ``ceil(L / spacing) - 1`` points evenly in between (L its length).
+    Consecutive duplicates are dropped first; a path of no length is its first point.
+
+    The planner's own waypoints bunch up where rewiring met a goal (65 waypoints less than 5 cm
+    apart in one metre of car_phi1's middle segment): with one tube ball per waypoint a robot
+    crawling there collects more r+ than one driving the whole segment. Evenly spaced balls pay
+    the same per metre of the path everywhere (the paper's tube is built on the tree's waypoints,
+    about one planner step apart)."""
+    w = np.asarray(points, float)
+    if w.ndim != 2 or len(w) == 0:
+        raise ValueError(f"resample_path: expected an (n, dim) array of points, got shape {w.shape}")
+    if not (math.isfinite(spacing) and spacing > 0):
+        raise ValueError(f"resample_path: spacing must be a finite number > 0, got {spacing!r}")
+    steps = np.linalg.norm(np.diff(w, axis=0), axis=1)
+    keep = np.concatenate([[True], steps > 1e-12])
+    w, steps = w[keep], steps[steps > 1e-12]
+    total = float(steps.sum())
+    if total <= 1e-12:
+        return w[:1].copy()
+    n = max(1, int(math.ceil(total / spacing - 1e-9)))
+    cum = np.concatenate([[0.0], np.cumsum(steps)])
+    s = np.linspace(0.0, total, n + 1)
+    j = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(steps) - 1)
+    t = ((s - cum[j]) / steps[j])[:, None]
+    out = w[j] + t * (w[j + 1] - w[j])
+    out[0], out[-1] = w[0], w[-1]
+    return out
+
+
+def resample_segment(segment, spacing: float):
+    """``segment`` with its waypoints resampled at equal steps of at most ``spacing``
+    (``resample_path``) and ``cost_to_go`` the path length left from each; the same segment when
+    ``spacing`` is 0 (the plan's own waypoints)."""
     from mvltl.planning import Segment
 
-    w, c = np.asarray(segment.waypoints, float), np.asarray(segment.cost_to_go, float)
-    if min_spacing <= 0 or len(w) <= 2:
+    if spacing <= 0:
         return segment
-    keep = [0]
-    for j in range(1, len(w) - 1):
-        if np.linalg.norm(w[j] - w[keep[-1]]) >= min_spacing and np.linalg.norm(w[-1] - w[j]) >= min_spacing / 2:
-            keep.append(j)
-    keep.append(len(w) - 1)
-    if len(keep) == len(w):
-        return segment
+    w = resample_path(segment.waypoints, spacing)
+    steps = np.linalg.norm(np.diff(w, axis=0), axis=1)
+    cost = np.concatenate([np.cumsum(steps[::-1])[::-1], [0.0]])
     return Segment(index=segment.index, part=segment.part, q=segment.q, q_next=segment.q_next, goal=segment.goal,
-                   goal_label=segment.goal_label, waypoints=w[keep], cost_to_go=c[keep], violation=segment.violation)
+                   goal_label=segment.goal_label, waypoints=w, cost_to_go=cost, violation=segment.violation)
 
 
 def extend_into_goal(plan, segment, labeler, obstacle_label: str | None = None):
@@ -191,7 +214,7 @@ def extend_into_goal(plan, segment, labeler, obstacle_label: str | None = None):
     leads the policy inside. Tried at 0.5, 0.75, 1 and 0.25 ball radii (no point inside an
     obstacle); unchanged when none qualifies or the segment has no direction (a hop in place)."""
     from mvltl.planning import Segment
-    from mvltl.rewards import TubeReward
+    from mvltl.rewards import default_radius
 
     w, c = np.asarray(segment.waypoints, float), np.asarray(segment.cost_to_go, float)
     d = np.diff(w, axis=0)
@@ -199,7 +222,7 @@ def extend_into_goal(plan, segment, labeler, obstacle_label: str | None = None):
     if not ok.any():
         return segment
     u = d[ok][-1] / np.linalg.norm(d[ok][-1])
-    radius = TubeReward(segment).radius
+    radius = default_radius(w)
     test = segment_goal_test(plan, segment, labeler)
     for t in (0.5, 0.75, 1.0, 0.25):
         x = w[-1] + t * radius * u

@@ -19,10 +19,12 @@ from typing import Any, Callable, Iterable, Mapping
 import numpy as np
 
 __all__ = [
+    "Goal",
     "GrrtReward",
     "NedReward",
     "TlReward",
     "TubeReward",
+    "default_radius",
     "goal_regions",
     "labeler_from_spec",
     "nearest_in_shape",
@@ -86,6 +88,15 @@ def theorem1_min_r_plus_plus(
     return bound / (1.0 - gamma) if terminal else bound
 
 
+def default_radius(waypoints: Any) -> float:
+    """The tube's default ball radius for a path: ``max(0.75 * its largest waypoint spacing,
+    MIN_DEFAULT_RADIUS)``: consecutive balls overlap (r > half the spacing), so they form a tube
+    without gaps, and even a one-step hop has a ball a robot at speed can hit."""
+    w = np.asarray(waypoints, float)
+    spacing = np.linalg.norm(np.diff(w, axis=0), axis=1) if len(w) > 1 else np.zeros(0)
+    return max(0.75 * float(spacing.max()) if spacing.size else 0.0, MIN_DEFAULT_RADIUS)
+
+
 def _path_arrays(waypoints: Any, cost_to_go: Any | None, what: str) -> tuple[np.ndarray, np.ndarray]:
     w = np.asarray(waypoints, dtype=float)
     if w.ndim != 2 or w.shape[0] == 0:
@@ -108,6 +119,39 @@ def _path_arrays(waypoints: Any, cost_to_go: Any | None, what: str) -> tuple[np.
     return w.copy(), c.copy()
 
 
+# ----------------------------------------------------------------------------- goal of a piece
+
+class Goal:
+    """Where a reach-avoid piece ends, one rule for every reward that has a goal (tube, NED):
+    inside the segment's *goal region* when ``region`` is given (spec shapes, the regions of the
+    segment's planned goal label: ``goal_regions``; inside all of them, closed), else within
+    ``radius`` of ``point`` (the piece's last waypoint: pieces that end inside a segment, and goal
+    labels that name no region); and, when ``test`` is given, where it holds too (training
+    passes "the label here takes the segment's transition at its planned cost",
+    ``pieces.segment_goal_test``). ``distance(x)``: to the region (0 inside), else to the point."""
+
+    def __init__(self, point: Any, radius: float, region: list[Mapping[str, Any]] | None = None,
+                 test: Callable[[np.ndarray], bool] | None = None) -> None:
+        self.point = np.asarray(point, float).copy()
+        self.radius = _positive(radius, "goal radius")
+        self.region = [dict(r) for r in region] if region else None
+        self.test = test
+
+    def distance(self, x: np.ndarray) -> float:
+        if self.region is None:
+            return float(np.linalg.norm(x - self.point))
+        return _region_distance(self.region, x)[0]
+
+    def nearest(self, x: np.ndarray) -> np.ndarray:
+        """The goal's point nearest to ``x`` (the region's, or ``point``)."""
+        return self.point if self.region is None else _region_distance(self.region, x)[1]
+
+    def reached(self, x: np.ndarray, distance: float | None = None) -> bool:
+        d = self.distance(x) if distance is None else distance
+        inside = d <= self.radius if self.region is None else d == 0.0
+        return inside and (self.test is None or bool(self.test(x)))
+
+
 # ----------------------------------------------------------------------------- tube (eq. 8)
 
 class TubeReward:
@@ -124,10 +168,11 @@ class TubeReward:
       ``reset``; ``j_best`` the waypoint index that attains it (-1 before any ball).
 
     Reward of the step to x (decreasing priority, eq. 8):
-    ``r_minus`` if ``collided``; ``r_plus_plus`` (and ``reached = True``) if x reaches the goal,
-    i.e. ``|x - x_N| <= goal_radius`` (``goal_radius`` defaults to ``radius``, then this is
-    exactly ``D(x) = 0``); ``r_plus`` if ``D(x) < D_min``; else 0. D_min is then updated with
-    D(x) whatever the branch (it is the min over all states).
+    ``r_minus`` if ``collided``; ``r_plus_plus`` (and ``reached = True``) if x reaches the goal
+    (``Goal``: inside ``goal_region`` when given, the segment's goal region as NED's; else
+    ``|x - x_N| <= goal_radius``, ``goal_radius`` defaulting to ``radius``, then this is exactly
+    ``D(x) = 0``; and ``goal_test(x)`` when given); ``r_plus`` if ``D(x) < D_min``; else 0. D_min
+    is then updated with D(x) whatever the branch (it is the min over all states).
 
     ``extra()`` = ``[(j_best + 1) / (N + 1)]`` (0: no ball yet, 1: the goal's ball). D_min =
     ``Dist(x_{j_best})`` is a function of it, so (x, extra) makes the reward Markovian (the
@@ -147,7 +192,13 @@ class TubeReward:
       L = ``cost_to_go[0]`` and ``step_length`` defaulting to r / 2.
     - ``r_plus = 1``; ``r_plus_plus = 1.1 * theorem1_min_r_plus_plus(r_plus, gamma, N, n_bar,
       terminal=True)`` (the goal ends the episode, see that function; this also satisfies the
-      paper's r++ >= r+ (1 - gamma^N) / gamma^n_bar); ``r_minus = -r_plus_plus``.
+      paper's r++ >= r+ (1 - gamma^N) / gamma^n_bar); ``r_minus = -N r_plus``: a collision costs
+      what the progress along the whole tube pays (the paper asks only r- < 0; with r- = -r++ a
+      collision cost as much as hundreds of balls and standing still was the safe optimum).
+
+    The waypoints are taken as given; training resamples them at an even spacing first
+    (``pieces.resample_segment``, ``TrainConfig.tube_spacing``), so every ball pays for the
+    same length of path.
 
     ``bound`` (the minimum r++) and ``N``, ``n_bar`` are attributes; ``theorem1_holds`` checks
     the chosen values against the bound.
@@ -166,6 +217,7 @@ class TubeReward:
         max_steps: int | None = None,
         step_length: float | None = None,
         goal_test: Callable[[np.ndarray], bool] | None = None,
+        goal_region: list[Mapping[str, Any]] | None = None,
         n_bar: int | None = None,
     ) -> None:
         self.goal_test = goal_test
@@ -175,6 +227,7 @@ class TubeReward:
             radius, r_plus, r_plus_plus, r_minus, gamma, goal_radius, max_steps, step_length,
             what=f"segment {getattr(segment, 'index', '?')}", n_bar=n_bar,
         )
+        self.goal_spec = Goal(self.goal, self.goal_radius, goal_region, goal_test)
 
     # Shared with GrrtReward.
     def _init_path(self, waypoints, cost_to_go, radius, r_plus, r_plus_plus, r_minus, gamma,
@@ -186,8 +239,7 @@ class TubeReward:
         self.goal = self.waypoints[-1].copy()
         self.gamma = _check_gamma(gamma)
         if radius is None:
-            spacing = np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1)
-            radius = max(0.75 * float(spacing.max()) if spacing.size else 0.0, MIN_DEFAULT_RADIUS)
+            radius = default_radius(self.waypoints)
         self.radius = _positive(radius, "radius")
         self.goal_radius = self.radius if goal_radius is None else _positive(goal_radius, "goal_radius")
         self.N = int(np.unique(self.dist[self.dist > 0]).size)
@@ -209,7 +261,7 @@ class TubeReward:
             r_plus_plus = R_PLUS_PLUS_MARGIN * self.bound if self.N > 0 else 10.0 * self.r_plus
         self.r_plus_plus = _positive(r_plus_plus, "r_plus_plus")
         if r_minus is None:
-            r_minus = -self.r_plus_plus
+            r_minus = -max(self.N, 1) * self.r_plus
         r_minus = float(r_minus)
         if not math.isfinite(r_minus) or r_minus >= 0:
             raise ValueError(f"r_minus must be a finite number < 0, got {r_minus}")
@@ -264,10 +316,13 @@ class TubeReward:
         idx = np.minimum(np.arange(self._best + 1, self._best + 1 + int(k)), n - 1)
         return self.waypoints[idx]
 
+    def reset_along(self, x: Any, index: int) -> None:
+        """``reset`` for a start further along the path (near waypoint ``index``): the balls
+        already tell where on the path x is."""
+        self.reset(x)
+
     def _reached(self, x: np.ndarray) -> bool:
-        if np.linalg.norm(x - self.goal) > self.goal_radius:
-            return False
-        return self.goal_test is None or bool(self.goal_test(x))
+        return self.goal_spec.reached(x)
 
     def __call__(self, x_prev: Any, x: Any, collided: bool) -> tuple[float, bool]:
         if not self._started:
@@ -406,9 +461,9 @@ class NedReward:
         self.goal_region = [dict(r) for r in goal_region] if goal_region else None
         self.gamma = _check_gamma(gamma)
         if goal_radius is None:
-            spacing = np.linalg.norm(np.diff(w, axis=0), axis=1)
-            goal_radius = max(0.75 * float(spacing.max()) if spacing.size else 0.0, MIN_DEFAULT_RADIUS)
+            goal_radius = default_radius(w)
         self.goal_radius = _positive(goal_radius, "goal_radius")
+        self.goal_spec = Goal(self.goal, self.goal_radius, self.goal_region, goal_test)
         scale = max(max(self.distance(p) for p in w), self.goal_radius)
         self.r_plus_plus = scale / (1 - self.gamma) if r_plus_plus is None else float(r_plus_plus)
         self.r_minus = -scale / (1 - self.gamma) if r_minus is None else float(r_minus)
@@ -418,14 +473,14 @@ class NedReward:
 
     def distance(self, x: Any) -> float:
         """Distance from x to the goal (the region, or the last waypoint)."""
-        x = _position(x, self.dim, "x")
-        if self.goal_region is None:
-            return float(np.linalg.norm(x - self.goal))
-        return _region_distance(self.goal_region, x)[0]
+        return self.goal_spec.distance(_position(x, self.dim, "x"))
 
     def reset(self, x: Any) -> None:
         self._x = _position(x, self.dim, "x")
         self._started = True
+
+    def reset_along(self, x: Any, index: int) -> None:
+        self.reset(x)
 
     def extra(self) -> np.ndarray:
         return np.zeros(0, dtype=np.float32)
@@ -433,12 +488,10 @@ class NedReward:
     def targets(self, k: int) -> np.ndarray:
         """The goal's point nearest to the robot (the region's, or the last waypoint), ``k``
         times (NED knows only the goal), for the envs' ``lookahead`` and warm-up prior."""
-        goal = self.goal if self.goal_region is None else _region_distance(self.goal_region, self._x)[1]
-        return np.repeat(np.asarray(goal, float)[None, :], int(k), axis=0)
+        return np.repeat(np.asarray(self.goal_spec.nearest(self._x), float)[None, :], int(k), axis=0)
 
     def _reached(self, x: np.ndarray, dist: float) -> bool:
-        inside = dist <= self.goal_radius if self.goal_region is None else dist == 0.0
-        return inside and (self.goal_test is None or bool(self.goal_test(x)))
+        return self.goal_spec.reached(x, dist)
 
     def __call__(self, x_prev: Any, x: Any, collided: bool) -> tuple[float, bool]:
         if not self._started:
@@ -581,8 +634,10 @@ class TlReward:
 
     def __init__(self, plan: Any, labeler: Callable[[Any], Iterable[str]], lam: float = 1.5,
                  progress: float = 1.0, accept_bonus: float = 10.0, r_minus: float = -10.0,
-                 terminate_on_accept: bool = False, regions: Mapping[str, Mapping[str, Any]] | None = None) -> None:
+                 terminate_on_accept: bool = False, regions: Mapping[str, Mapping[str, Any]] | None = None,
+                 path_states: Iterable[int] | None = None) -> None:
         self.automaton = plan.automaton
+        self.path_states = None if path_states is None else [int(q) for q in path_states]
         self.labeler = labeler
         self.lam = _positive(lam, "lam")
         self.progress = float(progress)
@@ -660,6 +715,13 @@ class TlReward:
         self.accepting_visits = 0
         self._started = True
 
+    def reset_along(self, x: Any, index: int) -> None:
+        """``reset`` for a start near waypoint ``index`` of the lasso: the automaton resumes in
+        the plan's state there (``path_states``, the lasso's ``qs``; without them, the initial)."""
+        self.reset(x)
+        if self.path_states is not None:
+            self.q = self.path_states[int(min(max(index, 0), len(self.path_states) - 1))]
+
     def extra(self) -> np.ndarray:
         one_hot = np.zeros(self.num_states, dtype=np.float32)
         one_hot[self.q] = 1.0
@@ -711,7 +773,9 @@ class GrrtReward(TubeReward):
                  r_plus_plus: float | None = None, r_minus: float | None = None,
                  gamma: float = 0.99, goal_radius: float | None = None, *,
                  laps: int = 1, horizon: float | None = None, max_steps: int | None = None,
-                 step_length: float | None = None, n_bar: int | None = None) -> None:
+                 step_length: float | None = None, n_bar: int | None = None, spacing: float = 0.0) -> None:
+        from mvltl.pieces import resample_path
+
         pre = np.asarray(plan.points("prefix"), dtype=float)
         suf = np.asarray(plan.points("suffix"), dtype=float)
         if pre.shape[0] == 0:
@@ -721,8 +785,11 @@ class GrrtReward(TubeReward):
             raise ValueError(f"laps must be >= 1, got {laps}")
         parts = [pre] + ([suf[1:]] * self.laps if suf.shape[0] > 1 else [])
         full = np.concatenate(parts, axis=0)
+        if spacing > 0:        # the same even tube as the per-piece reward (pieces.resample_path)
+            full = resample_path(full, spacing)
         self._init_path(full, None, radius, r_plus, r_plus_plus, r_minus, gamma, goal_radius,
                         max_steps, step_length, what="G-RRT* path", n_bar=n_bar)
+        self.goal_spec = Goal(self.goal, self.goal_radius)
         self.horizon = 4 * self.radius if horizon is None else _positive(horizon, "horizon")
 
     def ball_distance(self, x: Any) -> tuple[float, int]:
@@ -742,5 +809,14 @@ class GrrtReward(TubeReward):
             self._d_min, self._best = d, j
         self._started = True
 
+    def reset_along(self, x: Any, index: int) -> None:
+        """A start near waypoint ``index`` of the lasso: the window starts there."""
+        j = int(min(max(index, 0), len(self.waypoints) - 1))
+        self._d_min, self._best = float(self.dist[j]), j
+        d, jj = self.ball_distance(x)
+        if d < self._d_min:
+            self._d_min, self._best = d, jj
+        self._started = True
+
     def _reached(self, x: np.ndarray) -> bool:
-        return bool(self._d_min == 0.0 and np.linalg.norm(x - self.goal) <= self.goal_radius)
+        return bool(self._d_min == 0.0 and self.goal_spec.reached(x))

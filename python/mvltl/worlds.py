@@ -4,7 +4,7 @@ and load it with ``mvltl.load_spec``) whose minimum violation is known by constr
 
 from __future__ import annotations
 
-__all__ = ["narrow_passage_world", "PHI_FIN", "PHI_INF"]
+__all__ = ["CLUTTERED_TASKS", "cluttered_world", "narrow_passage_world", "PHI_FIN", "PHI_INF"]
 
 PHI_FIN = "G !o & F g1 & F g2 & F g3"
 PHI_INF = "G !o & G F g1 & G F g2 & G F g3"
@@ -68,4 +68,91 @@ def narrow_passage_world(dimension: int = 2, variant: int = 0, sealed: bool = Tr
                     "g3": ball([4.0 + 2 + width / 2, 1.0 + 2 + width / 2 - 0.4])},
         "task": PHI_INF,
         "planner": {"step": 0.5, "iterations": 2000},
+    }
+
+
+# ----------------------------------------------------------------------------- random cluttered worlds
+
+#: Tasks of the random cluttered worlds: the paper's car task φ1,inf and quadrotor task φ2,inf.
+CLUTTERED_TASKS = {2: "G !o & G F (g1 & F (g2 & F (g3 & F ginit)))", 3: "G !o & G F g1 & G F g2 & G F g3"}
+
+
+def cluttered_world(seed: int, dimension: int = 2, clutter: int | None = None) -> dict:
+    """A random cluttered world in the style of the paper's (car_phi1.yaml, drone_phi2.yaml): a
+    10 x 10 m floor (3D: 10 x 10 x 4 m), ``clutter`` random obstacles (2D: 26 boxes and discs;
+    3D: 24 boxes from the floor, pillars and floating balls), three goal regions g1-g3 and the
+    start (``ginit``, a 0.4 m ball around it), all clear of the obstacles with room for the robot
+    (0.2 m car, 0.15 m quadrotor). Task: the car's φ1,inf (g1, g2, g3, back to the start, forever)
+    or the quadrotor's φ2,inf (each goal infinitely often). Deterministic in ``seed``; a spec
+    document (dict) for ``mvltl.load_spec`` after writing it as JSON."""
+    import numpy as np
+
+    if dimension not in (2, 3):
+        raise ValueError(f"dimension must be 2 or 3, got {dimension!r}")
+    rng = np.random.default_rng([int(seed), dimension])
+    size, height = 10.0, 4.0
+    robot = 0.2 if dimension == 2 else 0.15
+    n = (26 if dimension == 2 else 24) if clutter is None else int(clutter)
+    r4 = lambda v: round(float(v), 3)  # noqa: E731
+
+    def point(margin: float) -> np.ndarray:
+        xy = rng.uniform(margin, size - margin, 2)
+        return xy if dimension == 2 else np.r_[xy, rng.uniform(0.8, height - 0.8)]
+
+    # goals and start first, far apart; obstacles must keep clear of them
+    keep_clear: list[tuple[np.ndarray, float]] = []
+    start = np.r_[1.0, 1.0] if dimension == 2 else np.r_[1.0, 1.0, 1.0]
+    keep_clear.append((start, 0.4 + robot + 0.3))
+    goals = {}
+    while len(goals) < 3:
+        c = point(1.0)
+        if all(np.linalg.norm((c - k)[:2]) > 2.5 for k, _ in keep_clear):
+            goals[f"g{len(goals) + 1}"] = c
+            keep_clear.append((c, 0.5 + robot + 0.2))
+
+    def clear_of_keep(lo: np.ndarray, hi: np.ndarray) -> bool:
+        """The box [lo, hi] (xy) leaves each kept ball of the floor plan free."""
+        for c, r in keep_clear:
+            d = np.maximum(np.maximum(lo - c[:2], 0.0), c[:2] - hi)
+            if float(np.linalg.norm(d)) <= r:
+                return False
+        return True
+
+    obstacles = []
+    while len(obstacles) < n:
+        kind = rng.random()
+        c = rng.uniform(0.0, size, 2)
+        if kind < 0.5:                                             # a box (a building in 3D)
+            w = rng.uniform(0.4, 1.1, 2)
+            lo, hi = c - w / 2, c + w / 2
+            shape = {"type": "box", "min": [r4(v) for v in lo], "max": [r4(v) for v in hi]}
+            if dimension == 3:
+                shape = {"type": "box", "min": [r4(lo[0]), r4(lo[1]), 0.0],
+                         "max": [r4(hi[0]), r4(hi[1]), r4(rng.uniform(0.8, 2.6))]}
+        else:
+            radius = float(rng.uniform(0.2, 0.45))
+            lo, hi = c - radius, c + radius
+            if dimension == 2:
+                shape = {"type": "sphere", "center": [r4(c[0]), r4(c[1])], "radius": r4(radius)}
+            elif kind < 0.75:                                      # a pillar
+                shape = {"type": "cylinder", "center": [r4(c[0]), r4(c[1])], "radius": r4(radius * 0.6),
+                         "height": [0.0, 3.5]}
+            else:                                                  # a floating ball
+                shape = {"type": "sphere", "center": [r4(c[0]), r4(c[1]), r4(rng.uniform(1.0, 3.0))],
+                         "radius": r4(radius)}
+        if clear_of_keep(np.asarray(lo), np.asarray(hi)):
+            obstacles.append(shape)
+    regions = {name: {"type": "sphere", "center": [r4(v) for v in c], "radius": 0.5} for name, c in goals.items()}
+    return {
+        "description": f"random cluttered world (mvltl.worlds.cluttered_world seed {seed}, dimension {dimension})",
+        "dimension": dimension,
+        "bounds": [[0, size], [0, size]] + ([[0, height]] if dimension == 3 else []),
+        "robot": {"radius": robot},
+        "start": [float(v) for v in start],
+        "start_label": {"name": "ginit", "radius": 0.4},
+        "obstacle_label": "o",
+        "obstacles": obstacles,
+        "regions": regions,
+        "task": CLUTTERED_TASKS[dimension],
+        "planner": {"step": 0.5 if dimension == 2 else 0.6, "iterations": 5000, "seed": 0},
     }

@@ -149,13 +149,21 @@ def test_grrt_tube_runs_over_the_whole_lasso(world):
     from mvltl.envs import lasso_segment
     from mvltl.training.tasks import job_step_limit, segment_reward
 
+    from mvltl.pieces import resample_path
+
     _, plan, _ = world
-    (job,) = _jobs(world, "g-rrt", split_length=0.0, lookahead=0)
+    (job,) = _jobs(world, "g-rrt", split_length=0.0, lookahead=0, tube_spacing=0.0)    # the plan's own waypoints
     r = segment_reward(job, job_step_limit(job))
     lasso = lasso_segment(plan)
     assert r.dist[0] == pytest.approx(lasso.length) and r.dist[0] == pytest.approx(sum(s.length for s in plan.segments))
     for seg in plan.segments:       # every segment's goal point is a ball of the one tube
         assert np.min(np.linalg.norm(r.waypoints - seg.waypoints[-1], axis=1)) < 1e-9
+    # by default the same even tube as the pieces' (the planner's step apart)
+    (even_job,) = _jobs(world, "g-rrt", split_length=0.0, lookahead=0)
+    even = segment_reward(even_job, job_step_limit(even_job))
+    assert np.allclose(even.waypoints, resample_path(lasso.waypoints, even_job.tube_spacing))
+    steps = np.linalg.norm(np.diff(even.waypoints, axis=0), axis=1)
+    assert steps.max() <= even_job.tube_spacing + 1e-9 and even.r_minus == -even.N * even.r_plus
     # following the path pays r+ beyond the first segment's goal too, and the lasso's end is the goal
     r.reset(lasso.waypoints[0])
     paid = [r(a, b, False) for a, b in zip(lasso.waypoints, lasso.waypoints[1:])]

@@ -303,3 +303,152 @@ def test_whole_task_baselines_run_in_the_env(car_plan, baseline):
     else:
         assert info["reached"]
     env.close()
+
+
+# ---------------------------------------------------------------- dynamics, residual, starts along
+
+def _open_segment(dim: int):
+    """A straight 6 m segment through empty space (the dynamics' effects alone)."""
+    from mvltl.planning import Segment
+
+    w = np.c_[np.linspace(1.0, 7.0, 13), np.full(13, 5.0)] if dim == 2 else \
+        np.c_[np.linspace(1.0, 7.0, 13), np.full(13, 5.0), np.full(13, 2.0)]
+    c = np.linspace(6.0, 0.0, 13)
+    return Segment(0, "prefix", 0, 1, "", (), w, c, 0)
+
+
+OPEN_2D = {"dimension": 2, "bounds": [[0, 10], [0, 10]], "robot": {"radius": 0.2}, "start": [1, 5],
+           "obstacles": [], "regions": {}, "task": "G !o"}
+OPEN_3D = {"dimension": 3, "bounds": [[0, 10], [0, 10], [0, 4]], "robot": {"radius": 0.15}, "start": [1, 5, 2],
+           "obstacles": [], "regions": {}, "task": "G !o"}
+
+
+def _roll(env, action, steps, options=None):
+    env.reset(seed=0, options=options)
+    xs = []
+    for _ in range(steps):
+        _, _, term, trunc, info = env.step(np.asarray(action, np.float32))
+        xs.append(info["x"])
+        if term or trunc:
+            break
+    return np.asarray(xs)
+
+
+def test_car_dynamics_change_what_they_claim():
+    from mvltl.envs.dynamics import dynamics_for
+
+    seg = _open_segment(2)
+    still = dict(x0=[1.0, 5.0], heading=0.0, v=0.0, omega=0.0)
+    nominal = envs.make("car", OPEN_2D, seg)
+    straight = _roll(nominal, [1.0, 0.0], 30, still)
+    assert abs(straight[-1, 1] - 5.0) < 1e-9                      # nominal: straight ahead
+    # a steering bias turns a car that is told to go straight (left for a positive bias)
+    biased = envs.make("car", OPEN_2D, seg, dynamics={"steering_bias": 0.5})
+    turned = _roll(biased, [1.0, 0.0], 30, still)
+    assert turned[-1, 1] > 5.3
+    # traction: the wheels deliver that share of the speed
+    slow = envs.make("car", OPEN_2D, seg, dynamics={"traction": 0.5})
+    assert math.isclose(np.linalg.norm(_roll(slow, [1.0, 0.0], 30, still)[-1] - [1, 5]),
+                        0.5 * np.linalg.norm(straight[-1] - [1, 5]), rel_tol=1e-6)
+    # lag: slower actuators, less distance in the first second from standing
+    lagged = envs.make("car", OPEN_2D, seg, dynamics={"lag": 4.0})
+    assert _roll(lagged, [1.0, 0.0], 10, still)[-1, 0] < _roll(nominal, [1.0, 0.0], 10, still)[-1, 0] - 0.2
+    # slip: in a left turn the car slides outward (to the right of the nominal arc)
+    slippy = envs.make("car", OPEN_2D, seg, dynamics={"slip": 0.3})
+    arc_nominal, arc_slip = _roll(nominal, [0.5, 0.5], 10, still), _roll(slippy, [0.5, 0.5], 10, still)
+    assert arc_slip[-1, 1] < arc_nominal[-1, 1] - 0.02
+    # the observation reports the measured turn rate
+    obs, *_ = biased.step(np.zeros(2, np.float32))
+    assert math.isclose(obs[5], (biased.omega + 0.5) / 2.0, rel_tol=1e-5)
+    for env in (nominal, biased, slow, lagged, slippy):
+        env.close()
+    assert dynamics_for("car", "perturbed").steering_bias != 0
+    with pytest.raises(ValueError, match="steering_bias"):
+        dynamics_for("car", {"steering_bias": "a lot"})
+    with pytest.raises(ValueError, match="unknown key.*mass"):
+        dynamics_for("car", {"mass": 2})
+    with pytest.raises(ValueError, match="traction"):
+        dynamics_for("car", {"traction": 0})
+
+
+def test_drone_dynamics_change_what_they_claim():
+    seg = _open_segment(3)
+    hover = dict(x0=[5.0, 5.0, 2.0], v=[0, 0, 0], omega=[0, 0, 0], yaw=0.0, orientation=[0, 0, 0, 1])
+    nominal = envs.make("drone", OPEN_3D, seg)
+    held = _roll(nominal, [0, 0, 0, 0], 60, hover)
+    assert np.linalg.norm(held[-1] - [5, 5, 2]) < 0.05                      # nominal: it hovers
+    heavy = envs.make("drone", OPEN_3D, seg, dynamics={"mass": 1.15})
+    sunk = _roll(heavy, [0, 0, 0, 0], 90, hover)                            # 3 s
+    assert 5.0 * (2.0 - sunk[-1, 2]) / 3.0 > 0.25                           # sinks (steady 9.81 * 0.15 / 4 m/s)
+    windy = envs.make("drone", OPEN_3D, seg, dynamics={"drag": 1.0, "wind": [1.0, 0.0, 0.0]})
+    blown = _roll(windy, [0, 0, 0, 0], 90, hover)
+    assert blown[-1, 0] - 5.0 > 0.3 and abs(blown[-1, 1] - 5.0) < 0.05      # pushed downwind
+    turned = envs.make("drone", OPEN_3D, seg, dynamics={"heading_bias": math.pi / 2})
+    flown = _roll(turned, [1.0, 0, 0, 0], 60, hover)                        # told +x, flies +y
+    assert flown[-1, 1] - 5.0 > 0.8 and abs(flown[-1, 0] - 5.0) < 0.1
+    for env in (nominal, heavy, windy, turned):
+        env.close()
+
+
+def test_residual_env_at_zero_action_is_the_prior(car_plan):
+    spec, plan = car_plan
+    seg = plan.segments[0]
+    reward = lambda: rewards.TubeReward(seg)  # noqa: E731
+    prior_env = envs.make("car", spec, seg, reward=reward(), lookahead=2)
+    residual = envs.make("car", spec, seg, reward=reward(), lookahead=2, residual=True)
+    prior_env.reset(seed=3)
+    obs, _ = residual.reset(seed=3)
+    assert obs.shape[0] == prior_env.observation_space.shape[0] + 2       # the prior's action is observed
+    for _ in range(40):
+        a = prior_env.prior_action()
+        assert np.allclose(obs[10:12], a)     # state (6), two lookahead targets (4), the prior (2)
+        o1, r1, t1, tr1, i1 = prior_env.step(a)
+        obs, r2, t2, tr2, i2 = residual.step(np.zeros(2, np.float32))
+        assert np.allclose(i1["x"], i2["x"]) and r1 == r2 and (t1, tr1) == (t2, tr2)
+        if t1 or tr1:
+            break
+    # a correction moves it within residual_scale of the prior
+    scaled = envs.make("car", spec, seg, reward=reward(), lookahead=2, residual=True, residual_scale=0.25)
+    scaled.reset(seed=3)
+    p = scaled.prior_action()
+    before = (scaled.v, scaled.omega)
+    scaled.step(np.array([-1.0, 1.0], np.float32))
+    cmd = np.clip(p + 0.25 * np.array([-1.0, 1.0]), -1, 1)
+    # first-order lag toward the command: the state moved toward cmd * (V_MAX, W_MAX)
+    assert (scaled.v - before[0]) * (cmd[0] * 1.0 - before[0]) >= 0
+    for env in (prior_env, residual, scaled):
+        env.close()
+
+
+@pytest.mark.parametrize("robot", ["car", "drone"])
+def test_starts_along_the_path_stay_free_in_their_segment_and_move_along_it(car_plan, drone_plan, robot):
+    spec, plan = car_plan if robot == "car" else drone_plan
+    seg = max(plan.segments, key=lambda s: s.length)
+    env = envs.make(robot, spec, seg, start_along=1.0)
+    w = np.asarray(seg.waypoints)
+    a, b = w[:-1], w[1:]
+    n_along = 0
+    for k in range(40):
+        obs, info = env.reset(seed=k)
+        x = info["x"]
+        n_along += info["along"]
+        assert not env.world.out_of_bounds(x) and not env._collides_at(x)
+        # on the path (within the start noise) and not in its last tenth
+        t = np.clip(np.einsum("ij,ij->i", x - a, b - a) / np.maximum(np.einsum("ij,ij->i", b - a, b - a), 1e-12), 0, 1)
+        near = np.linalg.norm(a + t[:, None] * (b - a) - x, axis=1)
+        j = int(np.argmin(near))
+        assert near[j] < 0.25
+        assert env.reward.d_min >= 0.05 * seg.length - 2 * env.reward.radius
+        # moving along the path's direction there
+        d = (b[j] - a[j]) / np.linalg.norm(b[j] - a[j])
+        v = np.array([math.cos(env.theta), math.sin(env.theta)]) * env.v if robot == "car" else env.vel
+        assert float(np.dot(v[:2] if robot == "car" else v, d[:2] if robot == "car" else d)) > 0.2
+        if robot == "car":
+            assert env._collides_at(x) is False
+    assert n_along >= 38
+    # evaluation envs start at the segment's start
+    plain = envs.make(robot, spec, seg)
+    _, info = plain.reset(seed=0)
+    assert np.linalg.norm(info["x"] - w[0]) < 0.3 and not info["along"]
+    env.close()
+    plain.close()

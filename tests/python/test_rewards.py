@@ -215,3 +215,30 @@ def test_grrt_lasso_ending_at_its_start_is_not_reached_at_the_start():
     assert g.best_index < len(g.waypoints) // 2          # near the beginning of the path, not its end
     assert not g(start, start, False)[1]
     assert not g(start, g.waypoints[1], False)[1]
+
+
+def test_tube_goal_region_is_the_segments_region_as_neds():
+    from mvltl.rewards import Goal
+
+    region = [{"type": "sphere", "center": [4.5, 0.0], "radius": 0.8}]
+    tube = TubeReward(LINE, radius=0.5, r_plus=1.0, r_plus_plus=100.0, goal_region=region)
+    ned = NedReward(LINE, goal_region=region)
+    for x in ([3.8, 0.0], [4.0, 0.6], [5.2, 0.0], [3.6, 0.0], [4.0, 0.7]):
+        x = np.asarray(x)
+        inside = np.linalg.norm(x - [4.5, 0.0]) <= 0.8
+        tube.reset([0, 0])
+        ned.reset([0, 0])
+        assert tube([0, 0], x, False)[1] == ned([0, 0], x, False)[1] == inside
+    # without a region: the ball around the last waypoint; a goal test narrows either
+    ball = Goal([4.0, 0.0], 0.5, test=lambda x: x[1] >= 0)
+    assert ball.reached(np.array([4.2, 0.1])) and not ball.reached(np.array([4.2, -0.1]))
+    assert not ball.reached(np.array([4.6, 0.0]))
+    assert Goal([4.0, 0.0], 0.5, region).nearest(np.array([0.0, 0.0])).tolist() == [3.7, 0.0]
+
+
+def test_tube_collision_costs_what_the_progress_pays():
+    """r- = -N r+: a collision cancels the progress along the whole tube, no more (with
+    r- = -r++ one collision cost as much as ~225 balls and standing still was the optimum)."""
+    r = TubeReward(LINE)
+    assert r.N == 4 and r.r_minus == -4 * r.r_plus
+    assert r.r_plus_plus > -r.r_minus and r.theorem1_holds

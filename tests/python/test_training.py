@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import torch
 import pytest
 
 import mvltl
@@ -184,8 +185,16 @@ def test_starts_face_the_direction_the_chain_arrives_from(tiny, tmp_path):
             assert math.isclose(job.start_heading, math.atan2(d[1], d[0]), abs_tol=1e-12)
     env = tasks.make_eval_env(jobs[1])
     try:
-        env.reset(seed=0)
-        assert abs(env.theta - jobs[1].start_heading) < 1e-6
+        for seed in range(10):       # and moving forward, as the chain hands over (arriving_starts)
+            env.reset(seed=seed)
+            assert abs(env.theta - jobs[1].start_heading) < 1e-6 and 0.5 * 1.0 <= env.v <= 1.0
+    finally:
+        env.close()
+    paper = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(split_length=0.8, heading_noise=1e-9,
+                                                                       arriving_starts=False), str(tmp_path))
+    env = tasks.make_eval_env(paper[1])
+    try:
+        assert any(env.reset(seed=seed) and env.v < 0 for seed in range(20))    # the paper's: any velocity
     finally:
         env.close()
 
@@ -213,20 +222,53 @@ def test_final_pieces_end_inside_their_goal_region(tiny):
     assert pieces.extend_into_goal(plan, hop, label) is hop
 
 
-def test_thinning_keeps_the_ends_and_the_plan_costs():
+def test_resampling_spaces_the_tube_evenly_and_keeps_the_ends():
     from mvltl.planning import Segment
 
-    w = np.array([[0, 0], [0.05, 0], [0.3, 0], [0.35, 0], [0.9, 0], [0.95, 0], [1.0, 0]], float)
-    c = 1.0 - w[:, 0]
+    # bunched at both ends, as the planner's paths are where rewiring met a goal
+    w = np.array([[0, 0], [0.01, 0], [0.02, 0], [0.03, 0], [1.0, 0], [1.0, 0.5], [1.0, 0.98], [1.0, 0.99],
+                  [1.0, 1.0]], float)
+    steps = np.linalg.norm(np.diff(w, axis=0), axis=1)
+    c = np.concatenate([np.cumsum(steps[::-1])[::-1], [0.0]])
     seg = Segment(0, "prefix", 0, 1, "a", ("a",), w, c, 0)
-    thin = pieces.thin_waypoints(seg, 0.25)
-    assert thin.waypoints[:, 0].tolist() == [0, 0.3, 1.0]      # 0.9 is too close to the end
-    assert thin.waypoints[0].tolist() == [0, 0] and thin.waypoints[-1].tolist() == [1.0, 0]
-    kept = [list(w[:, 0]).index(x) for x in thin.waypoints[:, 0]]
-    assert np.array_equal(thin.cost_to_go, c[kept])
-    steps = np.linalg.norm(np.diff(thin.waypoints, axis=0), axis=1)
-    assert np.all(steps[:-1] >= 0.25)
-    assert pieces.thin_waypoints(seg, 0) is seg
+    even = pieces.resample_segment(seg, 0.3)
+    gaps = np.linalg.norm(np.diff(even.waypoints, axis=0), axis=1)
+    # ceil(2 / 0.3) = 7 equal steps of arc length (the one across the corner is a shorter chord)
+    assert len(even.waypoints) == 8 and np.allclose(np.delete(gaps, 3), 2.0 / 7) and gaps[3] < 2.0 / 7
+    assert even.waypoints[0].tolist() == [0, 0] and even.waypoints[-1].tolist() == [1, 1]
+    # the new points lie on the old path, and cost_to_go is the length left along the new one
+    assert all(min(abs(p[1]), abs(p[0] - 1)) < 1e-12 for p in even.waypoints)
+    assert np.allclose(even.cost_to_go, np.concatenate([np.cumsum(gaps[::-1])[::-1], [0.0]]))
+    assert (even.q, even.q_next, even.goal_label, even.violation) == (seg.q, seg.q_next, seg.goal_label, seg.violation)
+    assert pieces.resample_segment(seg, 0) is seg
+    assert pieces.resample_path([[1.0, 2.0], [1.0, 2.0]], 0.5).tolist() == [[1.0, 2.0]]
+    with pytest.raises(ValueError, match="spacing"):
+        pieces.resample_path(w, float("nan"))
+
+
+def test_on_an_even_tube_crawling_pays_less_than_driving():
+    """On the planner's bunched waypoints a policy crawling through the bunch collected more r+
+    than one driving the whole segment; on the resampled tube every metre pays the same."""
+    from mvltl.planning import Segment
+    from mvltl.rewards import TubeReward
+
+    bunch = np.c_[np.linspace(0.0, 1.0, 66), np.zeros(66)]           # 65 waypoints in the first metre
+    rest = np.c_[np.linspace(1.5, 10.0, 18), np.zeros(18)]
+    w = np.vstack([bunch, rest])
+    steps = np.linalg.norm(np.diff(w, axis=0), axis=1)
+    seg = Segment(0, "prefix", 0, 1, "", (), w, np.concatenate([np.cumsum(steps[::-1])[::-1], [0.0]]), 0)
+
+    def paid(reward, xs):
+        reward.reset(xs[0])
+        return sum(reward(a, b, False)[0] for a, b in zip(xs, xs[1:]) if True)
+
+    crawl = [np.array([x, 0.0]) for x in np.arange(0.0, 1.0, 0.015)]    # 1.5 cm a step through the bunch
+    drive = [np.array([x, 0.0]) for x in np.arange(0.0, 9.4, 0.1)]      # 10 cm a step, most of the segment
+    bunched = TubeReward(seg, r_plus=1.0, r_plus_plus=1e6)
+    assert paid(bunched, crawl) > paid(bunched, drive) * 0.6           # the old tube: the metre of crawling pays most
+    even = TubeReward(pieces.resample_segment(seg, 0.5), r_plus=1.0, r_plus_plus=1e6)
+    assert paid(even, drive) > 5 * paid(even, crawl)
+    assert even.radius >= 0.1 and even.N == 20
 
 
 def test_goal_needs_the_label_of_the_transition(tiny, tmp_path):
@@ -246,7 +288,7 @@ def test_hops_get_no_policy_and_the_segment_before_takes_their_transition(tmp_pa
     assert hops and all(s.length <= pieces.HOP_LENGTH for s in hops)
     units = pieces.chain_units(plan, 2.5)
     assert {i for i, _k, _n in units} == {s.index for s in plan.segments} - {s.index for s in hops}
-    jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(), str(tmp_path))
+    jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(split_length=2.5), str(tmp_path))
     assert [(j.index, j.piece) for j in jobs] == [(i, k) for i, k, _n in units]
     labeler = labeler_from_spec(spec)
     automaton = plan.automaton
@@ -347,8 +389,8 @@ def test_warmup_prior_is_an_sac_subclass():
 
     from mvltl.training.worker import _sac_class
 
-    assert _sac_class(0.0) is SAC
-    assert issubclass(_sac_class(0.3), SAC) and _sac_class(0.3) is not SAC
+    assert _sac_class(TrainConfig(warmup_prior=0.0)) is SAC
+    assert issubclass(_sac_class(TrainConfig()), SAC) and _sac_class(TrainConfig()) is not SAC
 
 
 # ----------------------------------------------------------------------------- the batched SAC
@@ -832,7 +874,7 @@ def test_a_piece_starts_from_its_imitated_prior(tiny, tmp_path):
     fitted to the warm-up prior (the tiny plan's pieces: the prior reaches the goal), while
     plain SAC after as many updates has not learned it yet."""
     _, spec, plan = tiny
-    base = dict(TINY_CONFIG, steps=600, eval_every=600, eval_episodes=5, learning_starts=500)
+    base = dict(TINY_CONFIG, steps=600, eval_every=600, eval_episodes=5, learning_starts=500, residual=False)
     successes = {}
     for name, extra in (("imitated", dict(prior_imitation=300, critic_warmup=200)), ("plain", {})):
         job = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(**base, **extra), str(tmp_path / name))[0]
@@ -855,7 +897,7 @@ def test_an_attempt_without_success_restarts_with_a_new_seed(tiny, tmp_path, mon
 
     monkeypatch.setattr(worker, "evaluate_policy", never)
     cfg = TrainConfig(**dict(TINY_CONFIG, steps=600, eval_every=300, checkpoint_every=300,
-                             restart_after=300, attempts=2))
+                             restart_after=300, attempts=2, heldout_episodes=0))
     job = tasks.jobs_for_plan(plan, spec, "car", "tube", cfg, str(tmp_path))[0]
     result = _train_one(job, trainer)
     assert result["status"] == "ok", result.get("traceback")
@@ -1190,3 +1232,67 @@ def test_finetune_trains_the_pieces_that_failed_from_their_handovers(trained, tm
     with pytest.raises(ValueError, match="folder of their own"):
         handovers.finetune(policy, out, out, episodes=1)
 
+
+
+# ----------------------------------------------------------------------------- residual policy, held-out choice
+
+@pytest.mark.parametrize("trainer", ["batched", "sb3"])
+def test_residual_actor_at_initialisation_is_the_prior(tiny, tmp_path, trainer):
+    """The residual policy's deterministic action is 0 before any update: the chain it makes
+    drives exactly as the chain of priors (``ChainedPolicy.load(..., prior=True)``)."""
+    from stable_baselines3 import SAC
+
+    from mvltl.training import batched, worker
+
+    _, spec, plan = tiny
+    job = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(**TINY_CONFIG), str(tmp_path))[0]
+    env = tasks.make_eval_env(job)
+    od, ad = env.observation_space.shape[0], env.action_space.shape[0]
+    if trainer == "batched":
+        model = batched.BatchedSAC(2, od, ad, job.train_config.net)
+        model.reset_slot(1, 7)
+        model.residual_init(1, 0.3)
+        actor = model.numpy_actor(1)
+        out = model.actor.forward(torch.zeros(2, 1, od), model.actor.flat.detach())
+        assert torch.allclose(out[1, 0, ad:], torch.full((ad,), math.log(0.3)))     # the warm-up's spread
+    else:
+        sac = SAC("MlpPolicy", tasks.make_training_env(job), seed=0, device="cpu", **job.train_config.sac_kwargs())
+        worker._residual_init_sb3(sac, 0.3)
+        actor = sac
+    prior_env = tasks.make_eval_env(job, prior=True)
+    for seed in range(3):
+        obs, info = env.reset(seed=seed)
+        prior_env.reset(seed=seed)
+        while True:
+            a, _ = actor.predict(obs, deterministic=True)
+            assert np.allclose(a, 0.0, atol=1e-7)
+            obs, _, t, tr, info = env.step(a)
+            _, _, t2, tr2, info2 = prior_env.step(np.zeros(ad, np.float32))
+            assert np.allclose(info["x"], info2["x"])
+            if t or tr:
+                break
+    env.close()
+    prior_env.close()
+
+
+def test_results_compare_the_kept_policy_with_the_prior_on_heldout_starts(trained):
+    _, manifest = trained
+    for r in manifest["results"]:
+        h = r["heldout"]
+        assert h["episodes"] == TINY_CONFIG.get("heldout_episodes", 20) and h["seed"] != 10_000
+        assert h["kept"] in ("best", "final") and 0.0 <= h["prior_success"] <= 1.0
+        assert h["success"] == (h["final_success"] if h["kept"] == "final" else h["best_success"])
+        assert h["success"] >= min(h["best_success"], h["final_success"])
+
+
+def test_protocols_and_their_defaults():
+    paper, product = TrainConfig.for_protocol("paper"), TrainConfig.for_protocol("product")
+    assert (paper.residual, paper.start_along, paper.split_length, paper.lookahead) == (False, 0.0, 0.0, 0)
+    assert product == TrainConfig() and product.residual and product.start_along > 0
+    assert load_config(None, protocol="paper", steps=5).steps == 5 and not load_config(None, protocol="paper").residual
+    with pytest.raises(ValueError, match="protocol"):
+        TrainConfig.for_protocol("magic")
+    with pytest.raises(ValueError, match="dynamics"):
+        TrainConfig(dynamics="windy")
+    with pytest.raises(ValueError, match="start_along"):
+        TrainConfig(start_along=1.5)

@@ -28,16 +28,23 @@ def lasso_segment(plan, laps: int = 1) -> SimpleNamespace:
         raise ValueError("lasso_segment: the plan has no path (found is False)")
     if laps < 0:
         raise ValueError(f"lasso_segment: laps must be >= 0, got {laps}")
-    points = [np.asarray(n["x"], float) for n in plan.prefix]
-    cycle = [np.asarray(n["x"], float) for n in plan.suffix[1:]]
-    points += cycle * laps
-    # Consecutive duplicates (a transition taken in place) add no length and no waypoint.
-    waypoints = [points[0]] + [p for a, p in zip(points, points[1:]) if np.linalg.norm(p - a) > 1e-12]
+    nodes = list(plan.prefix) + list(plan.suffix[1:]) * laps
+    # Consecutive duplicates (a transition taken in place) add no length and no waypoint; the
+    # waypoint keeps the automaton state of the last of them (``qs``: the plan's state at each
+    # waypoint, where a start along the lasso resumes the automaton).
+    waypoints, qs = [np.asarray(nodes[0]["x"], float)], [int(nodes[0]["q"])]
+    for n in nodes[1:]:
+        x = np.asarray(n["x"], float)
+        if np.linalg.norm(x - waypoints[-1]) > 1e-12:
+            waypoints.append(x)
+            qs.append(int(n["q"]))
+        else:
+            qs[-1] = int(n["q"])
     w = np.vstack(waypoints)
     step = np.linalg.norm(np.diff(w, axis=0), axis=1)
     cost_to_go = np.concatenate([np.cumsum(step[::-1])[::-1], [0.0]])
     return SimpleNamespace(index=-1, part="lasso", q=plan.prefix[0]["q"], q_next=plan.suffix[-1]["q"],
-                           goal="", goal_label=0, waypoints=w, cost_to_go=cost_to_go,
+                           goal="", goal_label=0, waypoints=w, cost_to_go=cost_to_go, qs=qs,
                            length=float(step.sum()), violation=plan.violation["total"])
 
 

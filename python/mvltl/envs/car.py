@@ -24,6 +24,7 @@ import gymnasium as gym
 import numpy as np
 import pybullet as p
 
+from .dynamics import CarDynamics
 from .world import PLANE_Z_2D, SegmentEnv
 
 V_MAX = 1.0       # m/s
@@ -38,10 +39,18 @@ CAR_HEIGHT = 0.2  # m
 class CarEnv(SegmentEnv):
     """Observation (float32, each in [-1, 1], then ``reward.extra()``):
 
-    ``[2(x-xlo)/(xhi-xlo)-1, 2(y-ylo)/(yhi-ylo)-1, cos theta, sin theta, v/V_MAX, omega/W_MAX]``.
+    ``[2(x-xlo)/(xhi-xlo)-1, 2(y-ylo)/(yhi-ylo)-1, cos theta, sin theta, v/V_MAX, omega/W_MAX]``
+    with v and omega as a sensor measures them (the ground speed along the heading and the real
+    turn rate, under ``dynamics``: ``traction * v`` and ``omega + steering_bias``).
+
+    ``dynamics`` (``envs.dynamics.CarDynamics``) perturbs the physics the learner does not know:
+    slower actuators (``lag``), a steering bias, wheel slip (``traction``) and sideways sliding
+    in turns (``slip``: the velocity points ``slip * turn rate`` rad outward of the heading).
     """
 
+    robot_name = "car"
     state_dim = 6
+    action_dim = 2
     v_max = V_MAX
     dt = DT
 
@@ -53,8 +62,9 @@ class CarEnv(SegmentEnv):
         h = DT / SUBSTEPS
         self.check_every = max(1, int(0.5 * self.world.robot_radius / (V_MAX * h)))
         self._h = h
-        self._av = math.exp(-h / TAU_V)
-        self._aw = math.exp(-h / TAU_W)
+        d: CarDynamics = self.dynamics
+        self._av = math.exp(-h / (TAU_V * d.lag))
+        self._aw = math.exp(-h / (TAU_W * d.lag))
         self.theta = 0.0
         self.v = 0.0
         self.omega = 0.0
@@ -99,6 +109,10 @@ class CarEnv(SegmentEnv):
         self.omega = float(options.get("omega", self.np_random.uniform(-s, s) * W_MAX))
         self._set_pose(self.pos[0], self.pos[1], self.theta)
 
+    def _moving_options(self, direction, speed: float, heading_noise: float) -> dict:
+        heading = math.atan2(direction[1], direction[0]) + float(self.np_random.uniform(-heading_noise, heading_noise))
+        return {"heading": heading, "v": speed * V_MAX, "omega": 0.0}
+
     def _state_options(self) -> dict:
         return {"heading": float(self.theta), "v": float(self.v), "omega": float(self.omega)}
 
@@ -106,14 +120,18 @@ class CarEnv(SegmentEnv):
         v_cmd, w_cmd = float(a[0]) * V_MAX, float(a[1]) * W_MAX
         x, y, th = float(self.pos[0]), float(self.pos[1]), self.theta
         v, w, h = self.v, self.omega, self._h
+        d: CarDynamics = self.dynamics
         for k in range(SUBSTEPS):
             v_new = v_cmd + (v - v_cmd) * self._av
             w_new = w_cmd + (w - w_cmd) * self._aw
-            vm, wm = 0.5 * (v + v_new), 0.5 * (w + w_new)
+            # the motion the ground allows: speed lost to slip, the steering's bias, sliding
+            # outward in a turn (an arc whose chord is turned by -slip * turn rate)
+            vm, wm = d.traction * 0.5 * (v + v_new), 0.5 * (w + w_new) + d.steering_bias
+            beta = -d.slip * wm
             if abs(wm) > 1e-9:
                 th_new = th + wm * h
-                x += vm / wm * (math.sin(th_new) - math.sin(th))
-                y -= vm / wm * (math.cos(th_new) - math.cos(th))
+                x += vm / wm * (math.sin(th_new + beta) - math.sin(th + beta))
+                y -= vm / wm * (math.cos(th_new + beta) - math.cos(th + beta))
             else:
                 th_new = th
                 x += vm * h * math.cos(th)
@@ -144,5 +162,6 @@ class CarEnv(SegmentEnv):
 
     def _state_obs(self) -> np.ndarray:
         n = self._norm_pos(self.pos)
-        return np.array([n[0], n[1], math.cos(self.theta), math.sin(self.theta), self.v / V_MAX, self.omega / W_MAX],
-                        np.float32)
+        d: CarDynamics = self.dynamics
+        return np.array([n[0], n[1], math.cos(self.theta), math.sin(self.theta), d.traction * self.v / V_MAX,
+                         (self.omega + d.steering_bias) / W_MAX], np.float32)

@@ -30,6 +30,10 @@ the dynamics unknown to the learner), turns it into rotor thrusts:
 
 Collisions: PyBullet contacts of the sphere with obstacle bodies after every physics step;
 leaving the bounds (the floor included) counts as a collision.
+
+``dynamics`` (``envs.dynamics.DroneDynamics``) perturbs what the learner does not know: the true
+mass (the controller's feed-forward keeps ``MASS``), air drag, a steady wind and a turned frame of
+the velocity loop (``heading_bias``).
 """
 from __future__ import annotations
 
@@ -39,6 +43,7 @@ import gymnasium as gym
 import numpy as np
 import pybullet as p
 
+from .dynamics import DroneDynamics
 from .world import SegmentEnv
 
 MASS = 0.027
@@ -88,7 +93,9 @@ class DroneEnv(SegmentEnv):
     body rates / W_NORM (3)]`` where R is the body-to-world rotation (its first two columns fix it).
     """
 
+    robot_name = "drone"
     state_dim = 15
+    action_dim = 4
     v_max = VXY_MAX
     dt = DT
     gravity = G
@@ -109,9 +116,15 @@ class DroneEnv(SegmentEnv):
         r = self.world.robot_radius
         col = p.createCollisionShape(p.GEOM_SPHERE, radius=r, physicsClientId=c)
         vis = p.createVisualShape(p.GEOM_SPHERE, radius=r, rgbaColor=(0.9, 0.15, 0.1, 1), physicsClientId=c)
-        b = p.createMultiBody(MASS, col, vis, basePosition=[0, 0, 1], physicsClientId=c)
-        p.changeDynamics(b, -1, localInertiaDiagonal=INERTIA.tolist(), linearDamping=0.0, angularDamping=0.0,
-                         physicsClientId=c)
+        # the true mass and inertia (dynamics.mass); the controller keeps the nominal MASS
+        m = self.dynamics.mass
+        b = p.createMultiBody(MASS * m, col, vis, basePosition=[0, 0, 1], physicsClientId=c)
+        p.changeDynamics(b, -1, localInertiaDiagonal=(INERTIA * m).tolist(), linearDamping=0.0,
+                         angularDamping=0.0, physicsClientId=c)
+        d: DroneDynamics = self.dynamics
+        self._drag = MASS * m * d.drag       # N per m/s of air speed
+        self._wind = d.wind
+        self._turn = (math.cos(d.heading_bias), math.sin(d.heading_bias)) if d.heading_bias else None
         return b
 
     def _collides_at(self, x) -> bool:
@@ -132,6 +145,17 @@ class DroneEnv(SegmentEnv):
         p.resetBaseVelocity(self.robot, v0.tolist(), w0.tolist(), physicsClientId=c)
         self.yaw_d = yaw
         self._read()
+
+    def _moving_options(self, direction, speed: float, heading_noise: float) -> dict:
+        yaw = math.atan2(direction[1], direction[0]) if np.linalg.norm(direction[:2]) > 1e-9 else 0.0
+        turn = float(self.np_random.uniform(-heading_noise, heading_noise))
+        yaw += turn
+        c, s = math.cos(turn), math.sin(turn)      # the velocity turns with the heading
+        v = np.array([c * direction[0] - s * direction[1], s * direction[0] + c * direction[1], direction[2]])
+        v = v * speed * VXY_MAX
+        v[2] = float(np.clip(v[2], -VZ_MAX, VZ_MAX))
+        return {"yaw": yaw, "v": v.tolist(), "omega": [0.0, 0.0, 0.0],
+                "orientation": list(p.getQuaternionFromEuler([0.0, 0.0, yaw]))}
 
     def _state_options(self) -> dict:
         c = self.world.client
@@ -213,7 +237,11 @@ class DroneEnv(SegmentEnv):
 
     def _advance(self, a: np.ndarray) -> bool:
         c = self.world.client
-        v_d = np.array([a[0] * VXY_MAX, a[1] * VXY_MAX, a[2] * VZ_MAX])
+        vx, vy = a[0] * VXY_MAX, a[1] * VXY_MAX
+        if self._turn is not None:            # dynamics.heading_bias: the loop's frame is turned
+            cos_b, sin_b = self._turn
+            vx, vy = cos_b * vx - sin_b * vy, sin_b * vx + cos_b * vy
+        v_d = np.array([vx, vy, a[2] * VZ_MAX])
         r_d = float(a[3]) * YAW_RATE_MAX
         collided = False
         (lo, hi), rr = self._bounds, self.world.robot_radius
@@ -225,6 +253,10 @@ class DroneEnv(SegmentEnv):
             tz = KM_OVER_KF * (-f[0] + f[1] - f[2] + f[3])                  # ROTOR_SPIN . f
             r = self._r
             p.applyExternalTorque(self.robot, -1, (r[2] * tz, r[5] * tz, r[8] * tz), p.WORLD_FRAME, physicsClientId=c)
+            if self._drag:                       # air drag, relative to the wind
+                v, w = self._v, self._wind
+                p.applyExternalForce(self.robot, -1, tuple(-self._drag * (v[i] - w[i]) for i in range(3)), self._pos,
+                                     p.WORLD_FRAME, physicsClientId=c)
             p.stepSimulation(physicsClientId=c)
             self._read()
             x, y, z = self._pos                  # World.out_of_bounds, on floats

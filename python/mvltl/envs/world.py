@@ -23,9 +23,19 @@ import gymnasium as gym
 import numpy as np
 import pybullet as p
 
+from .dynamics import dynamics_for
+
 WALL_HEIGHT_2D = 1.0   # m, height of the 2D obstacle prisms
 PLANE_Z_2D = 0.5       # m, height of the car's centre in 2D worlds
 LOOKAHEAD_SCALE = 1.0  # m, the distance at which a lookahead feature is half its full length
+#: Starts along the path (``start_along``): not in the last ALONG_END of its length (a start
+#: there has nothing left to learn), ALONG_NOISE m off it (std), moving at U(ALONG_SPEED) of the
+#: robot's top speed (the chain hands over at speed), heading within ALONG_HEADING_NOISE rad of
+#: the path's direction.
+ALONG_END = 0.1
+ALONG_NOISE = 0.05
+ALONG_SPEED = (0.5, 1.0)
+ALONG_HEADING_NOISE = math.pi / 8
 
 OBSTACLE_RGBA = (0.45, 0.45, 0.5, 1.0)
 REGION_RGBAS = [
@@ -288,7 +298,9 @@ class SegmentEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    robot_name = ""      # "car" / "drone": which dynamics (envs.dynamics) apply
     state_dim = 0
+    action_dim = 0
     v_max = 1.0
     dt = 0.1
     gravity = 0.0
@@ -298,9 +310,20 @@ class SegmentEnv(gym.Env):
                  heading_noise: float = float(np.pi), max_steps: int | None = None, time_slack: float = 3.0,
                  extra_steps: int = 100, lookahead: int = 0, heading: float | None = None,
                  start_states: list[dict] | None = None, start_states_share: float = 0.0,
+                 start_along: float = 0.0, arriving: bool = False, dynamics=None, residual: bool = False,
+                 residual_scale: float = 1.0,
                  render_mode: str | None = None,
                  render_size: tuple[int, int] = (320, 320)):
         super().__init__()
+        self.dynamics = dynamics_for(self.robot_name, dynamics)
+        self.residual = bool(residual)
+        self.residual_scale = float(residual_scale)
+        if not (math.isfinite(self.residual_scale) and self.residual_scale > 0):
+            raise ValueError(f"residual_scale must be a finite number > 0, got {residual_scale!r}")
+        self.start_along = float(start_along)
+        self.arriving = bool(arriving)
+        if not 0.0 <= self.start_along <= 1.0:
+            raise ValueError(f"start_along must be in [0, 1], got {start_along!r}")
         self.world = World(spec, gravity=self.gravity, time_step=self.time_step)
         self.dim = self.world.dim
         self.segment = segment
@@ -330,7 +353,7 @@ class SegmentEnv(gym.Env):
         ed = int(self.reward.extra_dim)
         elo = np.broadcast_to(np.asarray(getattr(self.reward, "extra_low", 0.0), np.float32), (ed,))
         ehi = np.broadcast_to(np.asarray(getattr(self.reward, "extra_high", 1.0), np.float32), (ed,))
-        n_look = self.lookahead * self.dim
+        n_look = self.lookahead * self.dim + (self.action_dim if self.residual else 0)
         self._obs_low = np.r_[-np.ones(self.state_dim + n_look, np.float32), elo].astype(np.float32)
         self._obs_high = np.r_[np.ones(self.state_dim + n_look, np.float32), ehi].astype(np.float32)
         self.observation_space = gym.spaces.Box(self._obs_low, self._obs_high, dtype=np.float32)
@@ -363,19 +386,69 @@ class SegmentEnv(gym.Env):
         super().reset(seed=seed)
         x0 = self._sample_start()
         options = dict(options or {})
+        along = None
         # A share of the starts are recorded states (handover_state) the chain handed over here.
         if self.start_states and "x0" not in options and self.np_random.uniform() < self.start_states_share:
             options.update(self.start_states[int(self.np_random.integers(len(self.start_states)))])
+        # A share start further along the path, moving along it (``start_along``).
+        elif self.start_along and "x0" not in options and self.np_random.uniform() < self.start_along:
+            along = self._sample_along()
+            if along is not None:
+                x0, direction, speed, _index = along
+                options.update(self._moving_options(direction, speed, ALONG_HEADING_NOISE))
+        # A piece the chain hands over to starts moving, as the chain hands over: forward along
+        # its heading (the arrival direction within heading_noise) at 0.5-1 x vel_scale x top speed.
+        if self.arriving and along is None and not {"v", "heading", "yaw"} & set(options):
+            h = self._base_heading(x0)
+            direction = np.r_[math.cos(h), math.sin(h), np.zeros(self.dim - 2)]
+            options.update(self._moving_options(direction, self.vel_scale * float(self.np_random.uniform(*ALONG_SPEED)),
+                                                self.heading_noise))
         if "x0" in options:
             x0 = np.asarray(options["x0"], float)
         self._place(x0, options)
         self._steps = 0
         self._x = self._position()
-        self.reward.reset(self._x.copy())
-        return self._obs(), {"x": self._x.copy()}
+        if along is not None and hasattr(self.reward, "reset_along"):
+            self.reward.reset_along(self._x.copy(), along[3])
+        else:
+            self.reward.reset(self._x.copy())
+        return self._obs(), {"x": self._x.copy(), "along": along is not None}
+
+    def _sample_along(self):
+        """A start on the path past its first point: a point at a uniform arc length in
+        [0, (1 - ALONG_END) L) plus N(0, ALONG_NOISE^2) per coordinate, collision-free and in
+        bounds (up to 50 draws), moving along the path (its direction there) at a speed of
+        U(ALONG_SPEED) times the robot's maximum: the states the chain hands a policy over in,
+        spread over the whole path instead of its start (a reverse curriculum). Returns
+        (x, direction, speed fraction, waypoint index) or None (no such point)."""
+        w = self.waypoints
+        steps = np.linalg.norm(np.diff(w, axis=0), axis=1)
+        total = float(steps.sum())
+        if len(w) < 2 or total <= 1e-9:
+            return None
+        cum = np.concatenate([[0.0], np.cumsum(steps)])
+        for _ in range(50):
+            s = float(self.np_random.uniform(0.0, (1.0 - ALONG_END) * total))
+            j = int(min(np.searchsorted(cum, s, side="right") - 1, len(steps) - 1))
+            while steps[j] <= 1e-9 and j + 1 < len(steps):
+                j += 1
+            t = min(max((s - cum[j]) / max(steps[j], 1e-12), 0.0), 1.0)
+            x = w[j] + t * (w[j + 1] - w[j]) + self.np_random.normal(0.0, ALONG_NOISE, size=self.dim)
+            if self.world.out_of_bounds(x) or self._collides_at(x):
+                continue
+            direction = (w[j + 1] - w[j]) / max(steps[j], 1e-12)
+            return x, direction, float(self.np_random.uniform(*ALONG_SPEED)), j
+        return None
+
+    def _moving_options(self, direction: np.ndarray, speed: float, heading_noise: float) -> dict:
+        """``_place`` options for a robot moving at ``speed`` times its top speed, heading along
+        unit ``direction`` within +-``heading_noise`` (uniform)."""
+        return {}
 
     def step(self, action):
         a = self._check_action(action)
+        if self.residual:          # the action corrects the path-following prior, within its scale
+            a = np.clip(self.prior_action() + self.residual_scale * a, -1.0, 1.0)
         x_prev = self._x
         collided = bool(self._advance(a))
         self._x = self._position()
@@ -445,17 +518,30 @@ class SegmentEnv(gym.Env):
         """Angle of the frame the actions act in (the car's heading); None: the world frame."""
         return None
 
-    def heuristic_action(self) -> np.ndarray:
-        """A naive action toward the reward's next target (``reward.targets(1)``), for exploration
-        priors: no model of the dynamics, only what each action component commands. Uniform
-        random when the reward has no targets or the target is the robot's own position (TL
-        with no region ahead, NED inside its goal)."""
-        rel = None
-        if hasattr(self.reward, "targets"):
-            rel = np.asarray(self.reward.targets(1), float).reshape(-1)[: self.dim] - self._x
-        if rel is None or float(np.linalg.norm(rel)) < 1e-9:
-            return self.np_random.uniform(-1.0, 1.0, size=self.action_space.shape).astype(np.float32)
+    def prior_action(self) -> np.ndarray:
+        """The path-following prior: a naive action toward the reward's next target
+        (``reward.targets(1)``; the tube's: the waypoint after the best ball), with no model of
+        the dynamics, only what each action component commands (car: turn toward it and drive;
+        drone: fly at it). Zeros (stop, hover) when the reward has no targets or the target is
+        the robot's own position. With ``residual`` the policy's action is added to it."""
+        rel = self._prior_target()
+        if rel is None:
+            return np.zeros(self.action_space.shape, np.float32)
         return np.clip(self._toward(rel), -1.0, 1.0).astype(np.float32)
+
+    def _prior_target(self) -> np.ndarray | None:
+        """The next target relative to the robot, or None (no target, or the robot is on it)."""
+        if not hasattr(self.reward, "targets"):
+            return None
+        rel = np.asarray(self.reward.targets(1), float).reshape(-1)[: self.dim] - self._x
+        return None if float(np.linalg.norm(rel)) < 1e-9 else rel
+
+    def heuristic_action(self) -> np.ndarray:
+        """``prior_action``, for the warm-up of a policy that is not residual; uniform random
+        where the prior has no target (TL with no region ahead, NED inside its goal)."""
+        if self._prior_target() is None:
+            return self.np_random.uniform(-1.0, 1.0, size=self.action_space.shape).astype(np.float32)
+        return self.prior_action()
 
     def _toward(self, rel: np.ndarray) -> np.ndarray:
         raise NotImplementedError
@@ -475,7 +561,8 @@ class SegmentEnv(gym.Env):
         return (rel / (norm + LOOKAHEAD_SCALE)).astype(np.float32).reshape(-1)
 
     def _obs(self) -> np.ndarray:
-        o = np.r_[self._state_obs(), self._lookahead_obs(), np.asarray(self.reward.extra(), np.float32).reshape(-1)]
+        prior = self.prior_action() if self.residual else np.zeros(0, np.float32)
+        o = np.r_[self._state_obs(), self._lookahead_obs(), prior, np.asarray(self.reward.extra(), np.float32).reshape(-1)]
         return np.clip(o.astype(np.float32), self._obs_low, self._obs_high)
 
     def _norm_pos(self, x) -> np.ndarray:

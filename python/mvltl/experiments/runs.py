@@ -117,7 +117,7 @@ class Run:
                        n_bar=self.protocol.n_bar)
         if self.learning_starts is not None:
             changes["learning_starts"] = self.learning_starts
-        return TrainConfig(**changes)
+        return TrainConfig.for_protocol(self.protocol.learner, **changes)
 
     def _pieces(self, root: Path) -> int:
         """Policies of a per-piece run of this protocol (the plan's pieces at its split_length)."""

@@ -86,11 +86,15 @@ class Protocol:
     next progress region); 0: the paper's bare observation. ``n_bar``: Theorem 1's step count
     that sets r++ of the tube rewards (D-RRT*, G-RRT*): ``"nominal"`` (the segment's L /
     (v_max dt), the paper's) or ``"step-limit"`` (the env's step limit, the ablation).
+    ``learner``: the SAC of ``TrainConfig.for_protocol`` every method trains with: ``"paper"``
+    (plain SAC from the paper's starts) or ``"product"`` (starts along the path, the residual
+    policy over the path-following prior; docs/training.md, "Protocols").
     """
 
     split_length: float = 0.0
     lookahead: int = 0
     n_bar: str = "nominal"
+    learner: str = "paper"
 
     def __post_init__(self) -> None:
         from mvltl.training.config import N_BAR_CHOICES
@@ -101,11 +105,16 @@ class Protocol:
             raise ValueError(f"lookahead must be an integer >= 0, got {self.lookahead!r}")
         if self.n_bar not in N_BAR_CHOICES:
             raise ValueError(f"n_bar must be one of {', '.join(N_BAR_CHOICES)}, got {self.n_bar!r}")
+        from mvltl.training.config import PROTOCOLS as LEARNERS
+
+        if self.learner not in LEARNERS:
+            raise ValueError(f"learner must be one of {', '.join(LEARNERS)}, got {self.learner!r}")
 
     @property
     def tag(self) -> str:
-        """Folder-safe name: ``split0_look0_nbar-nominal``."""
-        return f"split{self.split_length:g}_look{self.lookahead}_nbar-{self.n_bar}"
+        """Folder-safe name: ``split0_look0_nbar-nominal`` (``_product`` appended for that learner)."""
+        tag = f"split{self.split_length:g}_look{self.lookahead}_nbar-{self.n_bar}"
+        return tag if self.learner == "paper" else f"{tag}_{self.learner}"
 
     @property
     def is_default(self) -> bool:
@@ -125,7 +134,8 @@ class Protocol:
         for name, p in PROTOCOLS.items():
             if p == self:
                 return f"--protocol {name}"
-        return f"--split-length {self.split_length:g} --lookahead {self.lookahead} --n-bar {self.n_bar}"
+        args = f"--split-length {self.split_length:g} --lookahead {self.lookahead} --n-bar {self.n_bar}"
+        return args if self.learner == "paper" else f"--protocol product {args}"
 
     def describe(self) -> str:
         split = (f"segments cut into pieces of about {self.split_length:g} m" if self.split_length
@@ -133,7 +143,9 @@ class Protocol:
         look = f"lookahead {self.lookahead}" if self.lookahead else "no lookahead (the paper's observation)"
         nbar = ("n̄ = nominal steps L / (v_max dt) (the paper's)" if self.n_bar == "nominal"
                 else "n̄ = the env's step limit (ablation)")
-        return f"{split}, {look}, {nbar}, for every method"
+        learner = ("plain SAC" if self.learner == "paper"
+                   else "the product learner (starts along the path, residual policy over the prior)")
+        return f"{split}, {look}, {nbar}, {learner}, for every method"
 
 
 #: Named protocols (``--protocol``): the paper's (the default) and ours (the pieces and lookahead
@@ -141,6 +153,7 @@ class Protocol:
 PROTOCOLS: dict[str, Protocol] = {
     "paper": Protocol(split_length=0.0, lookahead=0, n_bar="nominal"),
     "pieces": Protocol(split_length=2.5, lookahead=2, n_bar="nominal"),
+    "product": Protocol(split_length=0.0, lookahead=2, n_bar="nominal", learner="product"),
 }
 
 

@@ -191,8 +191,10 @@ class BatchedSAC:
         self._actor_np = [(w.numpy(), b.numpy()) for w, b in self._actor_fixed]
 
     # ------------------------------------------------------------------ slots
-    def configure(self, k: int, *, learning_rate: float, gamma: float, tau: float, ent_coef) -> None:
+    def configure(self, k: int, *, learning_rate: float, gamma: float, tau: float, ent_coef,
+                  target_entropy: float | None = None) -> None:
         self.lr[k], self.gamma[k], self.tau[k] = float(learning_rate), float(gamma), float(tau)
+        self.target_entropy[k] = -float(self.act_dim) if target_entropy is None else float(target_entropy)
         self.learn_alpha[k] = isinstance(ent_coef, str)
         if isinstance(ent_coef, str):
             init = float(ent_coef.split("_")[1]) if "_" in ent_coef else 1.0
@@ -207,6 +209,17 @@ class BatchedSAC:
         self.target[[k, self.k + k]] = self.critic.flat[[k, self.k + k]]
         for opt, rows in ((self.actor_opt, [k]), (self.critic_opt, [k, self.k + k]), (self.alpha_opt, [k])):
             opt.clear_rows(rows)
+
+    def residual_init(self, k: int, spread: float) -> None:
+        """Slot k's actor head for a residual policy (``TrainConfig.residual``): the mean's
+        weights and bias 0, so ``tanh(mean) = 0`` and the deterministic policy adds nothing to
+        the prior; the log std's weights 0 and bias ``log(spread)``, the warm-up's noise."""
+        w, b = self.actor.layers(self.actor.flat)[-1]      # views into the flat weights
+        a = self.act_dim
+        with torch.no_grad():
+            w[k].zero_()
+            b[k, 0, :a] = 0.0
+            b[k, 0, a:] = math.log(spread)
 
     def _rows(self, k: int) -> list[int]:
         return [k, self.k + k]

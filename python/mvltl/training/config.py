@@ -13,7 +13,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-__all__ = ["N_BAR_CHOICES", "TrainConfig", "load_config"]
+__all__ = ["N_BAR_CHOICES", "PROTOCOLS", "TrainConfig", "load_config"]
+
+#: ``TrainConfig.discount``: the default discount per 0.1 s of control (the car's period).
+GAMMA_PER_TENTH = 0.99
 
 #: ``TrainConfig.n_bar``: the nominal steps (the paper's, the default), or the env's step limit.
 N_BAR_CHOICES = ("nominal", "step-limit")
@@ -56,8 +59,31 @@ class TrainConfig:
     relative to the robot (docs/envs.md); 0 for the paper's bare observation.
     ``split_length``: segments longer than this (m) are trained as pieces of about this length
     (0: the paper's decomposition only, see pieces.split_segment).
-    ``min_waypoint_spacing``: waypoints closer than this (m) to the previous kept one are dropped
-    from a piece's tube (pieces.thin_waypoints; 0: keep all).
+    ``tube_spacing``: the tube's waypoints are resampled at equal steps of at most this (m;
+    ``pieces.resample_segment``): every ball then pays for the same length of path. ``None``:
+    the planner's step η of the spec (``planner.step``, as the paper's tube is the tree's
+    waypoints about one step apart); 0: the plan's own waypoints (bunched where rewiring met a
+    goal: crawling there paid more than driving).
+    ``start_along``: the share of training episodes that start further along the path, moving
+    along it at 0.5-1 x top speed (a reverse curriculum: the far end of a long path gets into
+    the replay buffer); evaluations always start at the piece's start. 0: the paper's starts.
+    ``arriving_starts``: a piece the chain hands over to starts moving along the direction the
+    chain arrives from (within ``heading_noise``, at 0.5-1 x ``vel_scale`` x top speed), as the
+    chain hands over; False: velocities uniform in +-``vel_scale`` x the maxima, reversing
+    included (the paper's "randomised initial velocities"; under slow actuators many such
+    starts cannot be recovered from in clutter, and the chain never hands over so).
+    ``residual``: the policy's action is added to the env's path-following prior
+    (``SegmentEnv.prior_action``) and the prior's action is part of the observation; the actor
+    starts with a zero mean (the deterministic policy *is* the prior) and a spread of
+    ``warmup_prior``, and its warm-up explores around the prior. False: plain SAC (the paper's).
+    ``residual_scale``: the correction is ``residual_scale`` times the policy's action (in
+    [-1, 1] per component): enough to steer against a bias or slow down, not to cancel the
+    prior (with 1, a car piece at 95 % learnt to stand still before a narrow passage).
+    ``dynamics``: the robot's physics (``envs.dynamics``: "nominal", "perturbed" or a mapping of
+    its fields), unknown to the learner and to the prior, for training, evaluation and the chain.
+    ``heldout_episodes``: at the end of a piece, its best-evaluated policy and its final one are
+    run from that many held-out starts (other seeds than the periodic evaluations') and the
+    better one is kept; the prior alone is run from the same starts, for comparison (0: off).
     ``pos_noise``: start spread (m, std) around the segment's first waypoint (None: half the goal
     radius of the segment that hands over, see pieces.start_noises). ``heading_noise``: initial
     heading spread (rad) around the direction the chain arrives from (pieces.arrival_headings);
@@ -77,7 +103,7 @@ class TrainConfig:
     net: tuple[int, ...] = (64, 64)
     batch_size: int = 128
     buffer_size: int = 200_000
-    gamma: float = 0.99
+    gamma: float | None = None
     tau: float = 0.005
     learning_rate: float = 1e-3
     ent_coef: str | float = "auto"
@@ -91,7 +117,7 @@ class TrainConfig:
     collision_penalty: float = 1.0
     eval_every: int = 2_500
     eval_episodes: int = 20
-    target_success: float | None = 1.0
+    target_success: float | None = 0.95
     plateau_evals: int = 4
     prior_imitation: int = 0
     critic_warmup: int = 0
@@ -101,11 +127,18 @@ class TrainConfig:
     attempts: int = 3
     torch_threads: int = 1
     lookahead: int = 2
-    split_length: float = 2.5
-    min_waypoint_spacing: float = 0.0
+    split_length: float = 0.0
+    tube_spacing: float | None = None
+    start_along: float = 0.5
+    arriving_starts: bool = True
+    residual: bool = True
+    residual_scale: float = 0.5
+    target_entropy: float | None = None
+    dynamics: Any = None
+    heldout_episodes: int = 20
     pos_noise: float | None = None
     vel_scale: float = 1.0
-    heading_noise: float = math.pi / 2
+    heading_noise: float = math.pi / 4
     time_slack: float = 3.0
     snapshot_every: int = 0
     handover_share: float = 0.5
@@ -156,14 +189,34 @@ class TrainConfig:
             raise ValueError(f"training config: net must list positive layer widths, got {self.net!r}")
         for name, lo, hi in (("gamma", 0.0, 1.0), ("tau", 0.0, 1.0)):
             v = getattr(self, name)
+            if name == "gamma" and v is None:
+                continue
             if not (isinstance(v, (int, float)) and lo < v < hi or (name == "tau" and v == 1.0)):
                 raise ValueError(f"training config: {name} must be in ({lo}, {hi}), got {v!r}")
-        for name in ("learning_rate", "utd", "time_slack", "heading_noise", "collision_penalty"):
+        for name in ("learning_rate", "utd", "time_slack", "heading_noise", "collision_penalty", "residual_scale"):
             finite(name, allow_zero=False)
         finite("vel_scale", allow_zero=True)
         finite("warmup_prior", allow_zero=True, hint=" (0: uniform warm-up)")
         finite("split_length", allow_zero=True, hint=" (0: no split)")
-        finite("min_waypoint_spacing", allow_zero=True, hint=" (0: keep every waypoint)")
+        if self.tube_spacing is not None:
+            finite("tube_spacing", allow_zero=True, hint=" (0: the plan's own waypoints), or null")
+        if isinstance(self.start_along, bool) or not isinstance(self.start_along, (int, float)) \
+                or not 0.0 <= self.start_along <= 1.0:
+            raise ValueError(f"training config: start_along must be in [0, 1], got {self.start_along!r}")
+        if not isinstance(self.arriving_starts, bool):
+            raise ValueError(f"training config: arriving_starts must be true or false, got {self.arriving_starts!r}")
+        if not isinstance(self.residual, bool):
+            raise ValueError(f"training config: residual must be true or false, got {self.residual!r}")
+        positive_int("heldout_episodes", 0)
+        if self.target_entropy is not None and (isinstance(self.target_entropy, bool) or not isinstance(
+                self.target_entropy, (int, float)) or not math.isfinite(self.target_entropy)):
+            raise ValueError(f"training config: target_entropy must be a number or null, got {self.target_entropy!r}")
+        if not (self.dynamics is None or isinstance(self.dynamics, (str, Mapping))):
+            raise ValueError(f"training config: dynamics must be 'nominal', 'perturbed' or a mapping, "
+                             f"got {self.dynamics!r}")
+        if isinstance(self.dynamics, str) and self.dynamics not in ("nominal", "perturbed"):
+            raise ValueError(f"training config: dynamics must be 'nominal', 'perturbed' or a mapping, "
+                             f"got {self.dynamics!r}")
         finite("reward_scale", allow_zero=True, hint=" (0: off)")
         if isinstance(self.ent_coef, str):
             init = self.ent_coef[5:] if self.ent_coef.startswith("auto_") else None
@@ -188,9 +241,27 @@ class TrainConfig:
         if self.pos_noise is not None and (not math.isfinite(self.pos_noise) or self.pos_noise < 0):
             raise ValueError(f"training config: pos_noise must be >= 0 or null, got {self.pos_noise!r}")
 
+    def discount(self, robot: str | None = None) -> float:
+        """SAC's gamma: ``gamma``, or when None the same discount per second for every robot,
+        ``GAMMA_PER_TENTH ** (dt / 0.1 s)`` with the robot's control period dt (car 0.1 s: 0.99;
+        quadrotor 1/30 s: 0.9967). With 0.99 at the quadrotor's 30 Hz a goal 11 m away (341 steps)
+        was worth 3 % of its reward at the start and Theorem 1's r++ made each ball 1/600 of it;
+        its pieces learnt under perturbed dynamics only with the per-second discount."""
+        if self.gamma is not None:
+            return float(self.gamma)
+        if robot is None:
+            return GAMMA_PER_TENTH
+        from mvltl.envs import env_class
+
+        return float(GAMMA_PER_TENTH ** (env_class(robot).dt / 0.1))
+
+    def entropy_target(self, act_dim: int) -> float:
+        """SAC's target entropy: ``target_entropy``, or SB3's ``-act_dim`` when None."""
+        return -float(act_dim) if self.target_entropy is None else float(self.target_entropy)
+
     # SB3 arguments -------------------------------------------------------------------------
-    def sac_kwargs(self) -> dict[str, Any]:
-        """Keyword arguments for ``stable_baselines3.SAC``."""
+    def sac_kwargs(self, robot: str | None = None) -> dict[str, Any]:
+        """Keyword arguments for ``stable_baselines3.SAC`` (``robot``: for the default gamma)."""
         if self.utd * self.train_freq >= 1:
             train_freq, gradient_steps = self.train_freq, max(1, int(round(self.utd * self.train_freq)))
         else:
@@ -201,10 +272,11 @@ class TrainConfig:
             learning_starts=self.learning_starts,
             batch_size=self.batch_size,
             tau=self.tau,
-            gamma=self.gamma,
+            gamma=self.discount(robot),
             train_freq=train_freq,
             gradient_steps=gradient_steps,
             ent_coef=self.ent_coef,
+            target_entropy="auto" if self.target_entropy is None else float(self.target_entropy),
             use_sde=bool(self.use_sde),
             sde_sample_freq=int(self.sde_sample_freq),
             policy_kwargs=dict(net_arch=list(self.net)),
@@ -218,6 +290,15 @@ class TrainConfig:
                     learning_starts=100, utd=1.0, tau=0.005, gamma=0.99, reward_scale=0.0, warmup_prior=0.0)
         base.update(overrides)
         return cls(**base)
+
+    @classmethod
+    def for_protocol(cls, protocol: str = "product", **overrides: Any) -> "TrainConfig":
+        """The defaults of a learning protocol (``PROTOCOLS``): ``product`` (the defaults: pieces,
+        starts along the path, the residual policy over the prior) or ``paper`` (the paper's
+        method: whole segments, the paper's observation, plain SAC from the paper's starts)."""
+        if protocol not in PROTOCOLS:
+            raise ValueError(f"unknown protocol {protocol!r} (expected one of {', '.join(PROTOCOLS)})")
+        return cls(**{**PROTOCOLS[protocol], **overrides})
 
     def replace(self, **changes: Any) -> "TrainConfig":
         return dataclasses.replace(self, **changes)
@@ -240,10 +321,21 @@ class TrainConfig:
             raise ValueError(f"{what}: {message}") from None
 
 
-def load_config(path: str | os.PathLike[str] | None = None, **overrides: Any) -> TrainConfig:
-    """A ``TrainConfig`` from a YAML or JSON file (any subset of the fields), with ``overrides``
-    (``None`` values ignored) on top. No path: the defaults."""
-    data: dict[str, Any] = {}
+#: ``TrainConfig.for_protocol``: each protocol's changes to the defaults (``product`` is the defaults).
+PROTOCOLS: dict[str, dict[str, Any]] = {
+    "product": {},
+    "paper": dict(lookahead=0, start_along=0.0, arriving_starts=False, residual=False,
+                  heading_noise=math.pi / 2),
+}
+
+
+def load_config(path: str | os.PathLike[str] | None = None, protocol: str = "product",
+                **overrides: Any) -> TrainConfig:
+    """A ``TrainConfig`` from a YAML or JSON file (any subset of the fields) over the defaults of
+    ``protocol``, with ``overrides`` (``None`` values ignored) on top. No path: the defaults."""
+    if protocol not in PROTOCOLS:
+        raise ValueError(f"unknown protocol {protocol!r} (expected one of {', '.join(PROTOCOLS)})")
+    data: dict[str, Any] = dict(PROTOCOLS[protocol])
     if path is not None:
         text = Path(path).read_text()
         try:
@@ -257,5 +349,6 @@ def load_config(path: str | os.PathLike[str] | None = None, **overrides: Any) ->
             raise ValueError(f"{path}: cannot parse the training config: {e}") from None
         if not isinstance(data, dict):
             raise ValueError(f"{path}: the training config must be a mapping of keys to values")
+        data = {**PROTOCOLS[protocol], **data}
     data.update({k: v for k, v in overrides.items() if v is not None})
     return TrainConfig.from_dict(data, what=str(path) if path else "training config")

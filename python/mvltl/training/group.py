@@ -78,7 +78,7 @@ class _Slot:
         self.recent: deque = deque(maxlen=20)
         self.obs = None
         self.attempt, self.earlier = 0, []
-        kw = self.cfg.sac_kwargs()
+        kw = self.cfg.sac_kwargs(job.robot)
         self.train_freq, self.gradient_steps = kw["train_freq"], kw["gradient_steps"]
 
     def close(self) -> None:
@@ -188,7 +188,9 @@ class _Group:
         if cfg.use_sde:
             raise ValueError(f"{job.name}: use_sde is not supported by the batched trainer (use --trainer sb3)")
         slot.run = worker.PieceRun(job, slot.out, record, slot.attempt, slot.earlier)
-        model.configure(k, learning_rate=cfg.learning_rate, gamma=cfg.gamma, tau=cfg.tau, ent_coef=cfg.ent_coef)
+        model.configure(k, learning_rate=cfg.learning_rate, gamma=cfg.discount(job.robot), tau=cfg.tau,
+                        ent_coef=cfg.ent_coef,
+                        target_entropy=cfg.entropy_target(self.dims[1]))
         self.buffer.clear(k, capacity=min(cfg.buffer_size, cfg.steps))
         slot.recent.clear()
         slot.ep_return = 0.0
@@ -208,6 +210,8 @@ class _Group:
                 from stable_baselines3 import SAC
 
                 model.from_sb3(k, SAC.load(job.init_model, device="cpu"))
+            elif cfg.residual:        # the deterministic policy starts as the prior
+                model.residual_init(k, worker.residual_spread(cfg))
         slot.start_steps = slot.steps
         slot.obs, _ = slot.env.reset(seed=int(slot.rng.integers(2**31)))
         if slot.run.stopped or slot.steps >= cfg.steps:
@@ -221,7 +225,7 @@ class _Group:
         if slot.template is None:
             from stable_baselines3 import SAC
 
-            kw = dict(slot.cfg.sac_kwargs(), buffer_size=1)
+            kw = dict(slot.cfg.sac_kwargs(slot.job.robot), buffer_size=1)
             slot.template = SAC("MlpPolicy", _Spaces(slot.env.observation_space, slot.env.action_space).env,
                                 seed=slot.run.seed, device="cpu", verbose=0, **kw)
             slot.template.buffer_size = slot.cfg.buffer_size   # what a later SB3 run of this model gets
@@ -270,7 +274,8 @@ class _Group:
             self._end(k)
 
     def _end(self, k: int) -> None:
-        """The piece is done: a final evaluation and checkpoint, its curve and result."""
+        """The piece is done: a final evaluation and checkpoint, the held-out choice between its
+        best and its final policy, its curve and result."""
         slot = self.slots[k]
         run = slot.run
         if not run.rows or int(run.rows[-1]["steps"]) != slot.steps:   # always end with an evaluation
@@ -278,8 +283,10 @@ class _Group:
         if run.saved_at != slot.steps:
             self._checkpoint(k)
         self._snapshot(k, final=True)
+        heldout = worker.heldout_choice(slot.job, run, slot.eval_env, self.model.numpy_actor(k),
+                                        lambda tmp: self._save_model(k, tmp))
         run.progress(slot.steps)
-        self._finish(k, self.index[k], run.result(slot.steps, slot.start_steps, trainer=TRAINER))
+        self._finish(k, self.index[k], run.result(slot.steps, slot.start_steps, trainer=TRAINER, **heldout))
 
     def release_requested(self) -> None:
         """Hand over the pieces whose folder holds a release request: each is checkpointed
@@ -298,12 +305,7 @@ class _Group:
                                                       wall_s=round(slot.run.wall(), 3)))
 
     def _warmup_action(self, slot: _Slot) -> np.ndarray:
-        noise = slot.cfg.warmup_prior
-        shape = slot.env.action_space.shape
-        if noise <= 0:
-            return slot.rng.uniform(-1.0, 1.0, size=shape).astype(np.float32)
-        prior = np.asarray(slot.env.unwrapped.heuristic_action(), np.float32)
-        return np.clip(prior + slot.rng.normal(0.0, noise, size=shape), -1.0, 1.0).astype(np.float32)
+        return worker.warmup_action(slot.env.unwrapped, slot.cfg, slot.rng)
 
     def _env_step(self, k: int, action: np.ndarray) -> None:
         slot = self.slots[k]

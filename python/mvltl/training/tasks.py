@@ -23,8 +23,8 @@ import json
 import math
 from dataclasses import dataclass
 from functools import cached_property
-from mvltl.pieces import (FIRST_SEGMENT_NOISE, arrival_headings, chain_units, extend_into_goal, segment_goal_test,
-                          split_segment, start_noises, thin_waypoints)
+from mvltl.pieces import (FIRST_SEGMENT_NOISE, arrival_headings, chain_units, extend_into_goal, resample_segment,
+                          segment_goal_test, split_segment, start_noises)
 
 from .config import TrainConfig
 
@@ -115,10 +115,16 @@ class SegmentJob:
 
         return _core.parse_spec(self.spec_json)
 
+    @property
+    def tube_spacing(self) -> float:
+        """The spacing of the tube's waypoints (m): the config's ``tube_spacing``, else the
+        planner's step of the spec (0: the plan's own waypoints)."""
+        return tube_spacing(self.train_config, self.spec_json)
+
     @cached_property
     def segment(self):
-        """The path this job trains on (built once: splitting and the goal extension read the
-        plan, the spec and its labels)."""
+        """The path this job trains on (built once: splitting, resampling and the goal extension
+        read the plan, the spec and its labels)."""
         from mvltl.envs import lasso_segment
 
         if self.index < 0:
@@ -126,13 +132,24 @@ class SegmentJob:
         piece = split_segment(self.plan.segments[self.index], self.pieces)[self.piece]
         if self.reward not in PER_SEGMENT_REWARDS:
             return piece
-        piece = thin_waypoints(piece, self.train_config.min_waypoint_spacing)
+        piece = resample_segment(piece, self.tube_spacing)
         if self.final_piece:
             from mvltl.rewards import labeler_from_spec
 
             piece = extend_into_goal(self.plan, piece, labeler_from_spec(self.spec_json),
                                      json.loads(self.spec_json).get("obstacle_label"))
         return piece
+
+
+def tube_spacing(config: TrainConfig, spec_json: str) -> float:
+    """``config.tube_spacing``, or the spec's ``planner.step`` when that is None (module doc)."""
+    if config.tube_spacing is not None:
+        return float(config.tube_spacing)
+    return float((json.loads(spec_json).get("planner") or {}).get("step") or DEFAULT_TUBE_SPACING)
+
+
+#: The tube spacing (m) of a spec with no planner step (the planner's own default step).
+DEFAULT_TUBE_SPACING = 0.5
 
 
 def jobs_for_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_dir: str,
@@ -147,6 +164,9 @@ def jobs_for_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_
     if reward not in REWARDS:
         raise ValueError(f"unknown reward {reward!r} (expected one of {', '.join(REWARDS)})")
     spec_json = spec if isinstance(spec, str) else spec.to_json()
+    from mvltl.envs.dynamics import dynamics_for
+
+    dynamics_for(robot, config.dynamics)          # a bad dynamics block fails here, not in every job
     common = dict(spec_json=spec_json, plan_json=plan.to_json(None), robot=robot, reward=reward,
                   config=config.to_dict(), laps=laps)
     if reward in WHOLE_TASK_REWARDS:
@@ -163,7 +183,7 @@ def jobs_for_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_
     if segments is not None and hops:
         raise ValueError(f"segment {hops[0]} is a hop (no motion: pieces.is_hop): it has no policy of its own, "
                          f"segment {hops[0] - 1}'s policy takes its transition")
-    noise = start_noises(plan, units)
+    noise = start_noises(plan, units, tube_spacing(config, spec_json) if reward in PER_SEGMENT_REWARDS else 0.0)
     headings = arrival_headings(plan, units, config.heading_noise)
     jobs = []
     for (i, k, n), sigma, heading in zip(units, noise, headings):
@@ -195,25 +215,35 @@ def segment_reward(job: SegmentJob, env_max_steps: int):
     from mvltl import rewards
 
     segment = job.segment
-    gamma = job.train_config.gamma
+    gamma = job.train_config.discount(job.robot)
+    k = job.train_config.collision_penalty
     if job.reward in PER_SEGMENT_REWARDS:
         labeler = rewards.labeler_from_spec(job.spec_json)
         test = segment_goal_test(job.plan, segment, labeler) if job.final_piece else None
-        k = job.train_config.collision_penalty
+        # The same goal for both: the segment's goal region on its last piece (rewards.Goal).
+        region = (rewards.goal_regions(job.spec_json, segment.goal_label) if job.final_piece else []) or None
         if job.reward == "tube":
-            r = rewards.TubeReward(segment, gamma=gamma, n_bar=theorem1_steps(job, env_max_steps), goal_test=test)
+            r = rewards.TubeReward(segment, gamma=gamma, n_bar=theorem1_steps(job, env_max_steps), goal_test=test,
+                                   goal_region=region)
+            r.r_minus = -k * max(r.N, 1) * r.r_plus       # what the progress along the tube pays
         else:
-            region = rewards.goal_regions(job.spec_json, segment.goal_label) if job.final_piece else []
-            r = rewards.NedReward(segment, gamma=gamma, goal_test=test, goal_region=region or None)
-        r.r_minus = -k * r.r_plus_plus
+            r = rewards.NedReward(segment, gamma=gamma, goal_test=test, goal_region=region)
+            r.r_minus = -k * r.r_plus_plus
         return r
     if job.reward == "g-rrt":
-        return rewards.GrrtReward(job.plan, gamma=gamma, laps=job.laps, n_bar=theorem1_steps(job, env_max_steps))
+        r = rewards.GrrtReward(job.plan, gamma=gamma, laps=job.laps, n_bar=theorem1_steps(job, env_max_steps),
+                               spacing=job.tube_spacing)
+        r.r_minus = -k * max(r.N, 1) * r.r_plus
+        return r
     return rewards.TlReward(job.plan, rewards.labeler_from_spec(job.spec_json),
-                            regions=rewards.region_shapes_from_spec(job.spec_json))
+                            regions=rewards.region_shapes_from_spec(job.spec_json),
+                            path_states=getattr(segment, "qs", None))
 
 
-def _env(job: SegmentJob, render_mode: str | None = None):
+def _env(job: SegmentJob, render_mode: str | None = None, training: bool = False, prior: bool = False):
+    """The job's env: training (``start_along`` of the config) or evaluation (starts at the
+    piece's start); ``prior``: residual on whatever the config says (run with a zero actor, the
+    env's prior drives alone)."""
     from mvltl import envs
 
     cfg = job.train_config
@@ -221,12 +251,15 @@ def _env(job: SegmentJob, render_mode: str | None = None):
     noise = cfg.pos_noise if cfg.pos_noise is not None else job.start_noise
     lookahead = cfg.lookahead    # every reward has targets (TL: its next progress region)
     max_steps = job_step_limit(job)
-    heading_kw = {} if job.start_heading is None else dict(heading=job.start_heading,
-                                                            heading_noise=cfg.heading_noise)
+    # a piece the chain hands over to starts as the chain hands over: moving along its arrival
+    heading_kw = {} if job.start_heading is None else dict(heading=job.start_heading, heading_noise=cfg.heading_noise,
+                                                            arriving=cfg.arriving_starts)
     handover_kw = dict(start_states=job.start_states, start_states_share=cfg.handover_share) if job.start_states else {}
     return envs.make(job.robot, job.spec_json, segment, reward=segment_reward(job, max_steps),
                      pos_noise=noise, vel_scale=cfg.vel_scale, time_slack=cfg.time_slack, max_steps=max_steps,
-                     lookahead=lookahead, render_mode=render_mode, **heading_kw, **handover_kw)
+                     lookahead=lookahead, render_mode=render_mode, start_along=cfg.start_along if training else 0.0,
+                     dynamics=cfg.dynamics, residual=cfg.residual or prior, residual_scale=cfg.residual_scale,
+                     **heading_kw, **handover_kw)
 
 
 def job_step_limit(job: SegmentJob) -> int:
@@ -240,7 +273,7 @@ def make_training_env(job: SegmentJob):
     """The env SAC trains in: rewards scaled by ``reward_scale / r_plus_plus`` (when both exist)."""
     import gymnasium as gym
 
-    env = _env(job)
+    env = _env(job, training=True)
     scale = job.train_config.reward_scale
     r_pp = getattr(env.reward, "r_plus_plus", None)
     if scale > 0 and r_pp is not None and math.isfinite(r_pp) and r_pp > 0:
@@ -249,6 +282,8 @@ def make_training_env(job: SegmentJob):
     return env
 
 
-def make_eval_env(job: SegmentJob, render_mode: str | None = None):
-    """The same env without reward scaling (evaluations read ``reached`` / ``collided``)."""
-    return _env(job, render_mode=render_mode)
+def make_eval_env(job: SegmentJob, render_mode: str | None = None, prior: bool = False):
+    """The evaluation env: starts at the piece's start, no reward scaling (evaluations read
+    ``reached`` / ``collided``). ``prior``: the residual env whatever the config, for running
+    the prior alone (``training.worker.ZeroActor``)."""
+    return _env(job, render_mode=render_mode, prior=prior)

@@ -38,8 +38,74 @@ from .tasks import SegmentJob, make_eval_env, make_training_env
 __all__ = ["LOG_COLUMNS", "evaluate_policy", "train_segment"]
 
 LOG_COLUMNS = ["steps", "wall_s", "episodes", "train_return", "eval_success", "eval_return", "eval_collisions"]
+#: First reset seed of the periodic evaluations, and of the held-out episodes that choose the
+#: kept policy at the end (``heldout_choice``): the two sets of starts never meet.
 EVAL_SEED = 10_000
+HELDOUT_SEED = 20_000
 PROGRESS_EVERY = 500
+
+
+class ZeroActor:
+    """The deterministic policy that adds nothing: in a residual env (``make_eval_env(job,
+    prior=True)``) the env's path-following prior drives alone."""
+
+    def __init__(self, act_dim: int):
+        self.act_dim = int(act_dim)
+
+    def predict(self, obs, deterministic: bool = True, **_):
+        return np.zeros(self.act_dim, np.float32), None
+
+
+def residual_spread(cfg) -> float:
+    """The residual actor's initial spread (std before the tanh): the warm-up's noise."""
+    return float(cfg.warmup_prior) if cfg.warmup_prior > 0 else 0.3
+
+
+def warmup_action(env, cfg, rng: np.random.Generator) -> np.ndarray:
+    """A warm-up action (before SAC's first update): around the prior, N(0, warmup_prior^2) per
+    component (residual: that noise is the action, the env adds the prior; else the env's
+    ``heuristic_action`` plus it), or uniform random with ``warmup_prior`` 0 (SB3's warm-up)."""
+    shape = env.action_space.shape
+    noise = cfg.warmup_prior
+    if noise <= 0:
+        return rng.uniform(-1.0, 1.0, size=shape).astype(np.float32)
+    base = np.zeros(shape, np.float32) if cfg.residual else np.asarray(env.heuristic_action(), np.float32)
+    return np.clip(base + rng.normal(0.0, noise, size=shape), -1.0, 1.0).astype(np.float32)
+
+
+def heldout_choice(job: SegmentJob, run: "PieceRun", env, final_actor, save_final) -> dict:
+    """Model selection on held-out starts: the best-evaluated policy (``model.zip``) and the
+    final one each run ``heldout_episodes`` episodes from seeds ``HELDOUT_SEED..`` (starts no
+    periodic evaluation used); the final one replaces ``model.zip`` when it does at least as
+    well there (``save_final(path)`` writes it). The prior alone runs the same starts. Returns
+    the result fields (none when ``heldout_episodes`` is 0)."""
+    from stable_baselines3 import SAC
+
+    from .batched import NumpyActor
+
+    n = job.train_config.heldout_episodes
+    if not n or not (run.out / "model.zip").exists():
+        return {}
+    final = evaluate_policy(final_actor, env, n, seed=HELDOUT_SEED)
+    best_step = run.best_step()
+    if best_step is not None and best_step == int(run.rows[-1]["steps"]):
+        best, kept = final, "final"                # the best evaluation was the last one
+    else:
+        best = evaluate_policy(NumpyActor.from_sb3(SAC.load(str(run.out / "model.zip"), device="cpu")), env, n,
+                               seed=HELDOUT_SEED)
+        kept = "final" if final["success"] >= best["success"] else "best"
+        if kept == "final":
+            atomic_write(run.out / "model.zip", save_final)
+    prior_env = make_eval_env(job, prior=True)
+    try:
+        prior = evaluate_policy(ZeroActor(prior_env.action_space.shape[0]), prior_env, n, seed=HELDOUT_SEED)
+    finally:
+        prior_env.close()
+    chosen = final if kept == "final" else best
+    return dict(heldout=dict(episodes=n, seed=HELDOUT_SEED, kept=kept, success=chosen["success"],
+                             collisions=chosen["collisions"], best_success=best["success"],
+                             final_success=final["success"], prior_success=prior["success"],
+                             prior_collisions=prior["collisions"]))
 
 
 def evaluate_policy(model, env, episodes: int, seed: int = EVAL_SEED) -> dict[str, float]:
@@ -121,25 +187,38 @@ def _train(job: SegmentJob, out: Path, resume: bool, t0: float) -> dict:
         record = None
 
 
-def _sac_class(noise: float):
-    """SB3's SAC, or (``noise`` > 0) SAC whose warm-up acts with the env's ``heuristic_action``
-    plus Gaussian noise instead of uniform random actions: white noise makes a car dither in
+def _sac_class(cfg):
+    """SB3's SAC, or (``warmup_prior`` > 0) SAC whose warm-up acts around the env's prior
+    (``warmup_action``) instead of uniformly at random: white noise makes a car dither in
     place, so warm-up transitions never reach a goal and the critic learns nothing to aim for."""
     from stable_baselines3 import SAC
 
-    if noise <= 0:
+    if cfg.warmup_prior <= 0:
         return SAC
 
     class WarmupPriorSAC(SAC):
         def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
             if self.num_timesteps >= learning_starts:
                 return super()._sample_action(learning_starts, action_noise, n_envs)
-            prior = np.asarray(self.env.env_method("heuristic_action"), dtype=np.float32)
-            unscaled = np.clip(prior + np.random.normal(0.0, noise, size=prior.shape), -1.0, 1.0)
+            env = self.env.envs[0].unwrapped
+            unscaled = warmup_action(env, cfg, np.random.default_rng(np.random.randint(2**31)))[None, :]
             scaled = self.policy.scale_action(unscaled)
             return self.policy.unscale_action(scaled), scaled
 
     return WarmupPriorSAC
+
+
+def _residual_init_sb3(model, spread: float) -> None:
+    """``BatchedSAC.residual_init`` for an SB3 ``SAC``."""
+    import math
+
+    import torch
+
+    with torch.no_grad():
+        model.actor.mu.weight.zero_()
+        model.actor.mu.bias.zero_()
+        model.actor.log_std.weight.zero_()
+        model.actor.log_std.bias.fill_(math.log(spread))
 
 
 class PieceRun:
@@ -196,6 +275,11 @@ class PieceRun:
         if self.cfg.target_success is not None and (ev["success"] >= self.cfg.target_success or self._plateaued()):
             self.stopped = True
         return ev["success"]
+
+    def best_step(self) -> int | None:
+        """The step of the evaluation ``model.zip`` holds (the best; ties: the later)."""
+        steps = [int(r["steps"]) for r in self.rows if float(r["eval_success"]) >= self.best]
+        return steps[-1] if steps else None
 
     def _plateaued(self) -> bool:
         """The best evaluation is at least ``plateau_success`` and the last ``plateau_evals``
@@ -261,7 +345,7 @@ def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earl
     if cfg.prior_imitation or cfg.critic_warmup:
         raise ValueError(f"{job.name}: prior_imitation / critic_warmup are features of the batched trainer "
                          f"(use --trainer batched, or set them to 0)")
-    SAC = _sac_class(cfg.warmup_prior)
+    SAC = _sac_class(cfg)
     torch.set_num_threads(cfg.torch_threads)
     env = Monitor(make_training_env(job))
     eval_env = make_eval_env(job)
@@ -279,7 +363,9 @@ def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earl
         model.set_random_seed(seed)
         model.num_timesteps, model._episode_num = 0, 0
     else:
-        model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **cfg.sac_kwargs())
+        model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **cfg.sac_kwargs(job.robot))
+        if cfg.residual:
+            _residual_init_sb3(model, residual_spread(cfg))
     start_steps = int(model.num_timesteps)
     state = dict(restart=False)
 
@@ -327,7 +413,8 @@ def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earl
     snap = run.snapshot_path(model.num_timesteps, final=True)
     if snap is not None and not snap.exists():
         atomic_write(snap, lambda tmp: save_model(model, tmp))
+    heldout = heldout_choice(job, run, eval_env, model, lambda tmp: save_model(model, tmp))
     run.progress(int(model.num_timesteps))
     env.close()
     eval_env.close()
-    return run.result(model.num_timesteps, start_steps, trainer="sb3"), None
+    return run.result(model.num_timesteps, start_steps, trainer="sb3", **heldout), None
