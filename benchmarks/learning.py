@@ -7,7 +7,8 @@ benchmark resumes where it stopped; ``--fresh`` retrains.
 
 1. ``segments`` -- **whole segments** (``split_length: 0``, the paper's decomposition as planned):
    car φ1,fin on ``examples/car_phi1.yaml`` and quadrotor φ2,fin on ``examples/drone_phi2.yaml``,
-   ``--seeds`` seeds, ``--budget`` steps per segment (default 60 000), tube reward, under nominal
+   ``--seeds`` seeds, ``--budget`` steps per segment (default 60 000), D-RRT* (tube) and D-NED
+   (ned) at the same budget (``RUNS``), under nominal
    and perturbed dynamics (``envs.dynamics``, the robot's ``perturbed`` preset), with the product
    learner (``TrainConfig.for_protocol("product")``: starts along the path, the residual policy
    over the path-following prior, held-out choice of the kept policy) and, under nominal
@@ -21,7 +22,7 @@ benchmark resumes where it stopped; ``--fresh`` retrains.
    φ1,inf and φ2,inf), ``--value-budget`` steps per piece (default 30 000); then the learned chain
    and the chain of priors (``ChainedPolicy.load(..., prior=True)``) on the same 50 episodes.
 3. ``demos`` -- **the product defaults as a user runs them**: ``mvltl demo --spec S`` (nominal
-   dynamics) on ``car_phi1.yaml``, ``drone_phi2.yaml`` and ``--worlds`` random cluttered worlds per
+   dynamics) on ``demo_car.yaml`` (``make demo``'s), ``car_phi1.yaml``, ``drone_phi2.yaml`` and ``--worlds`` random cluttered worlds per
    robot (``mvltl.worlds.cluttered_world``, seeds from ``--world-seed``, default the date
    20261223, not chosen: the next ones are +1, +2, ...), each in its own process, timed; the
    demo's summary line, its chain-of-priors line and every piece's held-out record.
@@ -73,7 +74,7 @@ def _plan(spec_path: Path, task: str | None, folder: Path):
     return spec, plan
 
 
-def _train(plan, spec, robot: str, cfg, out: Path, seed: int, workers: int, fresh: bool) -> dict:
+def _train(plan, spec, robot: str, cfg, out: Path, seed: int, workers: int, fresh: bool, reward: str = "tube") -> dict:
     from mvltl.training import train_plan
     from mvltl.training.manifest import read_manifest
 
@@ -82,7 +83,7 @@ def _train(plan, spec, robot: str, cfg, out: Path, seed: int, workers: int, fres
     if fresh and out.exists():
         shutil.rmtree(out)
     t0 = time.monotonic()
-    manifest = train_plan(plan, spec, robot, "tube", cfg, out, workers=workers, seed=seed, progress=False)
+    manifest = train_plan(plan, spec, robot, reward, cfg, out, workers=workers, seed=seed, progress=False)
     print(f"  trained {out.relative_to(out.parents[2])} in {time.monotonic() - t0:.0f} s", flush=True)
     return manifest
 
@@ -101,31 +102,38 @@ def _pieces(out: Path, episodes: int = 5) -> list[dict]:
 
 # ----------------------------------------------------------------------------- 1. whole segments
 
+#: (learner, dynamics, reward) of the whole-segment runs: D-RRT* (tube) and D-NED (ned) at the same
+#: budget, with the product learner under both dynamics and with the paper's plain SAC
+RUNS = [("product", "nominal", "tube"), ("product", "nominal", "ned"), ("product", "perturbed", "tube"),
+        ("product", "perturbed", "ned"), ("paper", "nominal", "tube"), ("paper", "nominal", "ned")]
+
+
 def segments(args) -> dict:
     from mvltl.training.config import TrainConfig
 
     runs = []
     for name, (robot, spec_file, task) in SCENARIOS.items():
-        for learner, dynamics in (("product", "nominal"), ("product", "perturbed"), ("paper", "nominal")):
+        for learner, dynamics, reward in RUNS:
             for seed in range(args.seeds):
-                folder = Path(args.out) / "segments" / name / f"{learner}_{dynamics}" / f"seed{seed}"
+                folder = Path(args.out) / "segments" / name / f"{reward}_{learner}_{dynamics}" / f"seed{seed}"
                 spec, plan = _plan(EXAMPLES / spec_file, task, folder.parent.parent)
                 cfg = TrainConfig.for_protocol(learner, steps=args.budget, split_length=0.0, dynamics=dynamics)
                 t0 = time.monotonic()
-                manifest = _train(plan, spec, robot, cfg, folder, seed, args.workers, args.fresh)
+                manifest = _train(plan, spec, robot, cfg, folder, seed, args.workers, args.fresh, reward)
                 pieces = {p["name"]: p for p in _pieces(folder)}
                 for r in manifest["results"]:
                     if r.get("status") != "ok":
-                        runs.append(dict(scenario=name, learner=learner, dynamics=dynamics, seed=seed, name=r["name"],
-                                         status=r.get("status"), error=r.get("error")))
+                        runs.append(dict(scenario=name, reward=reward, learner=learner, dynamics=dynamics, seed=seed,
+                                         name=r["name"], status=r.get("status"), error=r.get("error")))
                         continue
                     p = pieces[r["name"]]
-                    runs.append(dict(scenario=name, learner=learner, dynamics=dynamics, seed=seed, name=r["name"],
+                    runs.append(dict(scenario=name, reward=reward, learner=learner, dynamics=dynamics, seed=seed,
+                                     name=r["name"],
                                      status="ok", steps=r["total_steps"], steps_to_90=r["steps_to_90"],
                                      best=r["best_success"], final=r["final_success"], wall_s=r["wall_s"],
                                      heldout=r.get("heldout"), length=p["path_length"],
                                      progress=p["median_progress"], reached=p["reached"], episodes=p["episodes"]))
-                print(f"  {name} {learner} {dynamics} seed {seed}: {time.monotonic() - t0:.0f} s", flush=True)
+                print(f"  {name} {reward} {learner} {dynamics} seed {seed}: {time.monotonic() - t0:.0f} s", flush=True)
     return dict(section="segments", budget=args.budget, seeds=args.seeds, runs=runs)
 
 
@@ -133,17 +141,19 @@ def _segments_table(record: dict) -> str:
     lines = [f"Whole segments (split_length 0), {record['budget']} steps per segment at most, "
              f"{record['seeds']} seeds; held-out: the kept policy and the prior alone from the same starts",
              "",
-             "| scenario | learner | dynamics | at 90 % in own evaluations | median steps to 90 % | held-out: kept policy "
+             "| scenario | reward | learner | dynamics | at 90 % in own evaluations | median steps to 90 % | held-out: kept policy "
              "| held-out: prior alone | collapses (final < best − 5 pts) | progress along the path (median of medians) |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|"]
     keys = []
     for r in record["runs"]:
-        k = (r["scenario"], r["learner"], r["dynamics"])
+        k = (r["scenario"], r["reward"], r["learner"], r["dynamics"])
         if k not in keys:
             keys.append(k)
     for k in keys:
-        rows = [r for r in record["runs"] if (r["scenario"], r["learner"], r["dynamics"]) == k and r["status"] == "ok"]
-        failed = sum(1 for r in record["runs"] if (r["scenario"], r["learner"], r["dynamics"]) == k and r["status"] != "ok")
+        rows = [r for r in record["runs"] if (r["scenario"], r["reward"], r["learner"], r["dynamics"]) == k
+                and r["status"] == "ok"]
+        failed = sum(1 for r in record["runs"] if (r["scenario"], r["reward"], r["learner"], r["dynamics"]) == k
+                     and r["status"] != "ok")
         n = len(rows) + failed
         at90 = [r for r in rows if r["steps_to_90"] is not None]
         med = statistics.median(r["steps_to_90"] for r in at90) if at90 else None
@@ -152,7 +162,7 @@ def _segments_table(record: dict) -> str:
         prior = f"{statistics.mean(h['prior_success'] for h in held):.2f}" if held else "-"
         collapses = sum(1 for r in rows if r["final"] < r["best"] - 0.05)
         prog = statistics.median(r["progress"] / max(r["length"], 1e-9) for r in rows) if rows else 0.0
-        lines.append(f"| {k[0]} | {k[1]} | {k[2]} | {len(at90)} of {n}" + (f" ({failed} failed)" if failed else "")
+        lines.append(f"| {k[0]} | {k[1]} | {k[2]} | {k[3]} | {len(at90)} of {n}" + (f" ({failed} failed)" if failed else "")
                      + f" | {med if med is not None else '-'} | {kept} | {prior} | {collapses} | {100 * prog:.0f} % |")
     return "\n".join(lines)
 
@@ -220,7 +230,8 @@ PRIOR = re.compile(r"^prior\s+(\d+)/(\d+) successes, (\d+) collisions", re.M)
 def _demo_specs(args) -> list[tuple[str, str, Path]]:
     from mvltl.worlds import cluttered_world
 
-    specs = [("car_phi1", "car", EXAMPLES / "car_phi1.yaml"), ("drone_phi2", "drone", EXAMPLES / "drone_phi2.yaml")]
+    specs = [("demo_car", "car", EXAMPLES / "demo_car.yaml"), ("car_phi1", "car", EXAMPLES / "car_phi1.yaml"),
+             ("drone_phi2", "drone", EXAMPLES / "drone_phi2.yaml")]
     folder = Path(args.out) / "demos" / "worlds"
     folder.mkdir(parents=True, exist_ok=True)
     for robot, dim in (("car", 2), ("drone", 3)):

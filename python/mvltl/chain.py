@@ -244,7 +244,9 @@ class ChainedPolicy:
                     handovers[-1][2] = outcome
                 if outcome == "reached" and job.index >= 0 and job.final_piece:
                     # (and the hops after it, whose transitions its goal test also took)
-                    goals += [s.goal for s in [self.plan.segments[job.index]] + hops_after(self.plan, job.index)]
+                    # (a transition that needs no region, e.g. one taken on any label, names no goal)
+                    goals += [s.goal for s in [self.plan.segments[job.index]] + hops_after(self.plan, job.index)
+                              if s.goal]
                 segments.append(dict(index=job.index, piece=job.piece, first_step=first, last_step=steps,
                                      outcome=outcome))
                 if key in suffix:

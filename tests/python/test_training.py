@@ -714,6 +714,28 @@ def test_cli_run_and_eval(trained, tmp_path):
     assert json.loads((tmp_path / "e.json").read_text())["episodes"] == 1
 
 
+def test_the_chain_of_priors_and_other_dynamics_from_the_cli(trained, tmp_path):
+    """``mvltl eval --prior``: the same pieces, monitor and episodes with the prior alone;
+    ``--dynamics`` runs a folder under other physics (a bad value is an error naming it)."""
+    from mvltl.cli import main
+
+    out, _ = trained
+    prior = ChainedPolicy.load(out, prior=True)
+    assert prior.prior and prior.order() == ChainedPolicy.load(out).order()
+    ep, _ = prior.run(seed=3)
+    assert ep.steps > 0 and ep.plan_minimum == ChainedPolicy.load(out).plan_minimum()
+    assert main(["eval", str(out), "--prior", "--episodes", "2", "--quiet", "--out", str(tmp_path / "p.json")]) == 0
+    record = json.loads((tmp_path / "p.json").read_text())
+    assert record["policies"] == "prior" and record["episodes"] == 2
+    assert main(["eval", str(out), "--episodes", "1", "--quiet", "--dynamics", "{steering_bias: 0.5}",
+                 "--out", str(tmp_path / "d.json")]) == 0
+    assert json.loads((tmp_path / "d.json").read_text())["policies"] == "learned"
+    biased = ChainedPolicy.load(out, dynamics={"steering_bias": 0.5})
+    assert all(j.config["dynamics"] == {"steering_bias": 0.5} for j in biased.jobs)
+    with pytest.raises(ValueError, match="dynamics.*mass"):
+        ChainedPolicy.load(out, dynamics={"mass": 2.0})       # a quadrotor's field on a car
+
+
 def test_path_progress_follows_the_path_in_order():
     """Progress along a path: it grows as the robot moves along it, not when it stands beside
     the path's end of a loop that returns to the start, nor when it is off the path."""
