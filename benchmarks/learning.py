@@ -137,13 +137,17 @@ def segments(args) -> dict:
     return dict(section="segments", budget=args.budget, seeds=args.seeds, runs=runs)
 
 
+def _table_head(caption: str, columns: list[str]) -> list[str]:
+    """A caption, a blank line, and a markdown table's header rows."""
+    return [caption, "", "| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+
+
 def _segments_table(record: dict) -> str:
-    lines = [f"Whole segments (split_length 0), {record['budget']} steps per segment at most, "
-             f"{record['seeds']} seeds; held-out: the kept policy and the prior alone from the same starts",
-             "",
-             "| scenario | reward | learner | dynamics | at 90 % in own evaluations | median steps to 90 % | held-out: kept policy "
-             "| held-out: prior alone | collapses (final < best − 5 pts) | progress along the path (median of medians) |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = _table_head(f"Whole segments (split_length 0), {record['budget']} steps per segment at most, "
+                        f"{record['seeds']} seeds; held-out: the kept policy and the prior alone from the same starts",
+                        ["scenario", "reward", "learner", "dynamics", "at 90 % in own evaluations",
+                         "median steps to 90 %", "held-out: kept policy", "held-out: prior alone",
+                         "collapses (final < best − 5 pts)", "progress along the path (median of medians)"])
     keys = []
     for r in record["runs"]:
         k = (r["scenario"], r["reward"], r["learner"], r["dynamics"])
@@ -206,12 +210,10 @@ def _chain_row(ev: dict) -> dict:
 
 
 def _value_table(record: dict) -> str:
-    lines = [f"Perturbed dynamics (the robot's preset), product defaults, {record['budget']} steps per piece at most; "
-             f"{record['episodes']} chain episodes each",
-             "",
-             "| world | pieces | steps trained | training wall | learned chain | chain of priors | pieces the prior "
-             "alone fails (< 90 % held-out) | pieces at or above the prior (held-out) |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = _table_head(f"Perturbed dynamics (the robot's preset), product defaults, {record['budget']} steps per "
+                        f"piece at most; {record['episodes']} chain episodes each",
+                        ["world", "pieces", "steps trained", "training wall", "learned chain", "chain of priors",
+                         "pieces the prior alone fails (< 90 % held-out)", "pieces at or above the prior (held-out)"])
     for w in record["worlds"]:
         fmt = lambda c: (f"{c['successes']}/{c['episodes']} ({c['collisions']} collisions)")  # noqa: E731
         lines.append(f"| {w['world']} ({w['robot']}) | {w['pieces']} | {w['steps']:,} | {w['train_wall_s']:.0f} s "
@@ -283,11 +285,9 @@ def demos(args) -> dict:
 
 
 def _demos_table(record: dict) -> str:
-    lines = ["`mvltl demo --spec S` (nominal dynamics, product defaults), each in its own process",
-             "",
-             "| world | robot | wall (demo, with planning and evaluation) | pieces | success (50 episodes) | collisions "
-             "| chain of priors | pieces below the prior (held-out) |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = _table_head("`mvltl demo --spec S` (nominal dynamics, product defaults), each in its own process",
+                        ["world", "robot", "wall (demo, with planning and evaluation)", "pieces", "success (50 episodes)",
+                         "collisions", "chain of priors", "pieces below the prior (held-out)"])
     for r in record["rows"]:
         ok = f"{r['successes']}/{r['episodes']}" if "successes" in r else f"exit {r['exit']}"
         prior = f"{r['prior_successes']}/{r['episodes']}" if "prior_successes" in r else "-"
