@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <limits>
@@ -201,7 +202,19 @@ extern "C" void on_sigint(int) {
 // Writes `text` to `path` atomically (issue 16): a temporary file in the same folder, synced,
 // then renamed over the target, so a kill or a full disk leaves the previous file intact.
 // Returns an error message, empty on success.
-std::string write_atomically(const std::string& path, const std::string& text) {
+std::string write_atomically(const std::string& requested, const std::string& text) {
+  // A symbolic link: replace the file it names (the link stays a link). A device, FIFO or
+  // folder is refused: a rename over /dev/null would replace the device itself.
+  std::string path = requested;
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode)) {
+    if (char* real = ::realpath(path.c_str(), nullptr)) {
+      path = real;
+      std::free(real);
+    }
+  }
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    return path + " is not a regular file (a device, FIFO or folder); choose another output path";
   const auto slash = path.rfind('/');
   const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
   const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);

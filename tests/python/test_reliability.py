@@ -337,6 +337,32 @@ def test_mvplan_out_is_replaced_atomically(spec_file, tmp_path):
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".plan.json")] == []   # no temporary left
 
 
+def test_out_to_a_device_a_fifo_or_a_symlink_in_both_clis(spec_file, tmp_path):
+    """--out naming a device or FIFO is refused (a rename over /dev/null would replace the
+    device itself); a symlink's target is written and the link stays; both CLIs; files get the
+    mode a plain open gives."""
+    import os
+
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    for bad in (fifo, "/dev/null"):
+        r = mvplan("plan", spec_file, "--out", bad, "--quiet")
+        assert r.returncode == 2 and "not a regular file" in r.stderr, r.stderr
+        r = subprocess.run([sys.executable, "-m", "mvltl", "plan", str(spec_file), "--out", str(bad)],
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 2 and "not a regular file" in r.stderr, r.stderr
+    assert Path("/dev/null").is_char_device()
+    target = tmp_path / "real.json"
+    target.write_text("{}")
+    link = tmp_path / "link.json"
+    link.symlink_to(target)
+    assert mvplan("plan", spec_file, "--out", link, "--quiet").returncode == 0
+    assert link.is_symlink() and len(target.read_text()) > 100
+    mask = os.umask(0o022)
+    os.umask(mask)
+    assert target.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
 # ----------------------------------------------------------------------------- 7: Ctrl-C keeps the plan
 
 def _wait_for_core(proc: subprocess.Popen, timeout: float = 60) -> None:

@@ -986,6 +986,38 @@ def test_atomic_write_leaves_the_old_file_on_error(tmp_path):
     assert f.read_text() == "old" and list(tmp_path.iterdir()) == [f]
 
 
+@pytest.mark.parametrize("umask", [0o022, 0o077])
+def test_atomic_writes_keep_the_mode_a_plain_open_gives(tmp_path, umask):
+    """Files written atomically get 0666 less the umask (the temporary file's 0600 used to
+    survive the rename: a results folder copied to a shared disk was unreadable to others)."""
+    old = os.umask(umask)
+    try:
+        f = atomic.atomic_write_text(tmp_path / "plan.json", "{}")
+        plain = tmp_path / "plain.json"
+        plain.write_text("{}")
+        assert f.stat().st_mode & 0o777 == plain.stat().st_mode & 0o777 == 0o666 & ~umask
+        os.chmod(f, 0o600)                 # overwriting keeps the umask's mode too
+        atomic.atomic_write_text(f, "{}")
+        assert f.stat().st_mode & 0o777 == 0o666 & ~umask
+    finally:
+        os.umask(old)
+
+
+def test_atomic_writes_refuse_devices_and_follow_symlinks(tmp_path):
+    target = tmp_path / "real.json"
+    target.write_text("old")
+    link = tmp_path / "link.json"
+    link.symlink_to(target)
+    atomic.atomic_write_text(link, "new")
+    assert link.is_symlink() and target.read_text() == "new"      # the link stays, its file is replaced
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    for bad in (fifo, tmp_path, Path("/dev/null")):
+        with pytest.raises(ValueError, match="not a regular file"):
+            atomic.atomic_write_text(bad, "x")
+    assert Path("/dev/null").is_char_device()
+
+
 def test_killed_run_resumes_from_its_checkpoint(tiny, tmp_path):
     """Kill the CLI and its worker (one batched group of two pieces) between two checkpoints:
     each resumed piece continues from its last checkpoint (losing at most checkpoint_every
@@ -1037,6 +1069,46 @@ def test_killed_run_resumes_from_its_checkpoint(tiny, tmp_path):
         assert [int(r["steps"]) for r in rows] == list(range(250, 4001, 250))     # no lost or repeated rows
         episodes = [int(r["episodes"]) for r in rows]
         assert episodes == sorted(episodes) and episodes[-1] > 0
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_workers_die_with_the_train_command(tiny, tmp_path, sig):
+    """``kill -9`` (or SIGTERM) of ``mvltl train`` alone, not its process group: its workers end
+    with it (before, they went on writing the folder while a --resume ran alongside them)."""
+    spec_file, _, plan = tiny
+    plan_file = tmp_path / "plan.json"
+    plan.save(plan_file)
+    cfg = tmp_path / "cfg.json"
+    cfg.write_text(json.dumps(dict(TINY_CONFIG, steps=200_000, eval_every=1000, checkpoint_every=1000)))
+    out = tmp_path / "train"
+    cmd = [sys.executable, "-m", "mvltl", "train", str(plan_file), str(spec_file), "--robot", "car",
+           "--config", str(cfg), "--out", str(out), "--quiet", "--workers", "2"]
+    proc = subprocess.Popen(cmd, env=dict(os.environ, OMP_NUM_THREADS="1"), start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+    def children() -> list[int]:
+        found = []
+        for status in Path("/proc").glob("[0-9]*/status"):
+            try:
+                fields = dict(line.split(":\t", 1) for line in status.read_text().splitlines() if ":\t" in line)
+            except OSError:
+                continue
+            if fields.get("PPid", "").strip() == str(proc.pid):
+                found.append(int(status.parent.name))
+        return found
+
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(out.glob("segment_*/progress.json")):
+        time.sleep(0.1)
+    workers = [w for w in children() if "mvltl" in Path(f"/proc/{w}/cmdline").read_bytes().decode(errors="replace")
+               or True]
+    assert workers, "no worker started"
+    os.kill(proc.pid, sig)                 # the command alone
+    proc.wait(timeout=30)
+    time.sleep(2.0)
+    alive = [w for w in workers if Path(f"/proc/{w}").exists()
+             and "zombie" not in (Path(f"/proc/{w}/status").read_text() if Path(f"/proc/{w}").exists() else "zombie")]
+    assert alive == [], f"workers {alive} outlived the train command"
 
 
 def test_a_free_worker_takes_over_pieces_of_a_busy_group(tiny, tmp_path):

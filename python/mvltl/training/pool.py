@@ -74,8 +74,33 @@ def _pin_threads() -> None:
     os.environ.setdefault("MKL_NUM_THREADS", "1")
 
 
-def _train_unit(jobs: list[SegmentJob], resume: bool, trainer: str, slots: int | None) -> list[dict]:
-    """One unit of work (see the module doc); returns its jobs' results."""
+PR_SET_PDEATHSIG = 1     # linux/prctl.h
+
+
+def _die_with_parent(parent: int) -> None:
+    """Ask the kernel to kill this worker when the process that started it ends, however it ends
+    (``kill -9`` of ``mvltl train`` included): an orphaned worker would go on writing the folder
+    while a ``--resume`` started at once trains the same pieces. Linux only; elsewhere a no-op."""
+    import ctypes
+    import signal
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:         # the parent died before the request: go now
+        os._exit(1)
+
+
+def _train_unit(jobs: list[SegmentJob], resume: bool, trainer: str, slots: int | None,
+                parent: int | None = None) -> list[dict]:
+    """One unit of work (see the module doc); returns its jobs' results. ``parent``: the pid of
+    the local pool's process, which this worker does not outlive."""
+    if parent is not None:
+        _die_with_parent(parent)
     _pin_threads()
     if trainer == "sb3":
         from .worker import train_segment
@@ -211,7 +236,7 @@ def _local(jobs: Sequence[SegmentJob], units: list[list[int]], workers: int, res
             while pending and len(running) < workers:
                 u = pending.pop(0)
                 unit = [jobs[i] for i in plan[u][0]]
-                proc = ctx.Process(target=_train_unit, args=(unit, plan[u][1], trainer, slots),
+                proc = ctx.Process(target=_train_unit, args=(unit, plan[u][1], trainer, slots, os.getpid()),
                                    name="+".join(j.name for j in unit))
                 proc.start()
                 running[u] = proc
