@@ -105,7 +105,7 @@ def _pieces(out: Path, episodes: int = 5) -> list[dict]:
 #: (learner, dynamics, reward) of the whole-segment runs: D-RRT* (tube) and D-NED (ned) at the same
 #: budget, with the product learner under both dynamics and with the paper's plain SAC
 RUNS = [("product", "nominal", "tube"), ("product", "nominal", "ned"), ("product", "perturbed", "tube"),
-        ("product", "perturbed", "ned"), ("paper", "nominal", "tube"), ("paper", "nominal", "ned")]
+        ("paper", "nominal", "tube")]
 
 
 def segments(args) -> dict:

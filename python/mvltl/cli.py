@@ -9,6 +9,7 @@ from pathlib import Path
 
 from . import LtlSyntaxError, SpecError, TranslationLimitError, translate
 from .locking import FolderLockedError
+from .options import option
 
 # The paper's task formulas (Sec. V) and the anchor formulas of the benchmarks.
 DEMO_FORMULAS = {
@@ -206,10 +207,10 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--format", choices=["hoa", "dot", "json", "never"], default="hoa")
     tr.add_argument("--state-based", action="store_true", help="accepting states instead of accepting edges")
     tr.add_argument("--png", metavar="FILE", help="also draw the automaton to FILE")
-    tr.add_argument("--max-states", type=int, metavar="N",
+    tr.add_argument("--max-states", type=option("states"), metavar="N",
                     help="stop when an automaton of the translation exceeds N states (default 20000; 0: none)")
-    tr.add_argument("--max-edges", type=int, metavar="N", help="the same for edges (default 200000; 0: none)")
-    tr.add_argument("--time-limit", type=float, metavar="S", help="stop after S seconds (default: none)")
+    tr.add_argument("--max-edges", type=option("states"), metavar="N", help="the same for edges (default 200000; 0: none)")
+    tr.add_argument("--time-limit", type=option("time_limit"), metavar="S", help="stop after S seconds (default: none)")
     tr.set_defaults(func=_cmd_translate)
 
     pl = sub.add_parser("plan", help="minimum-violation TL-RRT* plan for a spec file (as `mvplan plan`)",
@@ -223,14 +224,14 @@ def build_parser() -> argparse.ArgumentParser:
     task.add_argument("--task", metavar="LTL", help="plan for this formula instead of the spec's task")
     task.add_argument("--nba", metavar="FILE.hoa", help="plan with this Buchi automaton (HOA) instead")
     pl.add_argument("--out", metavar="PLAN.json", help="write the plan JSON here ('-': stdout)")
-    pl.add_argument("--seed", type=int, help="random seed (same seed, same plan)")
-    pl.add_argument("--iterations", type=int, metavar="N", help="iteration budget")
-    pl.add_argument("--time-limit", type=float, metavar="S", help="stop after S seconds")
+    pl.add_argument("--seed", type=option("seed"), help="random seed (same seed, same plan)")
+    pl.add_argument("--iterations", type=option("iterations"), metavar="N", help="iteration budget")
+    pl.add_argument("--time-limit", type=option("time_limit"), metavar="S", help="stop after S seconds")
     pl.add_argument("--no-relax", action="store_true", help="feasible plans only (standard TL-RRT*)")
-    pl.add_argument("--beta", type=float, metavar="B",
+    pl.add_argument("--beta", type=option("beta"), metavar="B",
                     help="weighted objective length + B * violation (inf: lexicographic, the default)")
-    pl.add_argument("--step", type=float, metavar="S", help="steering step eta")
-    pl.add_argument("--clearance", type=float, metavar="M",
+    pl.add_argument("--step", type=option("step"), metavar="S", help="steering step eta")
+    pl.add_argument("--clearance", type=option("clearance"), metavar="M",
                     help="plan for a robot M larger than the spec's (a margin for learned controllers)")
     pl.add_argument("--no-certify", action="store_true",
                     help="skip the violation certificate (lower bound and witness)")

@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from . import experiments
+from .options import option
 
 
 def _budget(args: argparse.Namespace):
@@ -255,9 +256,9 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--budget", choices=list(experiments.BUDGETS), default="small",
                    help="tiny: seconds (tests); small: about 30 min on 2 cores per experiment (default); paper: full scale")
     p.add_argument("--out", default="out/experiments", help="runs, records and CSVs (default out/experiments)")
-    p.add_argument("--workers", type=int, default=2, help="training / evaluation processes at once (default 2)")
-    p.add_argument("--seeds", type=int, help="seeds per method (overrides the budget)")
-    p.add_argument("--steps", type=int, help="environment steps per policy (overrides the budget)")
+    p.add_argument("--workers", type=option("workers"), default=2, help="training / evaluation processes at once (default 2)")
+    p.add_argument("--seeds", type=option("seeds"), help="seeds per method (overrides the budget)")
+    p.add_argument("--steps", type=option("steps"), help="environment steps per policy (overrides the budget)")
     p.add_argument("--results-md", default="docs/results.md", help="report file (default docs/results.md)")
     p.add_argument("--figures", default="docs/figures", help="folder of the PNG figures (default docs/figures)")
     p.add_argument("--no-report", action="store_true", help="do not touch the report")
@@ -265,15 +266,15 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dry-run", action="store_true",
                    help="train nothing: print the runs (section, scenario, method, seed, policies, steps), the total "
                         "environment steps (done / to train) and the estimated training wall time")
-    p.add_argument("--rate", type=float, help="training rate for the --dry-run estimate, steps/s (default: the rate "
+    p.add_argument("--rate", type=option("rate"), help="training rate for the --dry-run estimate, steps/s (default: the rate "
                                               "the last command measured under --out, else the built-in one)")
     g = p.add_argument_group("protocol (the same for every method; docs/experiments.md)")
     g.add_argument("--protocol", choices=list(experiments.PROTOCOLS), default="paper",
                    help="paper: the paper's segments, no lookahead, nominal n-bar (default); pieces: segments cut "
                         "into 2.5 m pieces and lookahead 2, for every method")
-    g.add_argument("--split-length", type=float, help="cut segments into pieces of about this length, m (0: no split; "
+    g.add_argument("--split-length", type=option("length"), help="cut segments into pieces of about this length, m (0: no split; "
                                                       "overrides --protocol)")
-    g.add_argument("--lookahead", type=int, help="reward targets in every method's observation (overrides --protocol)")
+    g.add_argument("--lookahead", type=option("lookahead"), help="reward targets in every method's observation (overrides --protocol)")
     g.add_argument("--n-bar", choices=["nominal", "step-limit"],
                    help="Theorem 1's n-bar for r++: the segment's nominal steps (the paper's) or the env's step "
                         "limit (ablation; overrides --protocol)")
@@ -300,13 +301,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     inf.add_argument("--budget", choices=list(experiments.BUDGETS), default="paper",
                      help="; ".join(f"{b.name}: {b.infeasibility_trials} trials" for b in experiments.BUDGETS.values())
                      + " (default paper)")
-    inf.add_argument("--trials", type=int, help="number of trials (overrides --budget)")
-    inf.add_argument("--goals", type=int, default=12, help="goal regions per trial (default 12)")
-    inf.add_argument("--seed", type=int, default=0, help="seed of the random workspaces (default 0)")
-    inf.add_argument("--iterations", type=int, default=2000, help="planner iteration budget per tree (default 2000)")
-    inf.add_argument("--time-limit", type=float, default=0.75,
+    inf.add_argument("--trials", type=option("trials"), help="number of trials (overrides --budget)")
+    inf.add_argument("--goals", type=option("goals"), default=12, help="goal regions per trial (default 12)")
+    inf.add_argument("--seed", type=option("seed"), default=0, help="seed of the random workspaces (default 0)")
+    inf.add_argument("--iterations", type=option("iterations"), default=2000, help="planner iteration budget per tree (default 2000)")
+    inf.add_argument("--time-limit", type=option("time_limit_or_none"), default=0.75,
                      help="planner time limit per plan in s (default 0.75; 0: none)")
-    inf.add_argument("--seal-probability", type=float, default=0.05,
+    inf.add_argument("--seal-probability", type=option("probability"), default=0.05,
                      help="probability that a goal is sealed inside a ring of walls (default 0.05)")
     inf.add_argument("--out", default="out/infeasibility", help="records and trial specs (default out/infeasibility)")
     inf.add_argument("--results-md", default="docs/results.md", help="report file (default docs/results.md)")

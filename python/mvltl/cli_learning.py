@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+from .options import option
 from .training.plans import train_plan
 
 __all__ = ["add_parsers", "train_plan"]
@@ -77,7 +78,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec)
     cfg = _config(args)
     try:
-        segments = [int(s) for s in args.segments.split(",")] if args.segments else None
+        segments = None if args.segments is None else [int(s) for s in args.segments.split(",")]
     except ValueError:
         raise ValueError(f"--segments: expected segment indices such as 0,2, got {args.segments!r}") from None
     manifest = train_plan(plan, spec, args.robot, args.reward, cfg, args.out, workers=args.workers,
@@ -286,7 +287,7 @@ def _add_dynamics_option(p: argparse.ArgumentParser, what: str) -> None:
 def _add_training_options(p: argparse.ArgumentParser, budget_default: int | None) -> None:
     from .training.config import PROTOCOLS
 
-    p.add_argument("--budget", type=int, metavar="STEPS", default=budget_default,
+    p.add_argument("--budget", type=option("steps"), metavar="STEPS", default=budget_default,
                    help="environment steps per segment (default: the config's steps)")
     p.add_argument("--config", metavar="FILE", help="training config (YAML/JSON; keys of TrainConfig, docs/training.md)")
     p.add_argument("--protocol", choices=list(PROTOCOLS), default="product",
@@ -294,9 +295,9 @@ def _add_training_options(p: argparse.ArgumentParser, budget_default: int | None
                         "prior (default); paper: the paper's method, plain SAC on whole segments "
                         "(docs/training.md, \"Protocols\")")
     _add_dynamics_option(p, "the robot's physics while training (and in the trained folder's runs)")
-    p.add_argument("--workers", type=int, default=2, help="segments trained at once (default 2)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--laps", type=int, default=1, help="suffix laps of the chained policy (default 1)")
+    p.add_argument("--workers", type=option("workers"), default=2, help="segments trained at once (default 2)")
+    p.add_argument("--seed", type=option("seed"), default=0, help="random seed (default 0)")
+    p.add_argument("--laps", type=option("laps"), default=1, help="suffix laps of the chained policy (default 1)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     _add_trainer_options(p)
 
@@ -307,7 +308,7 @@ def _add_trainer_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--trainer", choices=list(TRAINERS), default="batched",
                    help="batched: each worker trains its group of pieces at once in one batched SAC (default); "
                         "sb3: one stable-baselines3 SAC per piece (the reference)")
-    p.add_argument("--slots", type=int, metavar="K",
+    p.add_argument("--slots", type=option("slots"), metavar="K",
                    help=f"pieces one batched worker trains at once (default: its whole group, at most {MAX_SLOTS})")
 
 
@@ -336,8 +337,8 @@ def add_parsers(sub) -> None:
 
     rn = sub.add_parser("run", help="execute the chained policy once and monitor it")
     rn.add_argument("train_dir", metavar="TRAIN_DIR", help="folder written by mvltl train")
-    rn.add_argument("--seed", type=int, default=0)
-    rn.add_argument("--laps", type=int, help="suffix laps (default: as trained)")
+    rn.add_argument("--seed", type=option("seed"), default=0)
+    rn.add_argument("--laps", type=option("laps"), help="suffix laps (default: as trained)")
     rn.add_argument("--out", metavar="DIR", help="output folder (default TRAIN_DIR/run)")
     rn.add_argument("--gif", metavar="FILE.gif", help="also render an animation (slower)")
     rn.add_argument("--prior", action="store_true",
@@ -347,9 +348,9 @@ def add_parsers(sub) -> None:
 
     ev = sub.add_parser("eval", help="run the chained policy N times: success rate, violation, collisions")
     ev.add_argument("train_dir", metavar="TRAIN_DIR")
-    ev.add_argument("--episodes", type=int, default=50)
-    ev.add_argument("--seed", type=int, default=1000, help="first episode seed (default 1000)")
-    ev.add_argument("--laps", type=int, help="suffix laps (default: as trained)")
+    ev.add_argument("--episodes", type=option("episodes"), default=50)
+    ev.add_argument("--seed", type=option("seed"), default=1000, help="first episode seed (default 1000)")
+    ev.add_argument("--laps", type=option("laps"), help="suffix laps (default: as trained)")
     ev.add_argument("--out", metavar="FILE", help="results JSON (default TRAIN_DIR/eval.json, with --pieces "
                                                   "TRAIN_DIR/eval_pieces.json)")
     ev.add_argument("--pieces", action="store_true",
@@ -370,13 +371,13 @@ def add_parsers(sub) -> None:
                                     "folder to reach pieces further along the chain (docs/training.md).")
     ft.add_argument("train_dir", metavar="TRAIN_DIR", help="folder written by mvltl train (or finetune)")
     ft.add_argument("--out", required=True, help="the new training folder")
-    ft.add_argument("--episodes", type=int, default=30, help="chain runs that record hand-overs (default 30)")
-    ft.add_argument("--budget", type=int, default=20_000, metavar="STEPS",
+    ft.add_argument("--episodes", type=option("episodes"), default=30, help="chain runs that record hand-overs (default 30)")
+    ft.add_argument("--budget", type=option("steps"), default=20_000, metavar="STEPS",
                     help="further environment steps per fine-tuned piece (default 20000)")
-    ft.add_argument("--workers", type=int, default=2)
+    ft.add_argument("--workers", type=option("workers"), default=2)
     ft.add_argument("--backend", choices=list(BACKENDS), default="process")
     ft.add_argument("--address", help="Ray cluster address (ray backend)")
-    ft.add_argument("--seed", type=int, default=10_000, help="first recording episode seed (default 10000)")
+    ft.add_argument("--seed", type=option("seed"), default=10_000, help="first recording episode seed (default 10000)")
     ft.add_argument("--quiet", action="store_true")
     _add_trainer_options(ft)
     ft.set_defaults(func=_cmd_finetune)
@@ -387,15 +388,15 @@ def add_parsers(sub) -> None:
     dm.add_argument("--spec", metavar="SPEC", help=f"workspace + task (default {DEMO_SPEC.name})")
     dm.add_argument("--robot", choices=["car", "drone"], help="default: car for 2D specs, drone for 3D")
     dm.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
-    dm.add_argument("--episodes", type=int, default=50, help="evaluation episodes (default 50)")
-    dm.add_argument("--clearance", type=float, default=None,
+    dm.add_argument("--episodes", type=option("episodes"), default=50, help="evaluation episodes (default 50)")
+    dm.add_argument("--clearance", type=option("clearance"), default=None,
                     help=f"planning margin around the robot, m (default {DEMO_CLEARANCE:g})")
     dm.add_argument("--gif", action="store_true", help="also render the run as a GIF")
-    dm.add_argument("--finetune-rounds", type=int, default=2, metavar="N",
+    dm.add_argument("--finetune-rounds", type=option("rounds"), default=2, metavar="N",
                     help="rounds of hand-over fine-tuning after training (mvltl finetune; default 2, 0: none)")
-    dm.add_argument("--finetune-episodes", type=int, default=20, metavar="N",
+    dm.add_argument("--finetune-episodes", type=option("episodes"), default=20, metavar="N",
                     help="chain runs recorded per round (default 20)")
-    dm.add_argument("--finetune-budget", type=int, default=20_000, metavar="STEPS",
+    dm.add_argument("--finetune-budget", type=option("steps"), default=20_000, metavar="STEPS",
                     help="further steps per fine-tuned piece (default 20000)")
     _add_training_options(dm, DEMO_BUDGET)
     dm.set_defaults(func=_cmd_demo)

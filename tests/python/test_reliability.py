@@ -554,3 +554,51 @@ def test_dev_zero_as_input_ends_quickly_with_the_size_limit(spec_file):
     r = run_cli("plot", "/dev/zero", "--spec", spec_file, timeout=30)
     assert r.returncode == 2 and "/dev/zero: larger than the limit" in r.stderr
     assert time.monotonic() - t0 < 30
+
+
+# ----------------------------------------------------------------------------- numeric options: one table
+
+@pytest.mark.parametrize("argv, option", [
+    (["train", "p.json", "s.yaml", "--robot", "car", "--laps", "-3"], "--laps"),
+    (["train", "p.json", "s.yaml", "--robot", "car", "--seed", "-1"], "--seed"),
+    (["train", "p.json", "s.yaml", "--robot", "car", "--seed", "1e20"], "--seed"),
+    (["eval", "dir", "--episodes", "-3"], "--episodes"),
+    (["eval", "dir", "--episodes", "1000000000"], "--episodes"),
+    (["run", "dir", "--seed", "-1"], "--seed"),
+    (["finetune", "dir", "--out", "x", "--seed", "-1"], "--seed"),
+    (["demo", "--episodes", "-2"], "--episodes"),
+    (["demo", "--finetune-rounds", "-1"], "--finetune-rounds"),
+    (["experiment", "learning-curves", "--steps", "-100"], "--steps"),
+    (["experiment", "learning-curves", "--seeds", "-2"], "--seeds"),
+    (["experiment", "learning-curves", "--workers", "0"], "--workers"),
+    (["experiment", "learning-curves", "--rate", "inf"], "--rate"),
+    (["experiment", "infeasibility", "--seal-probability", "2"], "--seal-probability"),
+    (["experiment", "infeasibility", "--time-limit", "-1"], "--time-limit"),
+    (["experiment", "infeasibility", "--trials", "-1"], "--trials"),
+    (["experiment", "infeasibility", "--goals", "0"], "--goals"),
+    (["translate", "a", "--max-states", "-1"], "--max-states"),
+    (["translate", "a", "--time-limit", "nan"], "--time-limit"),
+    (["plan", "s.yaml", "--iterations", "1e10"], "--iterations"),
+    (["plan", "s.yaml", "--clearance", "-0.1"], "--clearance"),
+])
+def test_numeric_options_out_of_range_end_at_once_naming_the_option(argv, option, capsys):
+    """The probe's meaningless values (issue 27): exit 2 when parsed, naming the option and its
+    range, before any file is read or any run starts (mvltl.options.LIMITS)."""
+    from mvltl.cli import main
+
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert f"argument {option}" in err and "expected" in err, err
+
+
+def test_empty_segment_list_is_an_error(spec_file, tmp_path, capsys):
+    """``--segments ''`` trained every segment; it is an error naming the option."""
+    from mvltl.cli import main
+
+    plan = tmp_path / "p.json"
+    assert main(["plan", str(spec_file), "--out", str(plan), "--quiet"]) == 0
+    assert main(["train", str(plan), str(spec_file), "--robot", "car", "--segments", "", "--out",
+                 str(tmp_path / "t"), "--quiet"]) == 2
+    assert "--segments" in capsys.readouterr().err and not (tmp_path / "t" / "train.json").exists()
