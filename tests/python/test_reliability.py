@@ -602,3 +602,28 @@ def test_empty_segment_list_is_an_error(spec_file, tmp_path, capsys):
     assert main(["train", str(plan), str(spec_file), "--robot", "car", "--segments", "", "--out",
                  str(tmp_path / "t"), "--quiet"]) == 2
     assert "--segments" in capsys.readouterr().err and not (tmp_path / "t" / "train.json").exists()
+
+
+def test_a_fifo_or_a_nul_in_a_path_is_an_error_not_a_hang(spec_file, tmp_path):
+    """A FIFO as the spec, --nba, plan or --config blocked every command that read it, waiting
+    for a writer; a path with an embedded NUL loaded the file named by its prefix."""
+    import os
+
+    import mvltl
+    from mvltl.training.config import load_config
+
+    fifo = tmp_path / "input"
+    os.mkfifo(fifo)
+    plan = tmp_path / "p.json"
+    assert mvplan("plan", spec_file, "--out", plan, "--quiet").returncode == 0
+    commands = [["mvplan", "plan", fifo], ["mvplan", "plan", spec_file, "--nba", fifo],
+                ["mvltl", "plan", fifo], ["mvltl", "plan", spec_file, "--nba", fifo],
+                ["mvltl", "train", fifo, spec_file, "--robot", "car", "--out", tmp_path / "t1"],
+                ["mvltl", "train", plan, spec_file, "--robot", "car", "--config", fifo, "--out", tmp_path / "t2"]]
+    for cmd in commands:
+        r = mvplan(*cmd[1:]) if cmd[0] == "mvplan" else run_cli(*cmd[1:])
+        assert r.returncode == 2 and "FIFO" in r.stderr, (cmd, r.returncode, r.stderr[-500:])
+    with pytest.raises(mvltl.SpecError, match="NUL"):
+        mvltl.load_spec(str(spec_file) + "\0junk")
+    with pytest.raises(mvltl.SpecError, match="FIFO"):
+        load_config(fifo)

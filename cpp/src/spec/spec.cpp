@@ -667,9 +667,14 @@ Spec parse_spec(const std::string& text, const std::string& source_name) { retur
 Spec load_spec(const std::string& path) { return parse_spec(read_input_file(path), path); }
 
 std::string read_input_file(const std::string& path) {
+  // A NUL inside the path would name the file of its prefix to the system ("x.yaml\0junk").
+  if (const auto nul = path.find('\0'); nul != std::string::npos)
+    throw SpecError(path.substr(0, nul) + "\\0" + path.substr(nul + 1), "", "the path contains a NUL character");
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw SpecError(path, "", std::string("cannot read the file (") + std::strerror(errno) + ")");
   if (S_ISDIR(st.st_mode)) throw SpecError(path, "", "is a directory, not a file");
+  // Opening a FIFO blocks until a writer comes, which may be never.
+  if (S_ISFIFO(st.st_mode) || S_ISSOCK(st.st_mode)) throw SpecError(path, "", "is a FIFO or a socket, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SpecError(path, "", std::string("cannot read the file (") + std::strerror(errno) + ")");
   // Read at most one byte more than the limit: a device such as /dev/zero never ends.

@@ -337,7 +337,9 @@ def load_config(path: str | os.PathLike[str] | None = None, protocol: str = "pro
         raise ValueError(f"unknown protocol {protocol!r} (expected one of {', '.join(PROTOCOLS)})")
     data: dict[str, Any] = dict(PROTOCOLS[protocol])
     if path is not None:
-        text = Path(path).read_text()
+        from mvltl import _core
+
+        text = _core.read_input_file(os.fspath(path))      # size, UTF-8, FIFO and NUL checks, naming the file
         try:
             if str(path).endswith(".json"):
                 data = json.loads(text)
