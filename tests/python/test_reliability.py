@@ -582,7 +582,7 @@ def test_dev_zero_as_input_ends_quickly_with_the_size_limit(spec_file):
     (["plan", "s.yaml", "--clearance", "-0.1"], "--clearance"),
 ])
 def test_numeric_options_out_of_range_end_at_once_naming_the_option(argv, option, capsys):
-    """The probe's meaningless values (issue 27): exit 2 when parsed, naming the option and its
+    """Meaningless values a hostile-input probe tried: exit 2 when parsed, naming the option and its
     range, before any file is read or any run starts (mvltl.options.LIMITS)."""
     from mvltl.cli import main
 

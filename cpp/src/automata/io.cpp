@@ -1,5 +1,6 @@
 #include "mvltl/automata/io.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -227,7 +228,10 @@ Buchi from_hoa(const std::string& text) {
       for (int i = 0; i < num_aps; ++i) {
         std::string ap = lex.next();
         if (ap.size() < 2 || ap.front() != '"') lex.fail("expected a quoted AP name");
-        aps.push_back(unquote(ap));
+        std::string name = unquote(ap);
+        // Two indices for one name would make "l1 & !l1" a guard that reads as true.
+        if (std::find(aps.begin(), aps.end(), name) != aps.end()) lex.fail("the AP \"" + name + "\" is listed twice");
+        aps.push_back(std::move(name));
       }
       if (num_aps > kMaxAps) lex.fail("at most 64 atomic propositions are supported");
     } else if (tok == "Acceptance:") {

@@ -154,6 +154,9 @@ TEST_CASE("HOA: malformed input names the line", "[automata][io]") {
   expect_hoa_error("HOA: v2\n", 1, "only HOA version v1");
   expect_hoa_error("HOA: v1\nStates: 2\nStart: 0\n", 4, "missing --BODY--");
   expect_hoa_error("HOA: v1\nStates: x\n", 2, "expected a number of states, found 'x'");
+  // the same AP twice: the guard "l1 & !l1" would read as true
+  expect_hoa_error("HOA: v1\nStates: 1\nStart: 0\nAP: 2 \"l1\" \"l1\"\nAcceptance: 1 Inf(0)\n--BODY--\n", 4,
+                   "the AP \"l1\" is listed twice");
   expect_hoa_error("HOA: v1\nStates: 99999999999\n", 2, "out of range");
   expect_hoa_error("HOA: v1\nStart: 0\nAcceptance: 2 Inf(0)&Inf(1)\n--BODY--\n--END--\n", 3, "unsupported acceptance");
   expect_hoa_error("HOA: v1\nStart: 0\nAcceptance: 1 Fin(0)\n--BODY--\n--END--\n", 3, "expected Büchi");
