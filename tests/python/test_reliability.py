@@ -627,3 +627,19 @@ def test_a_fifo_or_a_nul_in_a_path_is_an_error_not_a_hang(spec_file, tmp_path):
         mvltl.load_spec(str(spec_file) + "\0junk")
     with pytest.raises(mvltl.SpecError, match="FIFO"):
         load_config(fifo)
+
+
+def test_resume_refuses_another_plan(trained, tmp_path):
+    """``mvltl train OTHER_PLAN SPEC --resume --out FOLDER`` resumed FOLDER's models for another
+    plan and rewrote its plan.json; now it is refused and the folder is left as it was."""
+    out, spec, plan = trained
+    copy = tmp_path / "train"
+    shutil.copytree(out, copy)
+    before = (copy / "plan.json").read_bytes()
+    other = tmp_path / "other.json"
+    mvltl.plan(spec, seed=7, task="G !o & F b").save(other)
+    spec_path = tmp_path / "world.yaml"
+    spec_path.write_text(SPEC)
+    r = run_cli("train", other, spec_path, "--robot", "car", "--resume", "--out", copy, "--quiet")
+    assert r.returncode == 2 and "another plan" in r.stderr, r.stderr[-800:]
+    assert (copy / "plan.json").read_bytes() == before

@@ -87,7 +87,28 @@ def train_plans(requests: Sequence[PlanTraining], *, workers: int = 2, backend: 
     with contextlib.ExitStack() as locks:
         for r in requests:
             locks.enter_context(folder_lock(r.out_dir, "mvltl train"))
+        if resume:
+            for r in requests:
+                _check_resumes_its_own_plan(r)
         return _train_locked(requests, workers, backend, address, resume, progress, trainer, slots)
+
+
+def _check_resumes_its_own_plan(request: PlanTraining) -> None:
+    """A resume continues the folder's own run: refuse a plan other than the one its
+    ``plan.json`` holds (its checkpoints are policies of that plan's pieces; before, another
+    plan's training resumed them and rewrote plan.json)."""
+    from mvltl.planning import Plan
+
+    saved = Path(request.out_dir) / "plan.json"
+    if not saved.exists():
+        return
+    try:
+        earlier = Plan.load(saved).to_json(None)
+    except (OSError, ValueError):
+        return
+    if earlier != request.plan.to_json(None):
+        raise ValueError(f"{request.out_dir}: --resume continues the run of the plan in {saved}, and "
+                         f"{request.plan_name} is another plan; resume with that plan, or train into another folder")
 
 
 def _train_locked(requests, workers, backend, address, resume, progress, trainer, slots) -> list[dict]:
