@@ -75,6 +75,14 @@ class Segment:
         waypoints.setflags(write=False)
         cost_to_go = np.asarray(d["cost_to_go"], dtype=float)
         cost_to_go.setflags(write=False)
+        if waypoints.ndim != 2 or len(waypoints) == 0 or waypoints.shape[1] not in (2, 3):
+            raise ValueError(f"waypoints must be a non-empty list of 2D or 3D points, got shape {waypoints.shape}")
+        if not np.isfinite(waypoints).all():
+            raise ValueError("waypoints must be finite (NaN or infinite coordinates)")
+        if cost_to_go.shape != (len(waypoints),):
+            raise ValueError(f"cost_to_go has {cost_to_go.size} entries for {len(waypoints)} waypoints")
+        if not np.isfinite(cost_to_go).all() or (cost_to_go < 0).any():
+            raise ValueError("cost_to_go must be finite and >= 0")
         return cls(
             index=int(d["index"]),
             part=str(d["part"]),
@@ -127,6 +135,18 @@ class Plan:
                 segments.append(Segment.from_dict(seg))
             except (KeyError, TypeError, ValueError) as e:
                 raise ValueError(f"{source}: not a plan: segments[{i}]: malformed ({type(e).__name__}: {e})") from None
+            if segments[-1].index != i:   # (repeated segments trained into the same folders)
+                raise ValueError(f"{source}: not a plan: segments[{i}] has index {segments[-1].index}; the segments "
+                                 f"must be numbered 0, 1, ... in order")
+        for part in ("prefix", "suffix"):
+            for i, node in enumerate(data[part]):
+                try:
+                    x = np.asarray(node["x"], dtype=float)
+                    ok = x.ndim == 1 and x.size in (2, 3) and bool(np.isfinite(x).all())
+                except (KeyError, TypeError, ValueError):
+                    ok = False
+                if not ok:
+                    raise ValueError(f"{source}: not a plan: {part}[{i}].x must be a finite 2D or 3D point")
         return cls(data=data, segments=tuple(segments))
 
     @classmethod

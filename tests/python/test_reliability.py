@@ -643,3 +643,24 @@ def test_resume_refuses_another_plan(trained, tmp_path):
     r = run_cli("train", other, spec_path, "--robot", "car", "--resume", "--out", copy, "--quiet")
     assert r.returncode == 2 and "another plan" in r.stderr, r.stderr[-800:]
     assert (copy / "plan.json").read_bytes() == before
+
+
+@pytest.mark.parametrize("damage, message", [
+    (lambda d: d["segments"][0]["waypoints"][1].__setitem__(0, float("nan")), "waypoints must be finite"),
+    (lambda d: d["segments"][0]["waypoints"].append(d["segments"][0]["waypoints"][-1]), "cost_to_go has"),
+    (lambda d: d["segments"].extend(d["segments"] * 3), "has index"),
+    (lambda d: d["prefix"][0].__setitem__("x", [float("inf"), 0.0]), "prefix[0].x"),
+])
+def test_a_damaged_plan_is_refused_by_every_reader(spec_file, tmp_path, damage, message):
+    """NaN waypoints (plot drew them), a waypoint without its cost-to-go (an IndexError when
+    training split the segment), segments repeated (trained into the same folders): one check
+    where a plan is read, for every command."""
+    plan_file = tmp_path / "p.json"
+    assert mvplan("plan", spec_file, "--out", plan_file, "--quiet").returncode == 0
+    data = json.loads(plan_file.read_text())
+    damage(data)
+    plan_file.write_text(json.dumps(data))
+    for cmd in (["plot", plan_file, "--spec", spec_file, "--out", tmp_path / "p.png"],
+                ["train", plan_file, spec_file, "--robot", "car", "--out", tmp_path / "t"]):
+        r = run_cli(*cmd)
+        assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr, (cmd, r.stderr[-600:])
