@@ -664,3 +664,13 @@ def test_a_damaged_plan_is_refused_by_every_reader(spec_file, tmp_path, damage, 
                 ["train", plan_file, spec_file, "--robot", "car", "--out", tmp_path / "t"]):
         r = run_cli(*cmd)
         assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr, (cmd, r.stderr[-600:])
+
+
+def test_a_robot_for_another_dimension_fails_before_training(trained, tmp_path):
+    """``train --robot drone`` on a 2D spec failed in every job after training started."""
+    out, _, _ = trained
+    spec_path = tmp_path / "world.yaml"
+    spec_path.write_text(SPEC)
+    r = run_cli("train", out / "plan.json", spec_path, "--robot", "drone", "--out", tmp_path / "t", "--quiet")
+    assert r.returncode == 2 and "the drone needs a 3D spec" in r.stderr and "--robot car" in r.stderr, r.stderr
+    assert not (tmp_path / "t" / "plan.json").exists()

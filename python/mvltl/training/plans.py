@@ -114,12 +114,11 @@ def _check_resumes_its_own_plan(request: PlanTraining) -> None:
 def _train_locked(requests, workers, backend, address, resume, progress, trainer, slots) -> list[dict]:
     from .pool import train_jobs
 
-    made = []
+    made = [r.make_jobs() for r in requests]          # a bad request fails here, before any file is written
     for r in requests:
         out = Path(r.out_dir)
         out.mkdir(parents=True, exist_ok=True)
         r.plan.save(out / "plan.json")
-        made.append(r.make_jobs())
     todo = [j for r, jobs in zip(requests, made) for j in jobs if j.key not in r.kept]
     t0 = time.monotonic()
     trained = train_jobs(todo, workers=workers, backend=backend, address=address, resume=resume,

@@ -44,6 +44,7 @@ PER_SEGMENT_REWARDS = ("tube", "ned")
 WHOLE_TASK_REWARDS = ("g-rrt", "tl")
 REWARDS = PER_SEGMENT_REWARDS + WHOLE_TASK_REWARDS
 ROBOTS = ("car", "drone")
+ROBOT_DIMENSION = {"car": 2, "drone": 3}
 
 
 @dataclass
@@ -166,6 +167,10 @@ def jobs_for_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_
     spec_json = spec if isinstance(spec, str) else spec.to_json()
     from mvltl.envs.dynamics import dynamics_for
 
+    dimension = int(json.loads(spec_json).get("dimension", 2))
+    if robot in ROBOT_DIMENSION and ROBOT_DIMENSION[robot] != dimension:
+        raise ValueError(f"the {robot} needs a {ROBOT_DIMENSION[robot]}D spec, and this one is {dimension}D "
+                         f"(--robot {'car' if dimension == 2 else 'drone'})")
     dynamics_for(robot, config.dynamics)          # a bad dynamics block fails here, not in every job
     common = dict(spec_json=spec_json, plan_json=plan.to_json(None), robot=robot, reward=reward,
                   config=config.to_dict(), laps=laps)
