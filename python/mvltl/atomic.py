@@ -45,8 +45,11 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], Any]) -> P
     target; ``writable_target``). The file gets the mode a plain ``open`` would give it
     (0666 less the umask), not the temporary file's 0600, so results can be shared."""
     path = writable_target(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as e:        # name the file asked for, not the temporary one
+        raise OSError(f"{path}: cannot write ({e.strerror})") from None
     os.close(fd)
     try:
         write(tmp)

@@ -1390,3 +1390,9 @@ def test_protocols_and_their_defaults():
         TrainConfig(dynamics="windy")
     with pytest.raises(ValueError, match="start_along"):
         TrainConfig(start_along=1.5)
+
+
+def test_an_unwritable_target_is_named_not_its_temporary_file():
+    with pytest.raises(OSError) as e:
+        atomic.atomic_write_text("/sys/mvltl-test.json", "{}")     # read-only even for root
+    assert str(e.value).startswith("/sys/mvltl-test.json: cannot write") and ".tmp" not in str(e.value)
