@@ -224,7 +224,7 @@ def build_parser() -> argparse.ArgumentParser:
     task.add_argument("--task", metavar="LTL", help="plan for this formula instead of the spec's task")
     task.add_argument("--nba", metavar="FILE.hoa", help="plan with this Buchi automaton (HOA) instead")
     pl.add_argument("--out", metavar="PLAN.json", help="write the plan JSON here ('-': stdout)")
-    pl.add_argument("--seed", type=option("seed"), help="random seed (same seed, same plan)")
+    pl.add_argument("--seed", type=option("plan_seed"), help="random seed (same seed, same plan)")
     pl.add_argument("--iterations", type=option("iterations"), metavar="N", help="iteration budget")
     pl.add_argument("--time-limit", type=option("time_limit"), metavar="S", help="stop after S seconds")
     pl.add_argument("--no-relax", action="store_true", help="feasible plans only (standard TL-RRT*)")

@@ -21,6 +21,7 @@ __all__ = ["LIMITS", "option"]
 LIMITS: dict[str, tuple[type, float | tuple[float], float, str]] = {
     "episodes": (int, 1, 1_000_000, "an integer"),
     "seed": (int, 0, 2**31 - 1, "a seed"),
+    "plan_seed": (int, 0, 2**64 - 1, "a seed"),            # the planner's seed is 64 bits (as mvplan)
     "laps": (int, 0, 10_000, "an integer"),
     "workers": (int, 1, 256, "a number of processes"),
     "steps": (int, 1, 1_000_000_000, "a number of steps"),

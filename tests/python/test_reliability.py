@@ -400,16 +400,19 @@ def test_ctrl_c_on_mvltl_plan_writes_the_best_plan(spec_file, tmp_path):
 # ----------------------------------------------------------------------------- 8: no tracebacks
 
 @pytest.mark.parametrize("args, message", [
-    (["--seed", "-1"], "seed must be in [0, 18446744073709551615], got -1"),
-    (["--seed", str(2**64)], "seed must be in [0, 18446744073709551615]"),
-    (["--iterations", str(2**63)], "iterations must be in [1, 9223372036854775807]"),
-    (["--iterations", "0"], "iterations must be in [1,"),
-    (["--time-limit", "0"], "planner option time_limit must be a number of seconds > 0"),
-    (["--beta", "0"], "planner option beta must be a number > 0"),
-    (["--step", "1e300"], "planner option step must be a number > 0 and at most 1e+09"),
+    (["--seed", "-1"], "argument --seed: '-1': expected a seed in [0, 18446744073709551615]"),
+    (["--seed", str(2**64)], "expected a seed in [0, 18446744073709551615]"),
+    (["--iterations", str(2**63)], "argument --iterations: '9223372036854775808': expected a number of iterations"),
+    (["--iterations", "0"], "expected a number of iterations in [1,"),
+    (["--time-limit", "0"], "argument --time-limit: '0': expected a number of seconds in (0,"),
+    (["--beta", "0"], "argument --beta: '0': expected a weight (inf: violation first) in (0, inf]"),
+    (["--step", "1e300"], "argument --step: '1e300': expected a length in metres in (0, 1e+06]"),
 ])
 def test_mvltl_plan_option_errors_exit_2(spec_file, capsys, args, message):
-    assert main(["plan", str(spec_file), "--quiet", *args]) == 2
+    """Checked where the option is parsed (mvltl.options.LIMITS), with the option's name."""
+    with pytest.raises(SystemExit) as e:
+        main(["plan", str(spec_file), "--quiet", *args])
+    assert e.value.code == 2
     assert message in capsys.readouterr().err
 
 

@@ -1018,18 +1018,24 @@ def test_atomic_writes_refuse_devices_and_follow_symlinks(tmp_path):
     assert Path("/dev/null").is_char_device()
 
 
-def test_killed_run_resumes_from_its_checkpoint(tiny, tmp_path):
-    """Kill the CLI and its worker (one batched group of two pieces) between two checkpoints:
-    each resumed piece continues from its last checkpoint (losing at most checkpoint_every
-    steps) and its log has no gaps or repeats."""
+def _train_command(tiny, tmp_path, config: dict, *extra: str) -> tuple[list[str], Path]:
+    """The ``mvltl train`` command line of the tiny plan with TINY_CONFIG and ``config`` on top."""
     spec_file, _, plan = tiny
     plan_file = tmp_path / "plan.json"
     plan.save(plan_file)
     cfg = tmp_path / "cfg.json"
-    cfg.write_text(json.dumps(dict(TINY_CONFIG, steps=4000, eval_every=250, checkpoint_every=500)))
+    cfg.write_text(json.dumps(dict(TINY_CONFIG, **config)))
     out = tmp_path / "train"
-    cmd = [sys.executable, "-m", "mvltl", "train", str(plan_file), str(spec_file), "--robot", "car",
-           "--segments", "0,1", "--config", str(cfg), "--out", str(out), "--quiet", "--workers", "1"]
+    return [sys.executable, "-m", "mvltl", "train", str(plan_file), str(spec_file), "--robot", "car",
+            "--config", str(cfg), "--out", str(out), "--quiet", *extra], out
+
+
+def test_killed_run_resumes_from_its_checkpoint(tiny, tmp_path):
+    """Kill the CLI and its worker (one batched group of two pieces) between two checkpoints:
+    each resumed piece continues from its last checkpoint (losing at most checkpoint_every
+    steps) and its log has no gaps or repeats."""
+    cmd, out = _train_command(tiny, tmp_path, dict(steps=4000, eval_every=250, checkpoint_every=500),
+                              "--segments", "0,1", "--workers", "1")
     env = dict(os.environ, OMP_NUM_THREADS="1")
     proc = subprocess.Popen(cmd, env=env, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 300
@@ -1075,14 +1081,8 @@ def test_killed_run_resumes_from_its_checkpoint(tiny, tmp_path):
 def test_workers_die_with_the_train_command(tiny, tmp_path, sig):
     """``kill -9`` (or SIGTERM) of ``mvltl train`` alone, not its process group: its workers end
     with it (before, they went on writing the folder while a --resume ran alongside them)."""
-    spec_file, _, plan = tiny
-    plan_file = tmp_path / "plan.json"
-    plan.save(plan_file)
-    cfg = tmp_path / "cfg.json"
-    cfg.write_text(json.dumps(dict(TINY_CONFIG, steps=200_000, eval_every=1000, checkpoint_every=1000)))
-    out = tmp_path / "train"
-    cmd = [sys.executable, "-m", "mvltl", "train", str(plan_file), str(spec_file), "--robot", "car",
-           "--config", str(cfg), "--out", str(out), "--quiet", "--workers", "2"]
+    cmd, out = _train_command(tiny, tmp_path, dict(steps=200_000, eval_every=1000, checkpoint_every=1000),
+                              "--workers", "2")
     proc = subprocess.Popen(cmd, env=dict(os.environ, OMP_NUM_THREADS="1"), start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
@@ -1100,8 +1100,7 @@ def test_workers_die_with_the_train_command(tiny, tmp_path, sig):
     deadline = time.time() + 120
     while time.time() < deadline and not list(out.glob("segment_*/progress.json")):
         time.sleep(0.1)
-    workers = [w for w in children() if "mvltl" in Path(f"/proc/{w}/cmdline").read_bytes().decode(errors="replace")
-               or True]
+    workers = children()
     assert workers, "no worker started"
     os.kill(proc.pid, sig)                 # the command alone
     proc.wait(timeout=30)
