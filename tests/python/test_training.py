@@ -1391,7 +1391,10 @@ def test_protocols_and_their_defaults():
         TrainConfig(start_along=1.5)
 
 
-def test_an_unwritable_target_is_named_not_its_temporary_file():
+def test_an_unwritable_target_is_named_not_its_temporary_file(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    target = blocker / "plan.json"             # its folder is a file: no temporary file can be made there
     with pytest.raises(OSError) as e:
-        atomic.atomic_write_text("/sys/mvltl-test.json", "{}")     # read-only even for root
-    assert str(e.value).startswith("/sys/mvltl-test.json: cannot write") and ".tmp" not in str(e.value)
+        atomic.atomic_write_text(target, "{}")
+    assert str(e.value).startswith(f"{target}: cannot write") and ".tmp" not in str(e.value)
