@@ -230,15 +230,14 @@ def segment_reward(job: SegmentJob, env_max_steps: int):
         if job.reward == "tube":
             r = rewards.TubeReward(segment, gamma=gamma, n_bar=theorem1_steps(job, env_max_steps), goal_test=test,
                                    goal_region=region)
-            r.r_minus = -k * max(r.N, 1) * r.r_plus       # what the progress along the tube pays
         else:
             r = rewards.NedReward(segment, gamma=gamma, goal_test=test, goal_region=region)
-            r.r_minus = -k * r.r_plus_plus
+        r.r_minus *= k          # the rewards' own r- (tube: -N r+; NED: -its r++), scaled
         return r
     if job.reward == "g-rrt":
         r = rewards.GrrtReward(job.plan, gamma=gamma, laps=job.laps, n_bar=theorem1_steps(job, env_max_steps),
                                spacing=job.tube_spacing)
-        r.r_minus = -k * max(r.N, 1) * r.r_plus
+        r.r_minus *= k
         return r
     return rewards.TlReward(job.plan, rewards.labeler_from_spec(job.spec_json),
                             regions=rewards.region_shapes_from_spec(job.spec_json),
