@@ -83,7 +83,9 @@ def _train(plan, spec, robot: str, cfg, out: Path, seed: int, workers: int, fres
     if fresh and out.exists():
         shutil.rmtree(out)
     t0 = time.monotonic()
-    manifest = train_plan(plan, spec, robot, reward, cfg, out, workers=workers, seed=seed, progress=False)
+    resume = out.exists() and not fresh    # an interrupted run goes on from its checkpoints
+    manifest = train_plan(plan, spec, robot, reward, cfg, out, workers=workers, seed=seed, progress=False,
+                          resume=resume)
     print(f"  trained {out.relative_to(out.parents[2])} in {time.monotonic() - t0:.0f} s", flush=True)
     return manifest
 
@@ -104,8 +106,8 @@ def _pieces(out: Path, episodes: int = 5) -> list[dict]:
 
 #: (learner, dynamics, reward) of the whole-segment runs: D-RRT* (tube) and D-NED (ned) at the same
 #: budget, with the product learner under both dynamics and with the paper's plain SAC
-RUNS = [("product", "nominal", "tube"), ("product", "nominal", "ned"), ("product", "perturbed", "tube"),
-        ("paper", "nominal", "tube")]
+RUNS = [("product", "nominal", "tube"), ("product", "perturbed", "tube"), ("paper", "nominal", "tube"),
+        ("product", "nominal", "ned")]
 
 
 def segments(args) -> dict:
@@ -113,6 +115,8 @@ def segments(args) -> dict:
 
     runs = []
     for name, (robot, spec_file, task) in SCENARIOS.items():
+        if args.scenario and name not in args.scenario:
+            continue
         for learner, dynamics, reward in RUNS:
             for seed in range(args.seeds):
                 folder = Path(args.out) / "segments" / name / f"{reward}_{learner}_{dynamics}" / f"seed{seed}"
@@ -134,7 +138,17 @@ def segments(args) -> dict:
                                      heldout=r.get("heldout"), length=p["path_length"],
                                      progress=p["median_progress"], reached=p["reached"], episodes=p["episodes"]))
                 print(f"  {name} {reward} {learner} {dynamics} seed {seed}: {time.monotonic() - t0:.0f} s", flush=True)
-    return dict(section="segments", budget=args.budget, seeds=args.seeds, runs=runs)
+    return dict(section="segments", budget=args.budget, seeds=args.seeds, runs=_with_other_scenarios(args, runs))
+
+
+def _with_other_scenarios(args, runs: list[dict]) -> list[dict]:
+    """``--scenario`` runs some scenarios: keep the earlier record's rows of the others (each row
+    names its seed, so scenarios run with different ``--seeds`` share one table)."""
+    record = Path(args.out) / "segments.json"
+    if not args.scenario or not record.exists():
+        return runs
+    earlier = [r for r in json.loads(record.read_text()).get("runs", []) if r["scenario"] not in args.scenario]
+    return earlier + runs
 
 
 def _table_head(caption: str, columns: list[str]) -> list[str]:
@@ -143,8 +157,9 @@ def _table_head(caption: str, columns: list[str]) -> list[str]:
 
 
 def _segments_table(record: dict) -> str:
-    lines = _table_head(f"Whole segments (split_length 0), {record['budget']} steps per segment at most, "
-                        f"{record['seeds']} seeds; held-out: the kept policy and the prior alone from the same starts",
+    lines = _table_head(f"Whole segments (split_length 0), {record['budget']} steps per segment "
+                        f"and attempt (an attempt all of whose evaluations fail by 15 k steps restarts, up to 3), "
+                        f"seeds 0.. per row; held-out: the kept policy and the prior alone from the same starts",
                         ["scenario", "reward", "learner", "dynamics", "at 90 % in own evaluations",
                          "median steps to 90 %", "held-out: kept policy", "held-out: prior alone",
                          "collapses (final < best − 5 pts)", "progress along the path (median of medians)"])
@@ -306,6 +321,8 @@ def main(argv=None) -> int:
     ap.add_argument("--budget", type=int, default=60_000, help="steps per whole segment (default 60000)")
     ap.add_argument("--value-budget", type=int, default=30_000, help="steps per piece in 'value' (default 30000)")
     ap.add_argument("--seeds", type=int, default=3, help="seeds of the whole-segment runs (default 3)")
+    ap.add_argument("--scenario", action="append", choices=list(SCENARIOS),
+                    help="run this whole-segment scenario only (repeatable; default all); the record keeps the others' rows")
     ap.add_argument("--episodes", type=int, default=50, help="chain episodes in 'value' (default 50)")
     ap.add_argument("--worlds", type=int, default=5, help="random cluttered worlds per robot in 'demos' (default 5)")
     ap.add_argument("--world-seed", type=int, default=20261223, help="first world seed (default 20261223, the date)")

@@ -48,7 +48,9 @@ def _print_results(manifest: dict) -> int:
 def _config(args):
     from .training.config import load_config
 
-    return load_config(args.config, protocol=args.protocol, steps=args.budget, dynamics=_dynamics_arg(args))
+    board = getattr(args, "tensorboard", None)
+    return load_config(args.config, protocol=args.protocol, steps=args.budget, dynamics=_dynamics_arg(args),
+                       tensorboard=str(Path(board).resolve()) if board else None)
 
 
 def _dynamics_arg(args):
@@ -168,6 +170,17 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     atomic_write_text(out, json.dumps(result, indent=1) + "\n")
     print(f"wrote {out}")
     print(summary_line(result))
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from .export import export_chain
+
+    out = Path(args.out) if args.out else Path(args.train_dir) / f"export_{args.format}"
+    chain_file = export_chain(args.train_dir, out, args.format, laps=args.laps)
+    record = json.loads(chain_file.read_text())
+    print(f"wrote {len(record['pieces'])} {args.format} actors and {chain_file} "
+          f"(order: {len(record['order'])} pieces, {record['laps']} suffix laps)")
     return 0
 
 
@@ -295,6 +308,9 @@ def _add_training_options(p: argparse.ArgumentParser, budget_default: int | None
                         "prior (default); paper: the paper's method, plain SAC on whole segments "
                         "(docs/training.md, \"Protocols\")")
     _add_dynamics_option(p, "the robot's physics while training (and in the trained folder's runs)")
+    p.add_argument("--tensorboard", metavar="DIR",
+                   help="also write TensorBoard scalars, one run per piece (tensorboard --logdir DIR; "
+                        "config key tensorboard)")
     p.add_argument("--workers", type=option("workers"), default=2, help="segments trained at once (default 2)")
     p.add_argument("--seed", type=option("seed"), default=0, help="random seed (default 0)")
     p.add_argument("--laps", type=option("laps"), default=1, help="suffix laps of the chained policy (default 1)")
@@ -362,6 +378,16 @@ def add_parsers(sub) -> None:
     _add_dynamics_option(ev, "run under these dynamics instead of the training's")
     ev.add_argument("--quiet", action="store_true")
     ev.set_defaults(func=_cmd_eval)
+
+    ex = sub.add_parser("export", help="export the chain's actors (ONNX or TorchScript) and chain.json for a robot",
+                        description="Write each piece's deterministic actor (obs -> action in [-1, 1]) as ONNX or "
+                                    "TorchScript, and chain.json: the piece order, each piece's observation layout, "
+                                    "residual rule, path and goal (docs/training.md, \"Export\").")
+    ex.add_argument("train_dir", metavar="TRAIN_DIR", help="folder written by mvltl train (or finetune)")
+    ex.add_argument("--format", choices=["onnx", "torchscript"], default="onnx", help="default onnx")
+    ex.add_argument("--out", metavar="DIR", help="output folder (default TRAIN_DIR/export_<format>)")
+    ex.add_argument("--laps", type=option("laps"), help="suffix laps in chain.json's order (default: as trained)")
+    ex.set_defaults(func=_cmd_export)
 
     ft = sub.add_parser("finetune", help="train pieces further from the states the chained policy hands them",
                         description="Run the chained policy of TRAIN_DIR, record the robot's state at every switch "

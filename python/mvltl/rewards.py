@@ -307,6 +307,7 @@ class TubeReward:
         self._started = True
 
     def extra(self) -> np.ndarray:
+        """Progress along the tube: (index of the best ball + 1) / number of waypoints."""
         return np.array([(self._best + 1) / len(self.waypoints)], dtype=np.float32)
 
     def targets(self, k: int) -> np.ndarray:
@@ -723,6 +724,7 @@ class TlReward:
             self.q = self.path_states[int(min(max(index, 0), len(self.path_states) - 1))]
 
     def extra(self) -> np.ndarray:
+        """The one-hot of the automaton state q."""
         one_hot = np.zeros(self.num_states, dtype=np.float32)
         one_hot[self.q] = 1.0
         return one_hot

@@ -14,6 +14,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -1398,3 +1399,162 @@ def test_an_unwritable_target_is_named_not_its_temporary_file(tmp_path):
     with pytest.raises(OSError) as e:
         atomic.atomic_write_text(target, "{}")
     assert str(e.value).startswith(f"{target}: cannot write") and ".tmp" not in str(e.value)
+
+
+def _board_scalars(folder: Path) -> dict[str, list[tuple[int, float]]]:
+    """Every scalar of one TensorBoard run, read as TensorBoard reads it (purged events hidden)."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    acc = EventAccumulator(str(folder))
+    acc.Reload()
+    return {tag: [(e.step, e.value) for e in acc.Scalars(tag)] for tag in acc.Tags()["scalars"]}
+
+
+@pytest.mark.parametrize("trainer", ["batched", "sb3"])
+def test_tensorboard_gets_each_pieces_scalars_for_both_trainers(tiny, tmp_path, trainer):
+    from mvltl.cli import main
+
+    spec_file, _, plan = tiny
+    plan.save(tmp_path / "plan.json")
+    (tmp_path / "cfg.json").write_text(json.dumps(dict(TINY_CONFIG, steps=600, eval_every=300, checkpoint_every=300,
+                                                       learning_starts=100)))
+    assert main(["train", str(tmp_path / "plan.json"), str(spec_file), "--robot", "car", "--segments", "0",
+                 "--trainer", trainer, "--config", str(tmp_path / "cfg.json"), "--quiet", "--workers", "1",
+                 "--out", str(tmp_path / "t"), "--tensorboard", str(tmp_path / "tb")]) == 0
+    runs = sorted(p for p in (tmp_path / "tb").iterdir())
+    pieces = sorted(p.name for p in (tmp_path / "t").glob("segment_00*"))
+    assert [r.name for r in runs] == pieces                     # one run per piece, named as its folder
+    scalars = _board_scalars(runs[0])
+    assert [s for s, _ in scalars["eval/success_rate"]] == [300, 600]
+    for tag in ("eval/mean_reward", "eval/collisions", "train/ent_coef", "train/actor_loss", "train/critic_loss",
+                "time/fps", "rollout/ep_rew_mean"):
+        assert tag in scalars, tag
+    with open(tmp_path / "t" / pieces[0] / "log.csv") as f:
+        log = list(csv.DictReader(f))
+    assert [v for _, v in scalars["eval/mean_reward"]] == pytest.approx([float(r["eval_return"]) for r in log], rel=1e-5)
+    assert all(v > 0 for _, v in scalars["train/ent_coef"]) and all(v > 0 for _, v in scalars["time/fps"])
+
+
+def test_tensorboard_resume_keeps_one_curve(tiny, tmp_path):
+    """A resumed piece continues its run: what was logged after the checkpoint is purged, as
+    log.csv drops those rows, so every step appears once."""
+    from mvltl.training import train_plan
+
+    _, spec, plan = tiny
+    cfg = dict(TINY_CONFIG, steps=600, eval_every=200, checkpoint_every=400, learning_starts=100,
+               tensorboard=str(tmp_path / "tb"))
+    train_plan(plan, spec, "car", "tube", TrainConfig(**cfg), tmp_path / "t", segments=[0], workers=1, progress=False)
+    piece = sorted((tmp_path / "t").glob("segment_00*"))[0]
+    assert [s for s, _ in _board_scalars(tmp_path / "tb" / piece.name)["eval/success_rate"]] == [200, 400, 600]
+    # back to the checkpoint at 400 (as a run killed after its evaluation at 600 would be)
+    record = checkpoint.load_checkpoint(piece)
+    assert record["steps"] == 600
+    train_plan(plan, spec, "car", "tube", TrainConfig(**dict(cfg, steps=800)), tmp_path / "t", segments=[0],
+               workers=1, progress=False, resume=True)
+    steps = [s for s, _ in _board_scalars(tmp_path / "tb" / piece.name)["eval/success_rate"]]
+    assert steps == [200, 400, 600, 800]
+
+
+def test_tensorboard_option_is_checked():
+    with pytest.raises(ValueError, match="tensorboard must be a folder path"):
+        TrainConfig(tensorboard="")
+    with pytest.raises(ValueError, match="tensorboard must be a folder path"):
+        TrainConfig(tensorboard=3)
+
+
+def test_tensorboard_purges_what_a_resume_does_again(tmp_path):
+    from mvltl.training.board import open_board
+
+    def row(steps, value):
+        return dict(steps=steps, wall_s=steps / 100, train_return="", eval_success=value, eval_return=value,
+                    eval_collisions=0)
+
+    first = open_board(str(tmp_path), tmp_path / "segment_00", 0, 0)
+    for s in (200, 400, 600):
+        first.evaluation(row(s, 0.0), {})
+    first.close()
+    again = open_board(str(tmp_path), tmp_path / "segment_00", 0, 401)    # resumed from the checkpoint at 400
+    for s in (600, 800):
+        again.evaluation(row(s, 1.0), {})
+    again.close()
+    assert _board_scalars(tmp_path / "segment_00")["eval/success_rate"] == [(200, 0.0), (400, 0.0), (600, 1.0), (800, 1.0)]
+    restarted = open_board(str(tmp_path), tmp_path / "segment_00", 1, 0)
+    restarted.evaluation(row(200, 0.5), {})
+    restarted.close()
+    assert _board_scalars(tmp_path / "segment_00" / "attempt_1")["eval/success_rate"] == [(200, 0.5)]
+
+
+def _recorded_chain_observations(train_dir, count: int):
+    """``count`` observations the chained policy met in its own runs, each with the piece that saw
+    it and the action it sent."""
+    policy = ChainedPolicy.load(train_dir)
+    seen = []
+
+    class Recorder:
+        def __init__(self, name, actor):
+            self.name, self.actor = name, actor
+
+        def predict(self, obs, deterministic=True):
+            action, state = self.actor.predict(obs, deterministic=deterministic)
+            seen.append((self.name, np.asarray(obs, np.float32).copy(), np.asarray(action, np.float32).copy()))
+            return action, state
+
+    policy.by_key = {k: (job, Recorder(job.name, actor)) for k, (job, actor) in policy.by_key.items()}
+    seed = 0
+    while len(seen) < count:
+        policy.run(seed=seed)
+        seed += 1
+    return seen[:count]
+
+
+@pytest.mark.parametrize("fmt", ["onnx", "torchscript"])
+def test_exported_actors_give_the_chains_actions(trained, tmp_path, fmt):
+    from mvltl.cli import main
+
+    out, _ = trained
+    assert main(["export", str(out), "--format", fmt, "--out", str(tmp_path / "x")]) == 0
+    chain = json.loads((tmp_path / "x" / "chain.json").read_text())
+    pieces = {p["name"]: p for p in chain["pieces"]}
+    assert chain["robot"]["name"] == "car" and len(chain["robot"]["action"]) == chain["robot"]["action_dim"] == 2
+    assert set(chain["order"]) == set(pieces) and chain["order"][0] == "segment_00"
+    for p in pieces.values():      # the layout covers the observation exactly, in order
+        assert sum(part["size"] for part in p["observation"]) == p["observation_dim"] == len(p["observation_low"])
+        assert [part["first"] for part in p["observation"]] == list(
+            np.cumsum([0] + [part["size"] for part in p["observation"]])[:-1])
+        assert p["residual"] == {"on": True, "scale": 0.5}
+        assert p["goal"]["kind"] in ("region", "ball")
+    final = [p for p in pieces.values() if "transition" in p["goal"]]
+    assert final and any(p["goal"]["transition"]["label"] for p in final)
+
+    if fmt == "onnx":
+        import onnxruntime
+
+        sessions = {n: onnxruntime.InferenceSession(str(tmp_path / "x" / p["model"]), providers=["CPUExecutionProvider"])
+                    for n, p in pieces.items()}
+
+        def act(name, obs):
+            return sessions[name].run(["action"], {"obs": obs})[0]
+    else:
+        import torch
+
+        with warnings.catch_warnings():     # (torch 2.13 deprecates TorchScript; libtorch still loads it)
+            warnings.simplefilter("ignore", DeprecationWarning)
+            modules = {n: torch.jit.load(str(tmp_path / "x" / p["model"])) for n, p in pieces.items()}
+
+        def act(name, obs):
+            with torch.no_grad():
+                return modules[name](torch.from_numpy(obs)).numpy()
+
+    seen = _recorded_chain_observations(out, 1000)
+    for name in {n for n, _, _ in seen}:
+        obs = np.stack([o for n, o, _ in seen if n == name])
+        expected = np.stack([a for n, _, a in seen if n == name])
+        np.testing.assert_allclose(act(name, obs), expected, atol=1e-5)     # a batch of them at once
+
+
+def test_export_errors_are_clear(tmp_path, trained):
+    from mvltl.cli import main
+
+    assert main(["export", str(tmp_path)]) == 2            # no train.json
+    with pytest.raises(SystemExit):
+        main(["export", str(trained[0]), "--format", "tflite"])

@@ -51,6 +51,12 @@ class CarEnv(SegmentEnv):
     robot_name = "car"
     state_dim = 6
     action_dim = 2
+    #: what each observed state component and action component is (``observation_layout``, export)
+    state_names = ("x, normalised to [-1, 1] over the workspace bounds", "y, normalised likewise",
+                   "cos(heading)", "sin(heading)", "speed over the ground / V_MAX (1 m/s)",
+                   "turn rate / W_MAX (2 rad/s)")
+    action_names = ("speed command / V_MAX (1 m/s; negative: reverse)",
+                    "turn-rate command / W_MAX (2 rad/s; positive: left)")
     v_max = V_MAX
     dt = DT
 

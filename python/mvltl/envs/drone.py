@@ -96,6 +96,14 @@ class DroneEnv(SegmentEnv):
     robot_name = "drone"
     state_dim = 15
     action_dim = 4
+    #: what each observed state component and action component is (``observation_layout``, export)
+    state_names = ("x, normalised to [-1, 1] over the workspace bounds", "y, normalised likewise",
+                   "z, normalised likewise", "vx / 2 (m/s, world)", "vy / 2", "vz / 2",
+                   "R[0][0] (body-to-world rotation, first column)", "R[1][0]", "R[2][0]",
+                   "R[0][1] (second column)", "R[1][1]", "R[2][1]",
+                   "body rate x / 10 (rad/s)", "body rate y / 10", "body rate z / 10")
+    action_names = ("vx command / VXY_MAX (1 m/s, world frame)", "vy command / VXY_MAX",
+                    "vz command / VZ_MAX (0.5 m/s)", "yaw-rate command / YAW_RATE_MAX (1.5 rad/s)")
     v_max = VXY_MAX
     dt = DT
     gravity = G

@@ -560,6 +560,26 @@ class SegmentEnv(gym.Env):
         norm = np.linalg.norm(rel, axis=1, keepdims=True)
         return (rel / (norm + LOOKAHEAD_SCALE)).astype(np.float32).reshape(-1)
 
+    def observation_layout(self) -> list[dict]:
+        """The observation's parts in order (``_obs``): name, first index, size and what each
+        holds; the same layout a policy exported for a robot reads (``mvltl export``)."""
+        parts = [("state", self.state_dim, list(self.state_names)),
+                 ("lookahead", self.lookahead * self.dim,
+                  f"the next {self.lookahead} targets of the reward (tube: the waypoints after the best "
+                  f"ball) minus the robot's position, in the frame the actions act in "
+                  f"({'the body' if type(self)._heading is not SegmentEnv._heading else 'the world'}), each squashed as "
+                  f"d / (|d| + {LOOKAHEAD_SCALE:g} m)"),
+                 ("prior_action", self.action_dim if self.residual else 0,
+                  "the path-following prior's action toward the first target (prior_action)"),
+                 ("reward_extra", int(self.reward.extra_dim), type(self.reward).__name__ + ".extra(): "
+                  + (self.reward.extra.__doc__ or "").strip().split("\n")[0])]
+        layout, first = [], 0
+        for name, size, meaning in parts:
+            if size:
+                layout.append(dict(name=name, first=first, size=int(size), meaning=meaning))
+                first += int(size)
+        return layout
+
     def _obs(self) -> np.ndarray:
         prior = self.prior_action() if self.residual else np.zeros(0, np.float32)
         o = np.r_[self._state_obs(), self._lookahead_obs(), prior, np.asarray(self.reward.extra(), np.float32).reshape(-1)]

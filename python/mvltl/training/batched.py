@@ -180,7 +180,17 @@ class BatchedSAC:
         self.learn_alpha = torch.ones(k, dtype=torch.bool)
         self.fixed_alpha = torch.zeros(k, 1)
         self.generators = [torch.Generator().manual_seed(s) for s in range(k)]
+        #: per slot, the last gradient step's entropy coefficient, actor and critic losses
+        #: (``learner_scalars``; NaN before the first)
+        self.last_scalars = torch.full((k, 3), float("nan"))
         self._make_views()
+
+    def learner_scalars(self, k: int) -> dict[str, float]:
+        """Slot k's last gradient step, under SB3's names (for TensorBoard; {} before the first)."""
+        values = self.last_scalars[k].tolist()
+        if math.isnan(values[0]):
+            return {}
+        return dict(zip(("ent_coef", "actor_loss", "critic_loss"), values))
 
     def _make_views(self) -> None:
         # Views of the weights for the passes without gradients (they follow in-place updates).
@@ -209,6 +219,7 @@ class BatchedSAC:
         self.target[[k, self.k + k]] = self.critic.flat[[k, self.k + k]]
         for opt, rows in ((self.actor_opt, [k]), (self.critic_opt, [k, self.k + k]), (self.alpha_opt, [k])):
             opt.clear_rows(rows)
+        self.last_scalars[k] = float("nan")
 
     def residual_init(self, k: int, spread: float) -> None:
         """Slot k's actor head for a residual policy (``TrainConfig.residual``): the mean's
@@ -241,6 +252,7 @@ class BatchedSAC:
         self.gamma, self.tau = self.gamma[keep].clone(), self.tau[keep].clone()
         self.target_entropy = self.target_entropy[keep].clone()
         self.learn_alpha, self.fixed_alpha = self.learn_alpha[keep].clone(), self.fixed_alpha[keep].clone()
+        self.last_scalars = self.last_scalars[keep].clone()
         self.generators = [self.generators[k] for k in keep]
         self.k = len(keep)
         self._make_views()
@@ -353,6 +365,7 @@ class BatchedSAC:
         critic_flat = self.critic.flat.requires_grad_(True)
         q = self._q(b.obs, b.actions, critic_flat)
         per_slot = 0.5 * (q - y.unsqueeze(0)).pow(2).mean(dim=(2, 3)).sum(0)      # (K,)
+        critic_losses = per_slot.detach()
         loss = per_slot.sum() if weight is None else (per_slot * weight).sum()
         (g_critic,) = torch.autograd.grad(loss, critic_flat)
         critic_flat.requires_grad_(False)
@@ -364,6 +377,10 @@ class BatchedSAC:
         (g_actor,) = torch.autograd.grad(loss, actor_flat)
         actor_flat.requires_grad_(False)
         self.actor_opt.update(self.actor.flat, g_actor, self.lr, actor_active)
+        with torch.no_grad():
+            now = torch.stack([alpha.view(-1), per_slot.detach(), critic_losses], 1)
+            stepped = slice(None) if active is None else torch.from_numpy(active)
+            self.last_scalars[stepped] = now[stepped]
         # 6. targets
         with torch.no_grad():
             tau = self.tau.repeat(2, 1)

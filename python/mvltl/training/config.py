@@ -97,6 +97,8 @@ class TrainConfig:
     ``snapshot_every``: also keep the current policy every that many steps as
     ``snapshots/model_<steps>.zip`` (and at an early stop), for learning curves of the whole
     chain (``mvltl.experiments``); 0: none.
+    ``tensorboard``: a folder for TensorBoard scalars, one run per piece (``training.board``:
+    returns, evaluations, entropy coefficient, losses, steps/s); None: none.
     """
 
     steps: int = 60_000
@@ -143,6 +145,7 @@ class TrainConfig:
     snapshot_every: int = 0
     handover_share: float = 0.5
     n_bar: str = "nominal"
+    tensorboard: str | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.net, (str, bytes)) or not hasattr(self.net, "__iter__"):
@@ -234,6 +237,9 @@ class TrainConfig:
         if self.target_success is not None and not (0.0 < float(self.target_success) <= 1.0):
             raise ValueError(f"training config: target_success must be in (0, 1] or null, "
                              f"got {self.target_success!r}")
+        if self.tensorboard is not None and (not isinstance(self.tensorboard, str) or not self.tensorboard
+                                             or "\0" in self.tensorboard):
+            raise ValueError(f"training config: tensorboard must be a folder path or null, got {self.tensorboard!r}")
         if self.n_bar not in N_BAR_CHOICES:
             raise ValueError(f"training config: n_bar must be one of {', '.join(N_BAR_CHOICES)}, got {self.n_bar!r}")
         if not (isinstance(self.handover_share, (int, float)) and 0.0 <= self.handover_share <= 1.0):

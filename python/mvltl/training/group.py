@@ -246,7 +246,8 @@ class _Group:
     def _evaluate(self, k: int, train_return) -> None:
         slot = self.slots[k]
         ev = worker.evaluate_policy(self.model.numpy_actor(k), slot.eval_env, slot.cfg.eval_episodes)
-        slot.run.evaluated(slot.steps, slot.episodes, train_return, ev, lambda tmp: self._save_model(k, tmp))
+        slot.run.evaluated(slot.steps, slot.episodes, train_return, ev, lambda tmp: self._save_model(k, tmp),
+                           learner=self.model.learner_scalars(k))
 
     def _snapshot(self, k: int, final: bool = False) -> None:
         path = self.slots[k].run.snapshot_path(self.slots[k].steps, final)
@@ -301,6 +302,7 @@ class _Group:
         if slot.run.saved_at != slot.steps:
             self._checkpoint(k)
         slot.run.progress(slot.steps)
+        slot.run.close()
         self._finish(k, self.index[k], worker._result(slot.job, status=RELEASED, steps=slot.steps,
                                                       wall_s=round(slot.run.wall(), 3)))
 

@@ -32,6 +32,7 @@ import numpy as np
 
 from mvltl.atomic import atomic_write, atomic_write_text
 
+from .board import open_board
 from .checkpoint import load_checkpoint, save_checkpoint, save_model
 from .tasks import SegmentJob, make_eval_env, make_training_env
 
@@ -221,6 +222,14 @@ def _residual_init_sb3(model, spread: float) -> None:
         model.actor.log_std.bias.fill_(math.log(spread))
 
 
+def _sb3_learner_scalars(model) -> dict[str, float]:
+    """The entropy coefficient and losses SB3 recorded at its last gradient step (its logger
+    keeps them until it dumps; none before the first update)."""
+    seen = getattr(model.logger, "name_to_value", {}) if getattr(model, "_logger", None) is not None else {}
+    return {k.split("/", 1)[1]: float(seen[k]) for k in ("train/ent_coef", "train/actor_loss", "train/critic_loss")
+            if k in seen}
+
+
 class PieceRun:
     """The bookkeeping of one attempt of one piece, shared by both trainers (this module's SB3
     path and ``group.py``'s batched one): the log rows, the best evaluation (``model.zip``),
@@ -248,6 +257,8 @@ class PieceRun:
         self.resumed = record is not None
         self.saved_at = -1
         self.clock0 = time.monotonic()
+        # (the checkpoint at step S follows S's evaluation: events from S + 1 on are redone)
+        self.board = open_board(self.cfg.tensorboard, out, attempt, int(record["steps"]) + 1 if record else 0)
 
     def wall(self) -> float:
         return self.wall_before + time.monotonic() - self.clock0
@@ -261,14 +272,18 @@ class PieceRun:
         atomic_write_text(self.out / "progress.json", json.dumps(
             dict(steps=steps, total=self.cfg.steps, success=self.last_success(), wall_s=self.wall())) + "\n")
 
-    def evaluated(self, steps: int, episodes: int, train_return, ev: dict, save_model) -> float:
-        """Log one evaluation; ``save_model(path)`` writes the policy when it is the best so far
+    def evaluated(self, steps: int, episodes: int, train_return, ev: dict, save_model,
+                  learner: dict[str, float] | None = None) -> float:
+        """Log one evaluation (``log.csv``, and TensorBoard with the trainer's ``learner``
+        scalars when on); ``save_model(path)`` writes the policy when it is the best so far
         (ties: the later one). Marks the run stopped at ``target_success``, or on a plateau
         (``_plateaued``)."""
         self.rows.append(dict(steps=steps, wall_s=round(self.wall(), 3), episodes=episodes,
                               train_return=train_return, eval_success=ev["success"],
                               eval_return=round(ev["mean_return"], 6), eval_collisions=ev["collisions"]))
         _write_log(self.log_path, self.rows)
+        if self.board is not None:
+            self.board.evaluation(self.rows[-1], learner or {})
         if ev["success"] >= self.best:
             self.best = ev["success"]
             atomic_write(self.out / "model.zip", save_model)
@@ -314,7 +329,14 @@ class PieceRun:
         return dict(best_success=self.best, wall_s=self.wall(), stopped=self.stopped, attempt=self.attempt,
                     earlier_attempts=self.earlier)
 
+    def close(self) -> None:
+        """The attempt is over (done, restarted or released): close its TensorBoard run."""
+        if self.board is not None:
+            self.board.close()
+            self.board = None
+
     def restart_summary(self, steps: int) -> dict:
+        self.close()
         return dict(attempt=self.attempt, seed=self.seed, steps=int(steps), wall_s=round(self.wall(), 3),
                     best_success=self.best)
 
@@ -323,6 +345,7 @@ class PieceRun:
         from mvltl.plotting import plot_learning_curve
 
         job, rows = self.job, self.rows
+        self.close()
         plot_learning_curve(self.log_path, self.out / "curve.png", title=f"{job.name} ({job.robot}, {job.reward})")
         steps_to_90 = next((int(r["steps"]) for r in rows if float(r["eval_success"]) >= 0.9), None)
         wall_to_90 = next((float(r["wall_s"]) for r in rows if float(r["eval_success"]) >= 0.9), None)
@@ -372,7 +395,7 @@ def _attempt(job: SegmentJob, out: Path, record: dict | None, attempt: int, earl
     def evaluate_and_log(model_now, train_return) -> float:
         ev = evaluate_policy(model_now, eval_env, cfg.eval_episodes)
         return run.evaluated(model_now.num_timesteps, model_now._episode_num, train_return, ev,
-                             lambda tmp: save_model(model_now, tmp))
+                             lambda tmp: save_model(model_now, tmp), learner=_sb3_learner_scalars(model_now))
 
     def checkpoint_now(model_now) -> None:
         save_checkpoint(out, model_now, dict(run.checkpoint_state(), trainer="sb3"))
