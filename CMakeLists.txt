@@ -19,7 +19,6 @@ find_package(fcl REQUIRED)                 # imported target: fcl
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
-find_package(ompl REQUIRED)               # OMPL_INCLUDE_DIRS / OMPL_LIBRARIES (RRT* baseline, samplers)
 find_package(nanoflann REQUIRED)          # imported target: nanoflann::nanoflann (k-d tree of the planner)
 
 file(GLOB_RECURSE MVLTL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
@@ -53,9 +52,15 @@ if(MVLTL_BUILD_TESTS AND NOT SKBUILD)
   catch_discover_tests(mvltl_tests)
 endif()
 
-# benchmark apps
+# The OMPL comparison benchmark (benchmarks/planner.py's RRT* column), built when OMPL is
+# installed (`make test`'s set-up installs it; `make demo`'s does not need it).
 if(NOT SKBUILD)
-  add_executable(bench_ompl_rrtstar cpp/apps/bench_ompl_rrtstar.cpp)
-  target_include_directories(bench_ompl_rrtstar SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-  target_link_libraries(bench_ompl_rrtstar PRIVATE mvltl_core ${OMPL_LIBRARIES})
+  find_package(ompl QUIET)                 # OMPL_INCLUDE_DIRS / OMPL_LIBRARIES
+  if(ompl_FOUND OR OMPL_FOUND)
+    add_executable(bench_ompl_rrtstar cpp/apps/bench_ompl_rrtstar.cpp)
+    target_include_directories(bench_ompl_rrtstar SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+    target_link_libraries(bench_ompl_rrtstar PRIVATE mvltl_core ${OMPL_LIBRARIES})
+  else()
+    message(STATUS "OMPL not found: bench_ompl_rrtstar (the OMPL comparison benchmark) is not built")
+  endif()
 endif()

@@ -5,7 +5,8 @@
 #   make setup    Debian packages + .venv + PyPI packages (scripts/setup.sh; idempotent, offline
 #                 when nothing changed)
 #   make test     setup + build, then ctest and pytest (OMP_NUM_THREADS=1)
-#   make demo     setup + build, then the demo (out/demo/)
+#   make demo     the demo's own set-up (MVLTL_SETUP=demo: no OMPL, Catch2, Ray, Spot) and the
+#                 Python package only (build/py), then the demo (out/demo/)
 #   make clean    remove build/ and out/ (keeps .venv); `make distclean` also removes .venv
 #
 # Every target runs scripts/setup.sh first; once set up it does no network.
@@ -95,7 +96,11 @@ test-python: python
 # The whole pipeline on the built-in example (examples/demo_car.yaml: the paper's phi1 with g2
 # sealed): plan, train every segment in parallel, run and evaluate the chained policy, under
 # out/demo/. `mvltl formulas` translates and draws the paper's formulas only.
-demo: build
+# It builds only what the demo runs: the Python package (its C++ in build/py), not build/'s
+# tests and benchmark; set-up in demo mode (scripts/setup.sh) skips what only tests and
+# benchmarks use. After a `make test`, both are no-ops.
+demo: export MVLTL_SETUP := demo
+demo: setup python
 	OMP_NUM_THREADS=1 $(PY) -m mvltl demo --out $(OUT)/demo
 
 # ---------------------------------------------------------------- cleaning

@@ -231,7 +231,8 @@ def main() -> int:
             args.json.write_text(json.dumps(narrow, indent=2) + "\n")
         return 0 if narrow["pass"] else 1
     if not args.bench.exists():
-        sys.exit(f"{args.bench} not found: build it (cmake --build build --target bench_ompl_rrtstar)")
+        sys.exit(f"{args.bench} not found: it is built when OMPL is installed (make setup installs libompl-dev; "
+                 f"then make, or cmake --build build --target bench_ompl_rrtstar)")
     t_start = time.perf_counter()
     seeds = list(range(args.seeds))
     results: dict = {"spec": str(args.spec), "seeds": seeds, "machine": machine(), "load_start": os.getloadavg(), "tasks": TASKS,

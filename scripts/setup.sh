@@ -3,20 +3,29 @@
 #   1. installs the Debian packages the C++ build needs, only those that are missing;
 #   2. creates .venv (Python >= 3.10) if it is missing or broken;
 #   3. installs into it the PyPI packages named in pyproject.toml (build-system requires,
-#      project dependencies, the "test" extra).
+#      project dependencies, the extras: "test rl" by default).
 # A second run with nothing changed touches no network: apt is asked only when dpkg-query
 # reports a package missing, pip only when pyproject.toml (or this script) changed since the
 # stamp .venv/.deps-stamp was written.
 #
 # Environment knobs: MVLTL_PYTHON=/path/to/python3 picks the interpreter for a new .venv;
-# MVLTL_EXTRAS chooses the optional-dependency groups (default: "test rl").
+# MVLTL_SETUP=demo sets up only what `make demo` runs (no OMPL, Boost or Catch2, which only the
+# C++ tests and the OMPL benchmark use; the "demo" extra instead of "test rl": no Ray, Spot,
+# TensorBoard or ONNX); MVLTL_EXTRAS chooses the optional-dependency groups (default: "test rl",
+# with MVLTL_SETUP=demo "demo"). The stamp lists the requirements installed, so a demo set-up
+# after a full one does nothing.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 VENV="$ROOT/.venv"
 STAMP="$VENV/.deps-stamp"
-EXTRAS="${MVLTL_EXTRAS:-test rl}"
+MODE="${MVLTL_SETUP:-full}"
+case "$MODE" in
+  full) EXTRAS="${MVLTL_EXTRAS:-test rl}" ;;
+  demo) EXTRAS="${MVLTL_EXTRAS:-demo}" ;;
+  *) echo "[setup] error: MVLTL_SETUP must be full or demo, got '$MODE'" >&2; exit 2 ;;
+esac
 
 log() { printf '[setup] %s\n' "$*"; }
 
@@ -25,14 +34,18 @@ APT_PACKAGES=(
   build-essential
   libeigen3-dev        # linear algebra
   libfcl-dev           # collision checking
-  libompl-dev          # RRT* baseline of the planner benchmark
   libnanoflann-dev     # k-d tree: nearest / near queries of the planner
-  libboost-serialization-dev libboost-filesystem-dev libboost-system-dev   # OMPL's CMake config links these
-  catch2               # C++ tests (v2 on Debian 12)
   nlohmann-json3-dev   # plan / spec JSON
   libyaml-cpp-dev      # spec YAML
   graphviz             # `dot`: make demo draws the automata as PNG
 )
+if [ "$MODE" = full ]; then
+  APT_PACKAGES+=(
+    libompl-dev        # RRT* baseline of the planner benchmark (built only when OMPL is found)
+    libboost-serialization-dev libboost-filesystem-dev libboost-system-dev   # OMPL's CMake config links these
+    catch2             # C++ tests (v2 on Debian 12)
+  )
+fi
 
 is_installed() {
   [ "$(dpkg-query -W -f='${Status}' "$1" 2>/dev/null || true)" = "install ok installed" ]
@@ -96,16 +109,13 @@ if ! venv_ok; then
 fi
 
 # ---------------------------------------------------------------- PyPI packages
-want="$( { cat pyproject.toml scripts/setup.sh; echo "extras=$EXTRAS"; "$VENV/bin/python" -V 2>&1; } | sha256sum | cut -d' ' -f1)"
-have="$(cat "$STAMP" 2>/dev/null || true)"
-if [ "$want" = "$have" ]; then
-  log "Python packages: up to date ($STAMP)"
-  exit 0
-fi
-
+# The stamp: line 1 a hash of what decides the requirements (pyproject.toml, this script, the
+# interpreter), then the requirements installed under it. Up to date: same hash, and every
+# requirement wanted now is among them.
 if ! "$VENV/bin/python" -c 'import tomllib' >/dev/null 2>&1; then
   "$VENV/bin/python" -m pip install -q tomli    # Python 3.10 has no tomllib
 fi
+want_hash="$( { cat pyproject.toml scripts/setup.sh; "$VENV/bin/python" -V 2>&1; } | sha256sum | cut -d' ' -f1)"
 reqs_text="$(EXTRAS="$EXTRAS" "$VENV/bin/python" - <<'EOF'
 import os
 try:
@@ -117,6 +127,8 @@ with open("pyproject.toml", "rb") as f:
 reqs = list(d["build-system"]["requires"]) + list(d["project"].get("dependencies", []))
 opt = d["project"].get("optional-dependencies", {})
 for extra in os.environ["EXTRAS"].split():
+    if extra not in opt:
+        raise SystemExit(f"[setup] error: pyproject.toml has no optional-dependency group {extra!r}")
     reqs += opt[extra]
 seen = set()
 for r in reqs:
@@ -126,7 +138,29 @@ for r in reqs:
 EOF
 )"
 mapfile -t reqs <<< "$reqs_text"
-log "installing Python packages into .venv: ${reqs[*]}"
-"$VENV/bin/python" -m pip install -q --disable-pip-version-check "${reqs[@]}"
-echo "$want" > "$STAMP"
+have_hash=""
+have_reqs=()
+if [ -f "$STAMP" ]; then
+  have_hash="$(head -n 1 "$STAMP")"
+  mapfile -t have_reqs < <(tail -n +2 "$STAMP")
+fi
+missing_reqs=()
+if [ "$want_hash" = "$have_hash" ]; then
+  for r in "${reqs[@]}"; do
+    printf '%s\n' "${have_reqs[@]}" | grep -qxF -- "$r" || missing_reqs+=("$r")
+  done
+else
+  have_reqs=()
+  missing_reqs=("${reqs[@]}")
+fi
+if [ "${#missing_reqs[@]}" -eq 0 ]; then
+  touch "$STAMP"       # (make compares its time with pyproject.toml's)
+  log "Python packages: up to date ($STAMP)"
+  exit 0
+fi
+
+log "installing Python packages into .venv: ${missing_reqs[*]}"
+"$VENV/bin/python" -m pip install -q --disable-pip-version-check "${missing_reqs[@]}"
+{ echo "$want_hash"; printf '%s\n' "${have_reqs[@]}" "${missing_reqs[@]}" | grep -v '^$' | sort -u; } > "$STAMP.tmp"
+mv "$STAMP.tmp" "$STAMP"
 log "done"
