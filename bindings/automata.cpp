@@ -2,12 +2,15 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <exception>
+#include <optional>
 #include <set>
 
 #include "mvltl/automata/analysis.hpp"
 #include "mvltl/automata/io.hpp"
 #include "mvltl/automata/reduce.hpp"
 #include "mvltl/automata/translate.hpp"
+#include "interrupt.hpp"
 
 namespace py = pybind11;
 using namespace mvltl::automata;
@@ -113,12 +116,27 @@ void bind_automata(py::module_& m) {
           o.max_states = max_states;
           o.max_edges = max_edges;
           o.time_limit = time_limit;
-          return translate(formula, o);
+          mvltl_bindings::Interrupt interrupt;  // Ctrl-C stops the translation
+          o.stop = [&interrupt] { return interrupt(); };
+          std::optional<Buchi> nba;
+          std::exception_ptr failure;
+          {
+            py::gil_scoped_release release;
+            try {
+              nba = translate(formula, o);
+            } catch (...) {
+              failure = std::current_exception();
+            }
+          }
+          interrupt.rethrow();  // KeyboardInterrupt rather than the "interrupted" limit
+          if (failure) std::rethrow_exception(failure);
+          return std::move(*nba);
         },
         py::arg("formula"), py::kw_only(), py::arg("state_based") = false, py::arg("simplify") = true,
         py::arg("max_states") = defaults.max_states, py::arg("max_edges") = defaults.max_edges,
-        py::arg("time_limit") = defaults.time_limit, py::call_guard<py::gil_scoped_release>(),
+        py::arg("time_limit") = defaults.time_limit,
         "Translate an LTL formula to a Buchi automaton (raises LtlSyntaxError on a malformed formula,\n"
         "TranslationLimitError, with the option's name in `limit`, when an automaton of the translation\n"
-        "exceeds max_states states or max_edges edges or it runs time_limit seconds; 0: no limit).");
+        "exceeds max_states states or max_edges edges or it runs time_limit seconds; 0: no limit). The GIL is\n"
+        "released; Ctrl-C stops it (KeyboardInterrupt).");
 }

@@ -10,6 +10,8 @@
 #include <exception>
 #include <optional>
 
+#include "interrupt.hpp"
+#include "mvltl/automata/translate.hpp"
 #include "mvltl/planning/plan_json.hpp"
 #include "mvltl/planning/task.hpp"
 #include "mvltl/planning/tlrrt.hpp"
@@ -62,7 +64,22 @@ void bind_planning(py::module_& m) {
         std::exception_ptr callback_error;
         {
           py::gil_scoped_release release;
-          const auto nba = pl::task_automaton(spec, task, nba_hoa);
+          // Ctrl-C while translating (a signal, or the progress callback asking to stop before
+          // there is any plan): the translation stops and KeyboardInterrupt is raised below.
+          mvltl_bindings::Interrupt interrupt([&] {
+            return progress && py::bool_((*progress)(0, opt.iterations, false));
+          });
+          std::optional<mvltl::automata::Buchi> translated;
+          try {
+            translated = pl::task_automaton(spec, task, nba_hoa, [&interrupt] { return interrupt(); });
+          } catch (const mvltl::automata::TranslationLimit&) {
+            if (!interrupt.raised()) throw;
+          }
+          if (interrupt.raised()) {
+            py::gil_scoped_acquire gil;
+            interrupt.rethrow();
+          }
+          const mvltl::automata::Buchi& nba = *translated;
           // Progress and Ctrl-C: at most every kProgressPeriod, with the GIL. An exception in
           // the callback (KeyboardInterrupt included) stops the planner and is re-raised.
           std::atomic<bool> stop_flag{false};

@@ -266,6 +266,16 @@ def build_parser() -> argparse.ArgumentParser:
 RESUMABLE = ("train", "demo", "experiment")
 
 
+def _translation_limit_hint(command: str, limit: str) -> str:
+    """Which option sets the limit a translation stopped at, for the command that ran it."""
+    if command == "translate":
+        return f"mvltl translate --{limit.replace('_', '-')} sets this limit"
+    if limit == "time_limit":
+        return "the planner's time limit, --time-limit or planner.time_limit, bounds the translation too"
+    return (f"the planner translates with the default {limit}; mvltl translate --{limit.replace('_', '-')} "
+            f"shows how large the automaton is")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Exit status: the command's (0 done, 3 no plan, 1 a training job failed), 2 bad input
     (the message names the file, key, option or limit), 130 interrupted. Never a traceback for
@@ -282,7 +292,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"mvltl: error: {err}", file=sys.stderr)
         return 2
     except TranslationLimitError as err:
-        print(f"mvltl: error: {err} (mvltl translate --{err.limit.replace('_', '-')} sets this limit)", file=sys.stderr)
+        print(f"mvltl: error: {err} ({_translation_limit_hint(args.command, err.limit)})", file=sys.stderr)
         return 2
     except MemoryError:
         print(f"mvltl: error: out of memory in 'mvltl {args.command}': the input is too large for the memory "

@@ -677,3 +677,56 @@ def test_a_robot_for_another_dimension_fails_before_training(trained, tmp_path):
     r = run_cli("train", out / "plan.json", spec_path, "--robot", "drone", "--out", tmp_path / "t", "--quiet")
     assert r.returncode == 2 and "the drone needs a 3D spec" in r.stderr and "--robot car" in r.stderr, r.stderr
     assert not (tmp_path / "t" / "plan.json").exists()
+
+
+# ----------------------------------------------------------------------------- issue 27: translation limits
+
+XOR_13 = " xor ".join(f"a{i}" for i in range(13))   # guards of 4096 cubes: ran 82 s under --time-limit 3
+
+
+def test_ctrl_c_stops_a_translation_at_once(tmp_path):
+    """Before: mvltl.translate and mvltl plan ignored Ctrl-C while translating (> 20 s)."""
+    script = tmp_path / "interrupt.py"
+    script.write_text(
+        "import os, signal, threading, time, mvltl\n"
+        "threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()\n"
+        "t0 = time.monotonic()\n"
+        "try:\n"
+        f"    mvltl.translate({XOR_13!r})\n"
+        "    print('finished')\n"
+        "except KeyboardInterrupt:\n"
+        "    print(f'interrupted after {time.monotonic() - t0:.2f} s')\n")
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+    assert r.stdout.startswith("interrupted after"), r.stdout + r.stderr
+    assert float(r.stdout.split()[2]) < 3.0
+
+
+def test_ctrl_c_on_mvltl_plan_while_translating_exits_130(tmp_path):
+    spec = tmp_path / "w.json"
+    spec.write_text(spec_text(regions={f"a{i}": dict(type="sphere", center=[0.3 + 0.25 * i, 3.5], radius=0.1)
+                                       for i in range(13)}, task=XOR_13))
+    proc = subprocess.Popen([sys.executable, "-m", "mvltl", "plan", str(spec), "--out", str(tmp_path / "p.json"),
+                             "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        _wait_for_core(proc)
+        assert proc.poll() is None
+        t0 = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        _, stderr = proc.communicate(timeout=60)
+        waited = time.monotonic() - t0
+    finally:
+        proc.kill()
+    assert proc.returncode == 130 and "mvltl: interrupted" in stderr, stderr
+    assert waited < 3.0
+    assert not (tmp_path / "p.json").exists()
+
+
+def test_the_planners_time_limit_bounds_the_translation(tmp_path, capsys):
+    spec = tmp_path / "w.json"
+    spec.write_text(spec_text(regions={f"a{i}": dict(type="sphere", center=[0.3 + 0.25 * i, 3.5], radius=0.1)
+                                       for i in range(13)}, task=XOR_13))
+    t0 = time.monotonic()
+    assert main(["plan", str(spec), "--time-limit", "1", "--out", str(tmp_path / "p.json"), "--quiet"]) == 2
+    assert time.monotonic() - t0 < 2.0
+    err = capsys.readouterr().err
+    assert "translation stopped: time_limit = 1 s" in err and "planner's time limit" in err, err

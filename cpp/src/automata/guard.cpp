@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "budget.hpp"
 #include "mvltl/ltl/printer.hpp"
 
 namespace mvltl::automata {
@@ -64,6 +65,9 @@ void Guard::normalize() {
     // Drop cubes contained in another cube.
     std::vector<Cube> kept;
     for (std::size_t i = 0; i < v.size(); ++i) {
+      // (quadratic in the cubes: a xor chain of 13 has 4096; a translation's time limit and
+      // Ctrl-C must reach in here)
+      if (i % 256 == 255) detail::poll_translation_budget("a guard");
       bool inside = false;
       for (std::size_t j = 0; j < v.size() && !inside; ++j)
         inside = i != j && v[i].subset_of(v[j]) && !(v[i] == v[j]);
@@ -71,7 +75,8 @@ void Guard::normalize() {
     }
     v.swap(kept);
     // c&x | c&!x = c
-    for (std::size_t i = 0; i < v.size() && !changed; ++i)
+    for (std::size_t i = 0; i < v.size() && !changed; ++i) {
+      if (i % 256 == 255) detail::poll_translation_budget("a guard");
       for (std::size_t j = i + 1; j < v.size() && !changed; ++j) {
         const std::uint64_t x = single_clash(v[i], v[j]);
         if (x && (v[i].pos | v[i].neg | x) == (v[j].pos | v[j].neg | x) &&
@@ -81,6 +86,7 @@ void Guard::normalize() {
           changed = true;
         }
       }
+    }
   }
 }
 

@@ -7,6 +7,7 @@
 #include <optional>
 #include <unordered_map>
 
+#include "budget.hpp"
 #include "generalized.hpp"
 #include "mvltl/automata/analysis.hpp"
 #include "mvltl/automata/reduce.hpp"
@@ -24,10 +25,26 @@ using detail::GEdge;
 using detail::Generalized;
 
 // ---------------------------------------------------------------------------
-// The budget of TranslateOptions: checked as the automata grow.
+// The budget of TranslateOptions: checked as the automata grow. The time limit and the stop
+// request hold for the whole translation: a translation started inside another one (the
+// language checks, the WDBA's negation) stops at the outer one's deadline too, and the active
+// budget of the thread is what detail::poll_translation_budget() checks from other loops.
 class Budget {
  public:
-  explicit Budget(const TranslateOptions& o) : o_(o), start_(Clock::now()) {}
+  explicit Budget(const TranslateOptions& o) : o_(o), parent_(active_) {
+    if (o.time_limit > 0)
+      deadline_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.time_limit));
+    if (parent_ && parent_->deadline_ && (!deadline_ || *parent_->deadline_ < *deadline_)) {
+      deadline_ = parent_->deadline_;
+      limit_ = parent_->limit_;
+    } else {
+      limit_ = o.time_limit;
+    }
+    active_ = this;
+  }
+  ~Budget() { active_ = parent_; }
+  Budget(const Budget&) = delete;
+  Budget& operator=(const Budget&) = delete;
 
   void states(std::size_t n, const char* stage) const {
     if (o_.max_states > 0 && n > static_cast<std::size_t>(o_.max_states))
@@ -38,20 +55,41 @@ class Budget {
     if (o_.max_edges > 0 && n > static_cast<std::size_t>(o_.max_edges))
       throw TranslationLimit("max_edges", std::string("translation stopped: ") + stage + " has more than max_edges = " +
                                               std::to_string(o_.max_edges) + " edges");
-    if (o_.time_limit > 0 && std::chrono::duration<double>(Clock::now() - start_).count() > o_.time_limit) {
-      std::string limit = std::to_string(o_.time_limit);
+    poll(stage);
+  }
+  /// The time limit and the stop request (this translation's and the enclosing ones').
+  void poll(const char* stage) const {
+    if (deadline_ && Clock::now() > *deadline_) {
+      std::string limit = std::to_string(limit_);
       limit.erase(limit.find_last_not_of('0') + 1);
       if (limit.back() == '.') limit.pop_back();
       throw TranslationLimit("time_limit", std::string("translation stopped: time_limit = ") + limit +
                                                " s reached while building " + stage);
     }
+    for (const Budget* b = this; b; b = b->parent_)
+      if (b->o_.stop && b->o_.stop())
+        throw TranslationLimit("interrupted", std::string("translation stopped on request while building ") + stage);
   }
+  static const Budget* active() { return active_; }
 
  private:
   using Clock = std::chrono::steady_clock;
   const TranslateOptions& o_;
-  Clock::time_point start_;
+  const Budget* parent_;
+  std::optional<Clock::time_point> deadline_;
+  double limit_ = 0;
+  static thread_local const Budget* active_;
 };
+
+thread_local const Budget* Budget::active_ = nullptr;
+
+}  // namespace
+
+void detail::poll_translation_budget(const char* stage) {
+  if (const Budget* b = Budget::active()) b->poll(stage);
+}
+
+namespace {
 
 // ---------------------------------------------------------------------------
 // Tableau terms (Couvreur 1999, in the style of Spot's ltl2tgba_fm).
@@ -164,6 +202,7 @@ class Tableau {
       bool changed = true;
       while (changed && group.size() > 1) {
         changed = false;
+        detail::poll_translation_budget("a tableau expansion");
         for (std::size_t x = 0; x < group.size() && !changed; ++x)
           for (std::size_t y = x + 1; y < group.size() && !changed; ++y) {
             const Term& a = group[x];
@@ -211,7 +250,9 @@ class Tableau {
     for (const Term& t : ts) ids.push_back(conjunct_ids(t.next));
     std::vector<bool> gone(ts.size(), false);
     bool changed = false;
-    for (std::size_t l = 0; l < ts.size(); ++l)
+    for (std::size_t l = 0; l < ts.size(); ++l) {
+      // (quadratic in the terms: F a0 & ... & F a16 expands to 2^17 of them)
+      if (l % 256 == 255) detail::poll_translation_budget("a tableau expansion");
       for (std::size_t h = 0; h < ts.size() && !gone[l]; ++h) {
         if (h == l || gone[h] || ts[h].next == ts[l].next) continue;
         if (ids[h].size() >= ids[l].size() || !std::includes(ids[l].begin(), ids[l].end(), ids[h].begin(), ids[h].end()))
@@ -234,6 +275,7 @@ class Tableau {
         lo.acc.swap(acc);
         changed = true;
       }
+    }
     if (!changed) return false;
     Terms out;
     for (std::size_t k = 0; k < ts.size(); ++k)

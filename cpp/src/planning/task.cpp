@@ -10,7 +10,7 @@
 namespace mvltl::planning {
 
 automata::Buchi task_automaton(spec::Spec& spec, const std::optional<std::string>& task,
-                               const std::optional<std::string>& nba_hoa) {
+                               const std::optional<std::string>& nba_hoa, const std::function<bool()>& stop) {
   if (task && nba_hoa) throw std::invalid_argument("a task formula and an automaton exclude each other");
   if (nba_hoa) {
     automata::Buchi nba = automata::from_hoa(*nba_hoa);
@@ -25,7 +25,10 @@ automata::Buchi task_automaton(spec::Spec& spec, const std::optional<std::string
   }
   const ltl::Formula f = ltl::parse(spec.task);
   spec::check_task_aps(spec, ltl::atomic_propositions(f));
-  return automata::translate(f);
+  automata::TranslateOptions options;
+  if (spec.planner.time_limit && *spec.planner.time_limit > 0) options.time_limit = *spec.planner.time_limit;
+  options.stop = stop;
+  return automata::translate(f, options);
 }
 
 Plan plan_spec(const spec::Spec& spec_in, const Termination& stop, const Progress& progress) {

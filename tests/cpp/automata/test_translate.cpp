@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <ctime>
 #include <random>
 #include <sstream>
@@ -249,6 +250,47 @@ TEST_CASE("translate: the budget stops a blow-up quickly, naming the limit", "[a
   unlimited.max_states = 0;
   unlimited.max_edges = 0;
   CHECK(automata::translate(all_f(8), unlimited).num_states() == 256);
+}
+
+TEST_CASE("translate: the time limit holds within 2x inside every phase, and stop ends it",
+          "[automata][translate][budget]") {
+  // Issue 27's probe: a0 xor ... xor a12 ran 82 s under a 3 s limit (the guards of 4096 cubes
+  // are normalised outside the tableau's checks), a0 <-> ... <-> a13 > 60 s, F a0 & ... & F a16
+  // > 120 s (absorption over 2^17 terms).
+  auto chain = [](const char* op, int n, const char* prefix) {
+    std::string s = std::string(prefix) + "a0";
+    for (int i = 1; i < n; ++i) s += std::string(" ") + op + " " + prefix + "a" + std::to_string(i);
+    return s;
+  };
+  TranslateOptions o;
+  o.time_limit = 1.0;
+  for (const std::string& f : {chain("xor", 13, ""), chain("<->", 14, ""), chain("&", 17, "F ")}) {
+    INFO(f);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::string limit;
+    try {
+      automata::translate(f, o);
+    } catch (const automata::TranslationLimit& e) {
+      limit = e.limit();
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    CHECK(limit == "time_limit");
+    CHECK(wall < 2.0 * o.time_limit);
+  }
+  // The stop request: polled as often, stops with "interrupted".
+  TranslateOptions stopped;
+  int polls = 0;
+  stopped.stop = [&polls] { return ++polls > 3; };
+  try {
+    automata::translate(chain("xor", 13, ""), stopped);
+    FAIL("not stopped");
+  } catch (const automata::TranslationLimit& e) {
+    CHECK(e.limit() == "interrupted");
+  }
+  // A translation with nothing to stop is unchanged by a stop that never fires.
+  TranslateOptions never;
+  never.stop = [] { return false; };
+  CHECK(automata::translate("G F a & G F b", never).num_states() == automata::translate("G F a & G F b").num_states());
 }
 
 TEST_CASE("translate: random formulas x random lassos agree with the evaluator", "[automata][translate][property]") {

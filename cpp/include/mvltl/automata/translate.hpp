@@ -27,6 +27,7 @@
 ///    when smaller (a deterministic automaton).
 /// Cost: linear in the output automaton on the formulas of this project; exponential in
 /// the worst case, as every LTL translation.
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -66,6 +67,10 @@ struct TranslateOptions {
   int max_states = 20000;
   long max_edges = 200000;
   double time_limit = 0;
+  /// Polled with the time limit (often: as edges are built and inside large guard
+  /// operations); when it returns true the translation stops with TranslationLimit
+  /// ("interrupted"). The Python bindings poll Ctrl-C with it.
+  std::function<bool()> stop;
 };
 
 Buchi translate(ltl::Formula f, const TranslateOptions& options = {});

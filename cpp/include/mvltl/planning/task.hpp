@@ -1,6 +1,7 @@
 #pragma once
 /// \file task.hpp
 /// Which automaton a planning call uses, and the one-call planner of a spec file.
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -13,10 +14,15 @@ namespace mvltl::planning {
 /// The automaton to plan with: the HOA automaton `nba_hoa` (text) when given, else the
 /// formula `task` when given, else spec.task. `task` (or the HOA's name) replaces spec.task
 /// (so that the spec records what was planned for). Checks that the spec defines every AP the
-/// automaton reads. Throws automata::HoaError, ltl::ParseError, spec::SpecError,
-/// std::invalid_argument (both given, > 64 APs).
+/// automaton reads. The translation runs under the planner's time limit
+/// (spec.planner.time_limit, when set: a formula that takes longer to translate stops with
+/// automata::TranslationLimit instead of delaying the planner's start past it) and polls
+/// `stop` (true: it stops, TranslationLimit "interrupted"). Throws automata::HoaError,
+/// ltl::ParseError, spec::SpecError, automata::TranslationLimit, std::invalid_argument (both
+/// given, > 64 APs).
 automata::Buchi task_automaton(spec::Spec& spec, const std::optional<std::string>& task = std::nullopt,
-                               const std::optional<std::string>& nba_hoa = std::nullopt);
+                               const std::optional<std::string>& nba_hoa = std::nullopt,
+                               const std::function<bool()>& stop = {});
 
 /// Translates spec.task and plans with spec.planner.
 Plan plan_spec(const spec::Spec& spec, const Termination& stop = Termination::never(), const Progress& progress = {});
