@@ -126,6 +126,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
                       time_limit=args.time_limit, relax=False if args.no_relax else None, beta=args.beta,
                       step=args.step, clearance=args.clearance, certify=False if args.no_certify else None,
                       progress=progress)
+    except SpecError as err:
+        if getattr(err, "key_path", None) == "task" and nba is not None:   # the automaton's APs, not the task line
+            raise ValueError(f"{args.nba}: the automaton's {err.problem} (in {args.spec})") from None
+        if getattr(err, "key_path", None) == "task" and args.task is not None:   # as mvplan: the option, not the file
+            raise ValueError(f"--task: {err.problem} (in {args.spec})") from None
+        raise
     finally:
         signal.signal(signal.SIGINT, previous)
         bar.close()

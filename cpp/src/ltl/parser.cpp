@@ -117,7 +117,8 @@ class Parser {
   struct DepthGuard {
     Parser& p;
     explicit DepthGuard(Parser& parser) : p(parser) {
-      if (++p.depth_ > kMaxDepth) throw ParseError(p.peek().column, "formula nested too deeply");
+      if (++p.depth_ > kMaxDepth) throw ParseError(p.peek().column, "formula nested too deeply (at most " + std::to_string(kMaxDepth) +
+                                                                      " nested operators or parentheses)");
     }
     ~DepthGuard() { --p.depth_; }
   };

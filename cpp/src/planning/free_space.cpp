@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 namespace mvltl::planning {
@@ -233,6 +234,14 @@ void FreeSpace::build(const geometry::Workspace& ws, const std::vector<std::stri
     }
     const int first = static_cast<int>(nodes_.size());
     const int children = 1 << dim_;
+    if (nodes_.size() + static_cast<std::size_t>(children) > options_.max_nodes) {
+      std::ostringstream msg;
+      msg << "the certificate's free-space decomposition needs more than " << options_.max_nodes
+          << " cells at a resolution of " << resolution << " m (planner.bound_resolution"
+          << (options_.resolution > 0 ? "" : ", here its default: the longest side / " + std::to_string(dim_ == 2 ? 1024 : 512))
+          << "); use a coarser bound_resolution, or certify: false";
+      throw std::invalid_argument(msg.str());
+    }
     nodes_[static_cast<std::size_t>(node)].first_child = first;
     nodes_[static_cast<std::size_t>(node)].num_children = children;
     for (int m = 0; m < children; ++m) {

@@ -732,7 +732,16 @@ std::string formula_error_text(const std::string& formula, std::size_t column, c
       }
     text += hint;
   }
-  return text + "\n  " + formula + "\n  " + std::string(at, ' ') + "^";
+  // A long formula is shown as the window around the column, so the caret stays on screen (a
+  // 10,000-operator formula echoed whole, with a 4,000-space caret line, hid the message).
+  constexpr std::size_t kBefore = 60, kAfter = 20;
+  if (formula.size() <= kBefore + kAfter + 1) return text + "\n  " + formula + "\n  " + std::string(at, ' ') + "^";
+  const std::size_t first = at > kBefore ? at - kBefore : 0;
+  const std::size_t last = std::min(formula.size(), at + kAfter + 1);
+  const std::string head = first > 0 ? "..." : "";
+  const std::string tail = last < formula.size() ? "..." : "";
+  return text + "\n  " + head + formula.substr(first, last - first) + tail + "\n  " +
+         std::string(head.size() + (at - first), ' ') + "^";
 }
 
 std::string world_fingerprint(const Spec& spec) {

@@ -114,7 +114,8 @@ class SegmentJob:
     def spec(self):
         from mvltl import _core
 
-        return _core.parse_spec(self.spec_json)
+        # (its messages name where it came from, not "<string>")
+        return _core.parse_spec(self.spec_json, "the spec recorded in train.json")
 
     @property
     def tube_spacing(self) -> float:

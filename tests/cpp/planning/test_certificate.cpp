@@ -210,3 +210,22 @@ TEST_CASE("lower bound: no accepting lasso at all when nothing may be violated",
   CHECK(lb.computed);
   CHECK_FALSE(lb.violation);
 }
+
+TEST_CASE("free space: a decomposition past max_nodes is an error naming the resolution, not bad_alloc",
+          "[certificate]") {
+  // Issue 27's probe: 3D, bound_resolution 1e-4 ran out of memory at 4 GB.
+  const Workspace ws = room_world(3, 0.6);
+  FreeSpaceOptions fine;
+  fine.resolution = 1e-4;
+  fine.max_nodes = 20000;
+  try {
+    const FreeSpace space(ws, {"g1", "g2"}, fine);
+    FAIL("no error");
+  } catch (const std::invalid_argument& e) {
+    CHECK_THAT(e.what(), Catch::Contains("more than 20000 cells at a resolution of 0.0001 m"));
+    CHECK_THAT(e.what(), Catch::Contains("planner.bound_resolution"));
+  }
+  fine.max_nodes = FreeSpaceOptions{}.max_nodes;  // the default holds this world at 1 mm
+  fine.resolution = 1e-3;
+  CHECK(FreeSpace(ws, {"g1", "g2"}, fine).cells().size() > 0);
+}

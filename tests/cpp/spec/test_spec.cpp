@@ -452,6 +452,18 @@ TEST_CASE("formula_error_text: position, caret and a hint for Unicode operators"
   const std::string text = formula_error_text(unicode, 5, "unexpected character byte 226");
   CHECK(text.find("write & for \u2227") != std::string::npos);
   CHECK(formula_error_text("F a \u00e9", 5, "x").find("the formula must be ASCII") != std::string::npos);
+  // A long formula: the window around the column, the caret under the column's character.
+  std::string deep;
+  for (int i = 0; i < 3000; ++i) deep += "X ";
+  deep += "a";
+  const std::string long_text = formula_error_text(deep, 3999, "formula nested too deeply");
+  CHECK(long_text.size() < 300);
+  const auto line2 = long_text.find('\n'), line3 = long_text.find('\n', line2 + 1);
+  const std::string shown = long_text.substr(line2 + 3, line3 - line2 - 3), caret = long_text.substr(line3 + 3);
+  CHECK(shown.rfind("...", 0) == 0);
+  CHECK(shown.substr(shown.size() - 3) == "...");
+  CHECK(caret.back() == '^');
+  CHECK(shown.substr(caret.size() - 1, 3) == deep.substr(3998, 3));  // the caret points at column 3999
 }
 
 TEST_CASE("check_planner_options holds overrides to the documented ranges", "[spec]") {

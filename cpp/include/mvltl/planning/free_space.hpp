@@ -23,6 +23,7 @@
 /// side is a third of the passage's width (then free cells run along the passage) or
 /// `resolution`; where a region meets an undecided obstacle (a goal at a wall), down to
 /// `resolution`. Obstacles side by side (a wall of boxes, a box on the floor) make no passage.
+#include <cstddef>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -44,6 +45,10 @@ struct FreeSpaceOptions {
   /// Either way, cells where two inflated obstacles overlap are split to `resolution`, so
   /// that a gap just narrower than the robot stays sealed.
   bool resolve_passages = true;
+  /// At most this many tree nodes (about 100 bytes each with their cells): a decomposition
+  /// that needs more throws std::invalid_argument naming the resolution, instead of running
+  /// out of memory (3D, resolution 1e-4 m: bad_alloc at 4 GB). The examples need < 100 000.
+  std::size_t max_nodes = 8'000'000;
 };
 
 enum class CellStatus : std::uint8_t { free, blocked, mixed };
