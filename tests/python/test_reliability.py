@@ -110,7 +110,9 @@ def test_a_second_train_into_a_busy_folder_is_refused_and_the_first_finishes(spe
     finally:
         first.kill()
     assert first.returncode == 0, err[-2000:]
-    manifest = json.loads((out / "train.json").read_text())
+    from mvltl.training.manifest import read_manifest
+
+    manifest = read_manifest(out)
     assert (out / "plan.json").read_text() == first_plan.read_text()       # not the second plan
     assert all(e["job"]["plan_json"] == mvltl.Plan.load(first_plan).to_json(None) for e in manifest["jobs"])
     # The lock went with the process: the folder takes a new run (here: one that fails fast).
@@ -253,10 +255,10 @@ def test_train_records_a_forced_plan_and_run_checks_the_folder(trained, tmp_path
     copy = tmp_path / "tampered"
     shutil.copytree(out, copy)
     manifest = json.loads((copy / "train.json").read_text())
-    for e in manifest["jobs"]:                       # a train.json edited to another world
-        s = json.loads(e["job"]["spec_json"])
-        s["start"] = [1.5, 1.0]
-        e["job"]["spec_json"] = json.dumps(s)
+    assert len(manifest["specs"]) == 1               # written once, the jobs refer to it
+    s = json.loads(manifest["specs"][0])             # a train.json edited to another world
+    s["start"] = [1.5, 1.0]
+    manifest["specs"][0] = json.dumps(s)
     (copy / "train.json").write_text(json.dumps(manifest))
     with pytest.raises(PlanMismatchError, match="its world fingerprint"):
         ChainedPolicy.load(copy)

@@ -10,6 +10,7 @@ import json
 import math
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -1558,3 +1559,26 @@ def test_export_errors_are_clear(tmp_path, trained):
     assert main(["export", str(tmp_path)]) == 2            # no train.json
     with pytest.raises(SystemExit):
         main(["export", str(trained[0]), "--format", "tflite"])
+
+
+def test_train_json_holds_the_plan_and_spec_once_and_reads_older_files(trained, tmp_path):
+    """Before: one copy of the plan and spec per job (258 KB for the 13-piece demo)."""
+    from mvltl.training.manifest import read_manifest
+
+    out, manifest = trained
+    raw = json.loads((out / "train.json").read_text())
+    plan_text = manifest["jobs"][0]["job"]["plan_json"]
+    assert len(raw["jobs"]) > 1 and raw["plans"] == [plan_text] and len(raw["specs"]) == 1
+    assert all("plan_json" not in e["job"] and e["job"]["plan_ref"] == 0 for e in raw["jobs"])
+    assert (out / "train.json").read_text().count('\\"segments\\"') == 1      # the plan's text, once
+    # an older train.json, the texts inline in every job, reads the same
+    copy = tmp_path / "old"
+    shutil.copytree(out, copy)
+    for e in raw["jobs"]:
+        e["job"]["spec_json"], e["job"]["plan_json"] = raw["specs"][e["job"].pop("spec_ref")], raw["plans"][
+            e["job"].pop("plan_ref")]
+    del raw["specs"], raw["plans"]
+    (copy / "train.json").write_text(json.dumps(raw))
+    assert [e["job"] for e in read_manifest(copy)["jobs"]] == [
+        dict(e["job"], out_dir=str(copy / Path(e["job"]["out_dir"]).name)) for e in read_manifest(out)["jobs"]]
+    assert ChainedPolicy.load(copy).order() == ChainedPolicy.load(out).order()

@@ -7,7 +7,12 @@ point into the folder (each job's ``out_dir``, each result's ``out_dir``, ``mode
 ``curve``) are written relative to it, and ``read_manifest`` resolves them against the folder it
 reads, so a copied or moved folder runs its own models. Paths outside the folder (a fine-tuned
 job's ``init_model``) stay absolute. Folders written before relative paths hold absolute ones;
-``read_manifest`` maps those into the folder it reads as well."""
+``read_manifest`` maps those into the folder it reads as well.
+
+The jobs' spec and plan (``spec_json``, ``plan_json``: the same texts for every job of a folder)
+are written once, in the top-level lists ``specs`` and ``plans``, each job naming its own by
+``spec_ref`` / ``plan_ref`` (a 13-piece demo's train.json was 258 KB of copies before);
+``read_manifest`` puts the texts back into the jobs, and reads older files that hold them inline."""
 from __future__ import annotations
 
 import json
@@ -34,10 +39,43 @@ def write_manifest(out_dir: str | Path, entries: list[dict], results: list[dict]
                for e in entries]
     results = [_map_paths(r, _RESULT_PATHS, lambda p: _relative(p, folder)) if isinstance(r, dict) else r
                for r in results]
+    texts: dict[str, list[str]] = {key: [] for key in _SHARED}
+    for e in entries:
+        e["job"] = _shared_out(e["job"], texts)
     manifest = dict(robot=robot, reward=reward, laps=laps, backend=backend, workers=workers,
-                    wall_s=round(float(wall_s), 3), config=config, jobs=entries, results=results, **extra)
+                    wall_s=round(float(wall_s), 3), config=config, jobs=entries, results=results,
+                    **{_SHARED[key][1]: texts[key] for key in _SHARED}, **extra)
     atomic_write_text(folder / MANIFEST, json.dumps(manifest, indent=1) + "\n")
     return resolve_manifest(manifest, folder)
+
+
+#: a job's texts written once per train.json: job key -> (its reference key, the top-level list)
+_SHARED = {"spec_json": ("spec_ref", "specs"), "plan_json": ("plan_ref", "plans")}
+
+
+def _shared_out(job: dict, texts: dict[str, list[str]]) -> dict:
+    """The job with its spec and plan texts replaced by their index in ``texts`` (added there)."""
+    job = dict(job)
+    for key, (ref, _) in _SHARED.items():
+        if isinstance(job.get(key), str):
+            known = texts[key]
+            text = job.pop(key)
+            if text not in known:
+                known.append(text)
+            job[ref] = known.index(text)
+    return job
+
+
+def _shared_in(job: dict, manifest: dict) -> dict:
+    """The job with its spec and plan texts back (a malformed reference is left for the reader
+    of the job to report as a missing field)."""
+    job = dict(job)
+    for key, (ref, table) in _SHARED.items():
+        if ref in job:
+            index, known = job.pop(ref), manifest.get(table)
+            if isinstance(index, int) and isinstance(known, list) and 0 <= index < len(known):
+                job[key] = known[index]
+    return job
 
 
 def read_manifest(folder: str | Path) -> dict:
@@ -53,11 +91,12 @@ def read_manifest(folder: str | Path) -> dict:
 
 def resolve_manifest(manifest: dict, folder: Path) -> dict:
     """A copy of ``manifest`` whose folder paths are absolute, under ``folder``."""
-    out = dict(manifest)
+    out = {k: v for k, v in manifest.items() if k not in ("specs", "plans")}
     jobs = []
     for e in manifest.get("jobs", []):
         if isinstance(e, dict) and isinstance(e.get("job"), dict):
-            e = dict(e, job=_map_paths(e["job"], ("out_dir",), lambda p: _job_dir(p, folder)))
+            e = dict(e, job=_shared_in(e["job"], manifest))
+            e["job"] = _map_paths(e["job"], ("out_dir",), lambda p: _job_dir(p, folder))
             e["job"] = _map_paths(e["job"], ("init_model",), lambda p: str(folder / p))
         jobs.append(e)
     out["jobs"] = jobs

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Sequence
 
 from .config import TrainConfig
-from .manifest import MANIFEST, write_manifest
+from .manifest import MANIFEST, read_manifest, write_manifest
 from .tasks import SegmentJob, jobs_for_plan
 
 __all__ = ["PlanTraining", "train_plan", "train_plans"]
@@ -162,10 +162,10 @@ def _merge_with_earlier(manifest_file: Path, plan, entries: list[dict], results:
     if not manifest_file.exists():
         return entries, results
     try:
-        old = json.loads(manifest_file.read_text())
+        old = read_manifest(manifest_file.parent)
         old_jobs = old["jobs"]
         same_plan = all(e["job"]["plan_json"] == plan.to_json(None) for e in old_jobs)
-    except (json.JSONDecodeError, KeyError, TypeError):
+    except (json.JSONDecodeError, KeyError, TypeError, ValueError, OSError):
         return entries, results
     if not same_plan:
         return entries, results
