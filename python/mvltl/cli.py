@@ -153,7 +153,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if not result.found:
         proven = result.certificate.get("computed") and result.lower_bound is None
         print("mvltl: no plan" + (" (proven: no plan exists in this workspace)" if proven
-                                  else " (--no-relax: the task may be infeasible)" if args.no_relax else ""),
+                                  else " (the time limit ended the search: raise --time-limit)"
+                                  if result.certificate.get("stopped") else
+                                  " (--no-relax: the task may be infeasible)" if args.no_relax else ""),
               file=sys.stderr)
         return 3
     if result.minimal is False:

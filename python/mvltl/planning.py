@@ -204,7 +204,8 @@ class Plan:
     @property
     def certificate(self) -> dict:
         """The evidence of minimality (docs/planner.md, "Certificate"): {computed, lower_bound,
-        minimal, witness_violation, resolution, cells, zones, witness_cells, bound_time_s, time_s}."""
+        minimal, witness_violation, resolution, cells, zones, witness_cells, bound_time_s, time_s,
+        stopped}."""
         return self.data.get("certificate", {"computed": False, "lower_bound": None, "minimal": None})
 
     @property

@@ -732,3 +732,27 @@ def test_the_planners_time_limit_bounds_the_translation(tmp_path, capsys):
     assert time.monotonic() - t0 < 2.0
     err = capsys.readouterr().err
     assert "translation stopped: time_limit = 1 s" in err and "planner's time limit" in err, err
+
+
+def test_the_certificate_stops_at_the_planners_time_limit(tmp_path):
+    """Before: 20 000 small spheres with --time-limit 1 planned for 24 s (78 s before the
+    labeller's index), the certificate's decompositions ignoring the limit."""
+    import random
+
+    rng = random.Random(1)
+    obstacles = []
+    while len(obstacles) < 20000:
+        x, y = rng.uniform(0, 100), rng.uniform(0, 100)
+        if (x - 5) ** 2 + (y - 5) ** 2 > 4 and (x - 95) ** 2 + (y - 95) ** 2 > 4:
+            obstacles.append(dict(type="sphere", center=[x, y], radius=0.1))
+    spec = tmp_path / "many.json"
+    spec.write_text(json.dumps(dict(SPEC_DATA, bounds=[[0, 100], [0, 100]], start=[5, 5], obstacles=obstacles,
+                                    regions=dict(g=dict(type="sphere", center=[95, 95], radius=1)),
+                                    task="G !o & F g", planner=dict(step=1.0, iterations=10**6, seed=0))))
+    r = run_cli("plan", spec, "--time-limit", "1", "--out", tmp_path / "p.json", "--quiet", timeout=60)
+    assert r.returncode in (0, 3, 4), r.stderr
+    plan = json.loads((tmp_path / "p.json").read_text())      # written with or without a plan
+    assert plan["stats"]["time_s"] < 2.0
+    assert plan["certificate"]["stopped"] and not plan["certificate"]["computed"]
+    if r.returncode == 3:
+        assert "the time limit ended" in r.stderr

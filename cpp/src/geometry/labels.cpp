@@ -28,10 +28,23 @@ Labeler::Labeler(const Workspace& ws, std::vector<std::string> aps) : dimension_
   };
   for (const auto& r : ws.regions) add(r.name, r.shape);
   for (const auto& o : ws.obstacles) add(ws.obstacle_label, o);
+  if (items_.size() > kIndexFrom) {
+    std::vector<Aabb> boxes;
+    boxes.reserve(items_.size());
+    for (const auto& it : items_) boxes.push_back(it.box);
+    index_ = BoxTree(boxes, dimension_);
+  }
 }
 
 std::uint64_t Labeler::mask(const Point& p) const {
   std::uint64_t m = 0;
+  if (index_.size() > 0) {
+    index_.overlapping(Aabb{p, p}, [&](std::size_t k) {
+      const Item& it = items_[k];
+      if ((m & it.bit) == 0 && contains(it.shape, p)) m |= it.bit;
+    });
+    return m;
+  }
   for (const auto& it : items_)
     if ((m & it.bit) == 0 && overlaps(Aabb{p, p}, it.box, dimension_) && contains(it.shape, p)) m |= it.bit;
   return m;
@@ -47,6 +60,14 @@ std::vector<std::string> Labeler::names(std::uint64_t mask) const {
 std::vector<ApInterval> Labeler::intervals(const Point& a, const Point& b) const {
   std::vector<ApInterval> out;
   const Aabb q{a.cwiseMin(b), a.cwiseMax(b)};
+  if (index_.size() > 0) {
+    std::vector<std::size_t> met;
+    index_.overlapping(q, [&](std::size_t k) { met.push_back(k); });
+    std::sort(met.begin(), met.end());  // the shapes' order, as without the index
+    for (const std::size_t k : met)
+      if (const auto iv = segment_interval(items_[k].shape, a, b)) out.push_back(ApInterval{items_[k].ap, *iv});
+    return out;
+  }
   for (const auto& it : items_)
     if (overlaps(q, it.box, dimension_))
       if (const auto iv = segment_interval(it.shape, a, b)) out.push_back(ApInterval{it.ap, *iv});

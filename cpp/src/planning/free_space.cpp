@@ -234,6 +234,8 @@ void FreeSpace::build(const geometry::Workspace& ws, const std::vector<std::stri
     }
     const int first = static_cast<int>(nodes_.size());
     const int children = 1 << dim_;
+    if (options_.stop && (nodes_.size() & 1023) < static_cast<std::size_t>(children) && options_.stop())
+      throw DecompositionStopped();
     if (nodes_.size() + static_cast<std::size_t>(children) > options_.max_nodes) {
       std::ostringstream msg;
       msg << "the certificate's free-space decomposition needs more than " << options_.max_nodes
@@ -286,6 +288,7 @@ void FreeSpace::query(int node, const std::int64_t (&lo)[3], const std::int64_t 
 
 void FreeSpace::find_touching() {
   for (int i = 0; i < static_cast<int>(cells_.size()); ++i) {
+    if (options_.stop && (i & 1023) == 1023 && options_.stop()) throw DecompositionStopped();
     const Cell& c = cells_[static_cast<std::size_t>(i)];
     if (c.status == CellStatus::blocked) continue;
     for (int root : roots_)

@@ -2,7 +2,7 @@
 //   formula, found, feasible, dimension, aps,
 //   violation {prefix, suffix, total, lower_bound, minimal,
 //              steps: [{segment, part, edge, required, label, cost, q, q_next}]},
-//   certificate {computed, lower_bound, minimal, witness_violation, resolution, cells, zones,
+//   certificate {computed, stopped, lower_bound, minimal, witness_violation, resolution, cells, zones,
 //                witness_cells, bound_time_s, time_s},
 //   cost {prefix_length, suffix_length, objective},
 //   prefix / suffix: [{x, q, label}], segments: [{index, part, q, q_next, goal, goal_label,
@@ -102,6 +102,7 @@ std::string plan_to_json(const Plan& plan, int dimension, int indent) {
 
   json certificate = json::object();
   certificate["computed"] = cert.computed;
+  certificate["stopped"] = cert.stopped;
   certificate["lower_bound"] = lower_bound;
   certificate["minimal"] = minimal;
   certificate["witness_violation"] = cert.witness ? json(*cert.witness) : json(nullptr);

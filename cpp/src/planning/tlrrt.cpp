@@ -131,6 +131,8 @@ class TlRrtPlanner {
   }
 
  private:
+  // share of the time limit the lower bound's decomposition may take (the trees get the rest)
+  static constexpr double kBoundTimeShare = 0.5;
   double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
   Tree& prefix_tree() { return prefix_->tree(); }
   std::int64_t budget() const { return options_.iterations; }
@@ -142,21 +144,36 @@ class TlRrtPlanner {
   void bound() {
     if (!options_.certify) return;
     const double t = elapsed();
-    const FreeSpace space(spec_.workspace, nba_.aps(), decomposition(false));
-    bound_ = violation_lower_bound(space, product_, world_.labeler, spec_.start);
+    // Its share of the time limit (the trees need the rest): a world whose decomposition takes
+    // longer gets no certificate, not a plan past its time limit (computed: false, stopped).
+    const Termination stop = options_.time_limit
+                                 ? stop_ || Termination::after_seconds(kBoundTimeShare * *options_.time_limit - t)
+                                 : stop_;
     Certificate& c = plan_.certificate;
-    c.computed = bound_.computed;
-    c.lower_bound = bound_.violation;
-    c.resolution = space.resolution();
-    c.cells = space.cells().size();
-    c.zones = bound_.zones;
+    try {
+      const FreeSpace space(spec_.workspace, nba_.aps(), decomposition(false, stop));
+      bound_ = violation_lower_bound(space, product_, world_.labeler, spec_.start);
+      c.computed = bound_.computed;
+      c.lower_bound = bound_.violation;
+      c.resolution = space.resolution();
+      c.cells = space.cells().size();
+      c.zones = bound_.zones;
+    } catch (const DecompositionStopped&) {
+      bound_ = ViolationBound{};
+      c.stopped = true;
+    }
     c.bound_time_s = c.time_s = elapsed() - t;
   }
 
-  FreeSpaceOptions decomposition(bool resolve_passages) const {
+  FreeSpaceOptions decomposition(bool resolve_passages, const Termination& stop) const {
     FreeSpaceOptions fo;
     fo.resolution = options_.bound_resolution.value_or(0.0);
     fo.resolve_passages = resolve_passages;
+    // (progress_ too, so that the front ends see Ctrl-C while a large world is decomposed)
+    fo.stop = [this, stop] {
+      if (progress_) progress_(it_, (1 + options_.suffix_trees) * budget(), false);
+      return stop();
+    };
     return fo;
   }
 
@@ -164,13 +181,17 @@ class TlRrtPlanner {
   // finer decomposition: free cells along every passage).
   void find_witness() {
     const double t = elapsed();
-    const FreeSpace space(spec_.workspace, nba_.aps(), decomposition(true));
-    const ViolationBound fine = violation_lower_bound(space, product_, world_.labeler, spec_.start);
-    witness_ = witness_lasso(space, product_, world_.labeler, world_.checker, spec_.start, *options_.step, objective_,
-                             options_.suffix_weight, fine.computed ? fine : bound_);
     Certificate& c = plan_.certificate;
-    if (witness_.found()) c.witness = witness_.cost.violation;
-    c.witness_cells = space.cells().size();
+    try {
+      const FreeSpace space(spec_.workspace, nba_.aps(), decomposition(true, stop_));
+      const ViolationBound fine = violation_lower_bound(space, product_, world_.labeler, spec_.start);
+      witness_ = witness_lasso(space, product_, world_.labeler, world_.checker, spec_.start, *options_.step,
+                               objective_, options_.suffix_weight, fine.computed ? fine : bound_);
+      if (witness_.found()) c.witness = witness_.cost.violation;
+      c.witness_cells = space.cells().size();
+    } catch (const DecompositionStopped&) {   // the time limit (or Ctrl-C): no witness
+      c.stopped = true;
+    }
     c.time_s += elapsed() - t;
   }
 

@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <random>
 #include <stdexcept>
 
@@ -191,4 +192,58 @@ TEST_CASE("label trace matches dense point labels on random segments", "[geometr
     }
   }
   CHECK(multi > 50);
+}
+
+TEST_CASE("BoxTree finds exactly the boxes a brute-force scan finds", "[labels][box_tree]") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 10.0), w(0.0, 0.6);
+  for (int dim : {2, 3}) {
+    std::vector<mvltl::geometry::Aabb> boxes;
+    for (int i = 0; i < 3000; ++i) {
+      Point lo(u(rng), u(rng), dim == 3 ? u(rng) : 0.0);
+      Point hi = lo + Point(w(rng), w(rng), dim == 3 ? w(rng) : 0.0);
+      boxes.push_back({lo, hi});
+    }
+    boxes.push_back({Point(2, 2, 0), Point(2, 2, 0)});  // a degenerate box (a point)
+    const mvltl::geometry::BoxTree tree(boxes, dim);
+    for (int q = 0; q < 500; ++q) {
+      Point lo(u(rng), u(rng), dim == 3 ? u(rng) : 0.0);
+      const Point hi = lo + (q % 2 ? Point(w(rng), w(rng), dim == 3 ? w(rng) : 0.0) : Point::Zero());
+      std::vector<std::size_t> found, expected;
+      tree.overlapping({lo, hi}, [&](std::size_t k) { found.push_back(k); });
+      for (std::size_t k = 0; k < boxes.size(); ++k) {
+        bool hit = true;
+        for (int i = 0; i < dim; ++i) hit = hit && !(hi[i] < boxes[k].min[i] || lo[i] > boxes[k].max[i]);
+        if (hit) expected.push_back(k);
+      }
+      std::sort(found.begin(), found.end());
+      CHECK(found == expected);
+    }
+  }
+}
+
+TEST_CASE("labels of a world with many obstacles are the same through the index", "[labels][box_tree]") {
+  // More than Labeler::kIndexFrom shapes: the index answers; a brute-force label_of checks it.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 20.0);
+  Workspace ws;
+  ws.dimension = 2;
+  ws.bounds.min = Point(0, 0, 0);
+  ws.bounds.max = Point(20, 20, 0);
+  for (int i = 0; i < 400; ++i) ws.obstacles.push_back(Shape::sphere(2, Point(u(rng), u(rng), 0), 0.3));
+  for (int i = 0; i < 40; ++i)
+    ws.regions.push_back({"r" + std::to_string(i % 5), Shape::sphere(2, Point(u(rng), u(rng), 0), 0.8)});
+  std::vector<std::string> aps{"o", "r0", "r1", "r2", "r3", "r4"};
+  const Labeler labeler(ws, aps);
+  for (int q = 0; q < 2000; ++q) {
+    const Point p(u(rng), u(rng), 0);
+    std::uint64_t expected = 0;
+    for (const auto& name : label_of(ws, p))
+      expected |= std::uint64_t{1} << (std::find(aps.begin(), aps.end(), name) - aps.begin());
+    CHECK(labeler.mask(p) == expected);
+    const Point b(u(rng), u(rng), 0);
+    const LabelTrace t = labeler.trace(p, b);
+    CHECK(t.front().mask == labeler.mask(p));
+    CHECK(t.back().mask == labeler.mask(b));
+  }
 }

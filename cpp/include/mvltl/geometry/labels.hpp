@@ -13,6 +13,7 @@
 // intersection intervals (geometry/shape.hpp: segment_interval), not samples.
 #pragma once
 
+#include "mvltl/geometry/box_tree.hpp"
 #include "mvltl/geometry/workspace.hpp"
 
 #include <cstddef>
@@ -42,8 +43,9 @@ struct ApInterval {
 };
 
 /// Precomputed labelling over a fixed AP order: the planner's hot path. Immutable after
-/// construction, thread safe. Costs O(#labelled shapes) per query (a bounding-box test
-/// each, then the exact test); a trace is O(k log k) more for k shapes met.
+/// construction, thread safe. A query tests the bounding boxes of the labelled shapes (all of
+/// them up to kIndexFrom shapes; beyond, those a BoxTree finds near the query: O(log n + k)),
+/// then the exact test; a trace is O(k log k) more for k shapes met.
 class Labeler {
  public:
   /// `aps`: the AP order of the masks. Names the workspace does not define never hold
@@ -77,9 +79,11 @@ class Labeler {
     std::uint64_t bit = 0;
     std::size_t ap = 0;
   };
+  static constexpr std::size_t kIndexFrom = 32;  // fewer shapes: a linear scan is as fast
   int dimension_ = 2;
   std::vector<std::string> aps_;
   std::vector<Item> items_;  // only shapes whose AP is in aps_
+  BoxTree index_;            // over items_' boxes, when there are more than kIndexFrom
 };
 
 /// L_X(p) as names: the regions containing p in workspace order, then the obstacle label

@@ -25,6 +25,8 @@
 /// `resolution`. Obstacles side by side (a wall of boxes, a box on the floor) make no passage.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -49,6 +51,15 @@ struct FreeSpaceOptions {
   /// that needs more throws std::invalid_argument naming the resolution, instead of running
   /// out of memory (3D, resolution 1e-4 m: bad_alloc at 4 GB). The examples need < 100 000.
   std::size_t max_nodes = 8'000'000;
+  /// Polled as the decomposition grows (every 1024 nodes, every 1024 cells' adjacency): true
+  /// stops it with DecompositionStopped (the planner passes its time limit and Ctrl-C).
+  std::function<bool()> stop;
+};
+
+/// The decomposition was stopped by FreeSpaceOptions::stop (the planner's time limit).
+class DecompositionStopped : public std::runtime_error {
+ public:
+  DecompositionStopped() : std::runtime_error("free space: the decomposition was stopped") {}
 };
 
 enum class CellStatus : std::uint8_t { free, blocked, mixed };

@@ -62,7 +62,10 @@ struct PlanStats {
 
 /// Evidence that the plan's violation is minimal (certificate.hpp, docs/planner.md).
 struct Certificate {
-  bool computed = false;            ///< false: certify off, or the start lies in no passable cell
+  bool computed = false;            ///< false: certify off, stopped, or the start lies in no passable cell
+  /// The time limit (or a stop) ended a decomposition: the bound (then computed is false) or
+  /// the witness (then there is none).
+  bool stopped = false;
   std::optional<int> lower_bound;   ///< no plan can violate less; nullopt (computed): no plan exists
   /// Violation of the roadmap witness plan; nullopt: not needed (the trees met the bound
   /// alone) or none found.
