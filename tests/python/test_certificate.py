@@ -223,8 +223,9 @@ def test_certificate_keys_and_the_uncertified_plan(tmp_path):
     spec = mvltl.load_spec(EXAMPLES / "unit_square.yaml")
     plan = mvltl.plan(spec, seed=0, iterations=500)
     c = plan.certificate
-    assert set(c) == {"computed", "lower_bound", "minimal", "witness_violation", "resolution", "cells", "zones",
-                      "witness_cells", "bound_time_s", "time_s"}
+    assert set(c) == {"computed", "stopped", "lower_bound", "minimal", "witness_violation", "resolution", "cells",
+                      "zones", "witness_cells", "bound_time_s", "time_s"}
+    assert c["stopped"] is False
     assert c["computed"] and c["lower_bound"] == plan.violation["lower_bound"] == plan.lower_bound
     assert c["minimal"] == plan.violation["minimal"] == plan.minimal
     off = mvltl.plan(spec, seed=0, iterations=500, certify=False)
