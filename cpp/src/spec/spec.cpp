@@ -386,7 +386,8 @@ PlannerOptions Parser::planner(const YAML::Node& n, const std::string& path) con
       o.step = positive(v, p);
     } else if (key == "iterations") {
       const long long i = integer(v, p);
-      if (i < 1) fail(v, p, "must be at least 1, got " + std::to_string(i));
+      if (i < 1 || i > kMaxIterations)
+        fail(v, p, "must be in [1, " + std::to_string(kMaxIterations) + "], got " + std::to_string(i));
       o.iterations = i;
     } else if (key == "seed") {
       const long long s = integer(v, p);
@@ -419,7 +420,8 @@ PlannerOptions Parser::planner(const YAML::Node& n, const std::string& path) con
     } else if (key == "bound_iterations") {
       if (v.IsNull()) continue;
       const long long i = integer(v, p);
-      if (i < 0) fail(v, p, "must be >= 0, got " + std::to_string(i));
+      if (i < 0 || i > kMaxIterations)
+        fail(v, p, "must be in [0, " + std::to_string(kMaxIterations) + "], got " + std::to_string(i));
       o.bound_iterations = i;
     } else if (key == "suffix_trees") {
       const long long i = integer(v, p);
@@ -761,7 +763,8 @@ void check_planner_options(const Spec& spec) {
   const std::string limit = limit_text(kMaxMagnitude);
   auto in_range = [&](double v) { return std::isfinite(v) && std::abs(v) <= kMaxMagnitude; };
   if (o.step && !(*o.step > 0 && in_range(*o.step))) bad("step must be a number > 0 and at most " + limit + ", got " + num(*o.step));
-  if (o.iterations < 1) bad("iterations must be at least 1, got " + std::to_string(o.iterations));
+  if (o.iterations < 1 || o.iterations > kMaxIterations)
+    bad("iterations must be in [1, " + std::to_string(kMaxIterations) + "], got " + std::to_string(o.iterations));
   if (o.beta && !(*o.beta > 0 && in_range(*o.beta)))
     bad("beta must be a number > 0 and at most " + limit + " (or inf / null: lexicographic), got " + num(*o.beta));
   if (o.time_limit && !(*o.time_limit > 0 && in_range(*o.time_limit)))

@@ -197,7 +197,9 @@ TEST_CASE("every spec error names the key path and the problem", "[spec]") {
       {"planner unknown key", with("planner", "planner: {stepsize: 1}"), "planner.stepsize", "did you mean \"step\""},
       {"planner not a mapping", with("planner", "planner: 3"), "planner", "expected a mapping"},
       {"planner step negative", with("planner", "planner: {step: -1}"), "planner.step", "must be positive"},
-      {"planner iterations 0", with("planner", "planner: {iterations: 0}"), "planner.iterations", "at least 1"},
+      {"planner iterations 0", with("planner", "planner: {iterations: 0}"), "planner.iterations", "must be in [1, 1000000000]"},
+      {"planner iterations 1e10", with("planner", "planner: {iterations: 10000000000}"), "planner.iterations",
+       "must be in [1, 1000000000], got 10000000000"},
       {"planner iterations fractional", with("planner", "planner: {iterations: 2.5}"), "planner.iterations",
        "expected an integer"},
       {"planner seed negative", with("planner", "planner: {seed: -1}"), "planner.seed", ">= 0"},
@@ -484,7 +486,8 @@ TEST_CASE("check_planner_options holds overrides to the documented ranges", "[sp
   CHECK(message([](auto& o) { o.time_limit = 0.0; }).rfind("planner option time_limit must be", 0) == 0);
   CHECK(message([](auto& o) { o.step = 1e-300; }).find("below the limit") != std::string::npos);
   CHECK(message([](auto& o) { o.step = 1e300; }).find("at most 1e+09") != std::string::npos);
-  CHECK(message([](auto& o) { o.iterations = 0; }).find("iterations must be at least 1") != std::string::npos);
+  CHECK(message([](auto& o) { o.iterations = 0; }).find("iterations must be in [1, 1000000000]") != std::string::npos);
+  CHECK(message([](auto& o) { o.iterations = 10000000000; }).find("iterations must be in [1, 1000000000]") != std::string::npos);
 }
 
 TEST_CASE("world_fingerprint: the world, not the task, robot or planner", "[spec]") {

@@ -92,6 +92,9 @@ inline constexpr double kAutoStepFraction = 0.1;
 /// numbers): the planner squares and multiplies them, and 1e9 keeps every such product
 /// far from overflow (issue 16: coordinates around 1e155 crashed the planner).
 inline constexpr double kMaxMagnitude = 1e9;
+/// The most planner iterations (iterations, bound_iterations): a billion run for days; more is
+/// a typo, not a budget (`iterations: 1e10` ran until killed).
+inline constexpr long long kMaxIterations = 1'000'000'000;
 /// Each side of the bounds must be at least this fraction of the magnitude of its
 /// coordinates (and at least kMinExtent): below that, double precision cannot tell the
 /// points of the workspace apart.
