@@ -736,7 +736,9 @@ def test_the_planners_time_limit_bounds_the_translation(tmp_path, capsys):
 
 def test_the_certificate_stops_at_the_planners_time_limit(tmp_path):
     """Before: 20 000 small spheres with --time-limit 1 planned for 24 s (78 s before the
-    labeller's index), the certificate's decompositions ignoring the limit."""
+    labeller's and the collision checker's index), the certificate's decompositions ignoring
+    the limit. Now the planner stops within the limit's double, with a certificate or saying
+    that the time limit stopped it."""
     import random
 
     rng = random.Random(1)
@@ -753,6 +755,7 @@ def test_the_certificate_stops_at_the_planners_time_limit(tmp_path):
     assert r.returncode in (0, 3, 4), r.stderr
     plan = json.loads((tmp_path / "p.json").read_text())      # written with or without a plan
     assert plan["stats"]["time_s"] < 2.0
-    assert plan["certificate"]["stopped"] and not plan["certificate"]["computed"]
+    certificate = plan["certificate"]
+    assert certificate["computed"] or certificate["stopped"]      # a bound, or the word that time ran out
     if r.returncode == 3:
         assert "the time limit ended" in r.stderr

@@ -9,7 +9,11 @@
 
 #include <Eigen/Geometry>
 
+#include "mvltl/geometry/box_tree.hpp"
+
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -27,6 +31,26 @@ struct FclCollisionChecker::Impl {
   double radius = 0.0;
   fcl::Sphered ball{0.0};
   std::vector<Obstacle> obstacles;
+  // The obstacles' boxes, indexed past kIndexFrom obstacles: a query tests the obstacles near it,
+  // in their order (the first hit is the same obstacle as a full scan's).
+  static constexpr std::size_t kIndexFrom = 32;
+  BoxTree index;
+
+  // Calls hit(i) for the obstacles whose box overlaps q, in index order, until it returns true.
+  template <class Hit>
+  std::optional<std::size_t> first_of(const Aabb& q, Hit&& hit) const {
+    if (index.size() == 0) {
+      for (std::size_t i = 0; i < obstacles.size(); ++i)
+        if (overlaps(q, obstacles[i].box) && hit(i)) return i;
+      return std::nullopt;
+    }
+    std::vector<std::size_t> near;
+    index.overlapping(q, [&](std::size_t i) { near.push_back(i); });
+    std::sort(near.begin(), near.end());
+    for (const std::size_t i : near)
+      if (hit(i)) return i;
+    return std::nullopt;
+  }
 
   bool overlaps(const Aabb& q, const Aabb& o) const {
     for (int i = 0; i < dimension; ++i)
@@ -56,16 +80,10 @@ struct FclCollisionChecker::Impl {
   std::optional<std::size_t> first_hit(const Point& p_in) const {
     const Point p = planar(p_in);
     const Aabb q{p - Point::Constant(radius), p + Point::Constant(radius)};
-    if (!exact.empty()) {
-      for (std::size_t i = 0; i < exact.size(); ++i)
-        if (overlaps(q, obstacles[i].box) && contains(exact[i], p)) return i;
-      return std::nullopt;
-    }
+    if (!exact.empty()) return first_of(q, [&](std::size_t i) { return contains(exact[i], p); });
     fcl::Transform3d pose = fcl::Transform3d::Identity();
     pose.translation() = p;
-    for (std::size_t i = 0; i < obstacles.size(); ++i)
-      if (overlaps(q, obstacles[i].box) && collide(ball, pose, obstacles[i])) return i;
-    return std::nullopt;
+    return first_of(q, [&](std::size_t i) { return collide(ball, pose, obstacles[i]); });
   }
 
   std::optional<std::size_t> first_hit(const Point& a_in, const Point& b_in) const {
@@ -74,19 +92,13 @@ struct FclCollisionChecker::Impl {
     const double length = d.norm();
     if (length == 0.0) return first_hit(a);
     const Aabb q{a.cwiseMin(b) - Point::Constant(radius), a.cwiseMax(b) + Point::Constant(radius)};
-    if (!exact.empty()) {
-      for (std::size_t i = 0; i < exact.size(); ++i)
-        if (overlaps(q, obstacles[i].box) && segment_interval(exact[i], a, b)) return i;
-      return std::nullopt;
-    }
+    if (!exact.empty()) return first_of(q, [&](std::size_t i) { return segment_interval(exact[i], a, b).has_value(); });
     // The swept ball is the capsule around the segment (fcl's capsule axis is its local z).
     const fcl::Capsuled capsule(radius, length);
     fcl::Transform3d pose = fcl::Transform3d::Identity();
     pose.linear() = Eigen::Quaterniond::FromTwoVectors(Point::UnitZ(), d).toRotationMatrix();
     pose.translation() = 0.5 * (a + b);
-    for (std::size_t i = 0; i < obstacles.size(); ++i)
-      if (overlaps(q, obstacles[i].box) && collide(capsule, pose, obstacles[i])) return i;
-    return std::nullopt;
+    return first_of(q, [&](std::size_t i) { return collide(capsule, pose, obstacles[i]); });
   }
 };
 
@@ -161,6 +173,12 @@ FclCollisionChecker::FclCollisionChecker(const Workspace& ws) {
     }
     impl->obstacles.push_back(std::move(o));
     if (ws.robot_radius == 0.0) impl->exact.push_back(s);
+  }
+  if (impl->obstacles.size() > Impl::kIndexFrom) {
+    std::vector<Aabb> boxes;
+    boxes.reserve(impl->obstacles.size());
+    for (const auto& o : impl->obstacles) boxes.push_back(o.box);
+    impl->index = BoxTree(boxes, ws.dimension);
   }
   impl_ = std::move(impl);
 }

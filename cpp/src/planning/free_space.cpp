@@ -169,7 +169,9 @@ void FreeSpace::build(const geometry::Workspace& ws, const std::vector<std::stri
     std::size_t undecided = 0;
     std::vector<Point> toward;  // per relevant obstacle: unit direction to it (0 from inside)
     std::vector<double> clear;  // and the centre's clearance from it (< 0: inside its inflation)
+    std::size_t seen = 0;
     for (const auto& o : parent.obstacles) {
+      if (options_.stop && (++seen & 4095) == 0 && options_.stop()) throw DecompositionStopped();
       const Point nearest = geometry::closest_point(*o.shape, c);
       const double d = (nearest - c).norm() - r;
       if (d > rho + side + eps) continue;  // clear of o, and not even near
@@ -207,28 +209,34 @@ void FreeSpace::build(const geometry::Workspace& ws, const std::vector<std::stri
     // obstacle opposite a face of the bounds within a cell side (kApart*). Obstacles side by
     // side (a wall of boxes) do not make one, and their cells stop at the coarse size.
     // A passage is resolved once cells of a third of its width fit in it (free cells then run
-    // along its middle): its cells split no further than that.
-    std::vector<Point> sides = toward;
-    std::vector<double> side_clear = clear;
-    for (int k = 0; k < dim_; ++k) {
-      const double below = c[k] - origin_[k], above = origin_[k] + static_cast<double>(limit[k]) * unit_[k] - c[k];
-      if (below - 0.5 * (phi[k] - plo[k]) <= side) sides.push_back(-Point::Unit(k)), side_clear.push_back(below);
-      if (above - 0.5 * (phi[k] - plo[k]) <= side) sides.push_back(Point::Unit(k)), side_clear.push_back(above);
-    }
-    double passage_width = std::numeric_limits<double>::infinity();
-    for (std::size_t a = 0; a < toward.size(); ++a)
-      for (std::size_t b = a + 1; b < sides.size(); ++b)
-        if (toward[a].dot(sides[b]) < (b < toward.size() ? kApartObstacles : kApartBounds))
-          passage_width = std::min(passage_width, clear[a] + side_clear[b]);
-    const bool passage = std::isfinite(passage_width) &&
-                         (options_.resolve_passages ? side > std::max(passage_width, 0.0) / 3 : passage_width <= 0);
+    // along its middle): its cells split no further than that. Quadratic in the obstacles near
+    // the cell, so only asked where it decides (a cell at or below the coarse size): a large
+    // cell of a world of 100 000 obstacles splits anyway (it spent 30 s here).
+    auto passage = [&] {
+      std::vector<Point> sides = toward;
+      std::vector<double> side_clear = clear;
+      for (int k = 0; k < dim_; ++k) {
+        const double below = c[k] - origin_[k], above = origin_[k] + static_cast<double>(limit[k]) * unit_[k] - c[k];
+        if (below - 0.5 * (phi[k] - plo[k]) <= side) sides.push_back(-Point::Unit(k)), side_clear.push_back(below);
+        if (above - 0.5 * (phi[k] - plo[k]) <= side) sides.push_back(Point::Unit(k)), side_clear.push_back(above);
+      }
+      double passage_width = std::numeric_limits<double>::infinity();
+      for (std::size_t a = 0; a < toward.size(); ++a) {
+        if (options_.stop && (a & 1023) == 1023 && options_.stop()) throw DecompositionStopped();
+        for (std::size_t b = a + 1; b < sides.size(); ++b)
+          if (toward[a].dot(sides[b]) < (b < toward.size() ? kApartObstacles : kApartBounds))
+            passage_width = std::min(passage_width, clear[a] + side_clear[b]);
+      }
+      return std::isfinite(passage_width) &&
+             (options_.resolve_passages ? side > std::max(passage_width, 0.0) / 3 : passage_width <= 0);
+    };
     const bool goal_at_wall = options_.resolve_passages && undecided > 0 && !task.regions.empty();
     double alone = std::numeric_limits<double>::infinity();  // the stop size of lone constraints
     for (const auto& o : task.obstacles) alone = std::min(alone, o.coarse);
     for (const auto& region : task.regions) alone = std::min(alone, region.coarse);
     const bool finest = hi[0] - lo[0] <= 1;
     const bool constrained = !task.obstacles.empty() || !task.regions.empty();
-    if (!constrained || finest || side <= resolution * (1 + 1e-9) || (!passage && !goal_at_wall && side <= alone)) {
+    if (!constrained || finest || side <= resolution * (1 + 1e-9) || (!goal_at_wall && side <= alone && !passage())) {
       make_leaf(undecided == 0 ? CellStatus::free : CellStatus::mixed);
       return;
     }

@@ -97,7 +97,8 @@ class TlRrtPlanner {
       : t0_(std::chrono::steady_clock::now()), spec_(spec), options_(options),
         nba_(state_based_within_budget(nba_in, options)), product_(nba_, options.relax), objective_(options.beta),
         world_(spec.workspace, checker, nba_.aps(), *options.step),
-        stop_(options.time_limit ? (stop || Termination::after_seconds(*options.time_limit)) : stop),
+        // (the limit counts from the planner's start: setting up a large world spends it too)
+        stop_(options.time_limit ? (stop || Termination::after_seconds(*options.time_limit - elapsed())) : stop),
         progress_(progress), rng_(options.seed), feasible_(detail::geometric_feasibility(product_, spec.workspace)) {
     if (!checker.point_free(spec.start))
       throw std::invalid_argument(spec.source + ": start: the start point is in collision or outside the bounds");
