@@ -199,9 +199,19 @@ extern "C" void on_sigint(int) {
   std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C kills
 }
 
+// The temporary file being written, for the SIGTERM / SIGHUP handler to remove (a terminated
+// write left hidden .plan.json.XXXXXX files); empty outside a write.
+char g_writing[4096] = {0};
+
+extern "C" void on_terminate(int sig) {
+  if (g_writing[0]) ::unlink(g_writing);  // async-signal-safe
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
 // Writes `text` to `path` atomically (issue 16): a temporary file in the same folder, synced,
-// then renamed over the target, so a kill or a full disk leaves the previous file intact.
-// Returns an error message, empty on success.
+// then renamed over the target, so a kill or a full disk leaves the previous file intact, and
+// SIGTERM or SIGHUP during the write no temporary file (SIGKILL can leave one).
 std::string write_atomically(const std::string& requested, const std::string& text) {
   // A symbolic link: replace the file it names (the link stays a link). A device, FIFO or
   // folder is refused: a rename over /dev/null would replace the device itself.
@@ -219,8 +229,15 @@ std::string write_atomically(const std::string& requested, const std::string& te
   const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
   const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
   std::string tmp = dir + (slash == std::string::npos ? "/." : ".") + name + ".XXXXXX";
+  if (tmp.size() >= sizeof g_writing) return path + ": the path is too long";
+  std::signal(SIGTERM, on_terminate);
+  std::signal(SIGHUP, on_terminate);
   const int fd = ::mkstemp(tmp.data());
   if (fd < 0) return std::string("cannot create a temporary file in ") + dir + " (" + std::strerror(errno) + ")";
+  std::memcpy(g_writing, tmp.c_str(), tmp.size() + 1);
+  struct Written {  // the temporary file is renamed or removed on every way out
+    ~Written() { g_writing[0] = 0; }
+  } written;
   const mode_t mask = ::umask(0);
   ::umask(mask);
   ::fchmod(fd, 0666 & ~mask);  // as a plain open() would: mkstemp makes it 0600
