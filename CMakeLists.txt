@@ -19,12 +19,14 @@ find_package(fcl REQUIRED)                 # imported target: fcl
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PNG REQUIRED)                 # imported target: PNG::PNG (occupancy grid maps)
 find_package(nanoflann REQUIRED)          # imported target: nanoflann::nanoflann (k-d tree of the planner)
 
 file(GLOB_RECURSE MVLTL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
 add_library(mvltl_core STATIC ${MVLTL_SOURCES})
 target_include_directories(mvltl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
 target_link_libraries(mvltl_core PUBLIC Eigen3::Eigen fcl yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(mvltl_core PRIVATE PNG::PNG)
 target_link_libraries(mvltl_core PRIVATE nanoflann::nanoflann)
 target_compile_options(mvltl_core PRIVATE -Wall -Wextra)
 

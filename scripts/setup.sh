@@ -37,6 +37,7 @@ APT_PACKAGES=(
   libnanoflann-dev     # k-d tree: nearest / near queries of the planner
   nlohmann-json3-dev   # plan / spec JSON
   libyaml-cpp-dev      # spec YAML
+  libpng-dev           # PNG occupancy grid maps (spec key map)
   graphviz             # `dot`: make demo draws the automata as PNG
 )
 if [ "$MODE" = full ]; then

@@ -3,6 +3,7 @@
 #include "mvltl/spec/spec.hpp"
 
 #include "mvltl/geometry/fcl_collision_checker.hpp"
+#include "mvltl/spec/occupancy_map.hpp"
 
 #include <nlohmann/json.hpp>
 #include <sys/stat.h>
@@ -495,8 +496,8 @@ Spec Parser::parse(const std::string& text) {
   const YAML::Node root = docs[0];
 
   check_map(root, "",
-            {"description", "dimension", "bounds", "robot", "start", "start_label", "obstacle_label", "obstacles",
-             "regions", "task", "planner"},
+            {"description", "dimension", "bounds", "map", "robot", "start", "start_label", "obstacle_label",
+             "obstacles", "regions", "task", "planner"},
             "the spec: dimension, bounds, start, task and optional keys");
 
   Spec spec;
@@ -513,7 +514,37 @@ Spec Parser::parse(const std::string& text) {
   }
   auto& ws = spec.workspace;
   ws.dimension = dim_;
-  ws.bounds = bounds(required(root, "", "bounds", "one [min, max] pair per axis"), "bounds");
+  // An occupancy grid map (map_server YAML + image): its occupied cells become box obstacles,
+  // its extent the bounds unless the spec gives them.
+  std::vector<geometry::Shape> map_obstacles;
+  std::optional<geometry::Aabb> map_extent;
+  if (const YAML::Node m = root["map"]; m.IsDefined() && !m.IsNull()) {
+    if (dim_ != 2) fail(m, "map", "an occupancy grid map needs dimension 2");
+    const YAML::Node file = m.IsMap() ? m["file"] : m;
+    if (m.IsMap()) check_map(m, "map", {"file", "unknown"}, "map: file, unknown");
+    if (!file.IsDefined() || !file.IsScalar() || file.Scalar().empty())
+      fail(m, "map", "expected the map_server YAML file, or {file: ..., unknown: obstacle | free}");
+    bool unknown_is_obstacle = true;
+    if (m.IsMap() && m["unknown"].IsDefined()) {
+      const YAML::Node u = m["unknown"];
+      if (!u.IsScalar() || (u.Scalar() != "obstacle" && u.Scalar() != "free"))
+        fail(u, "map.unknown", "expected obstacle or free");
+      unknown_is_obstacle = u.Scalar() == "obstacle";
+    }
+    const std::string& name = file.Scalar();
+    const auto slash = file_.rfind('/');
+    const std::string path = name[0] == '/' || slash == std::string::npos ? name : file_.substr(0, slash + 1) + name;
+    const OccupancyGrid grid = load_occupancy_map(path);
+    map_obstacles = occupied_boxes(grid, unknown_is_obstacle);
+    geometry::Aabb extent;
+    extent.min = geometry::Point(grid.origin_x, grid.origin_y, 0);
+    extent.max = geometry::Point(grid.origin_x + grid.width * grid.resolution, grid.origin_y + grid.height * grid.resolution, 0);
+    map_extent = extent;
+  }
+  if (map_extent && !root["bounds"].IsDefined())
+    ws.bounds = *map_extent;
+  else
+    ws.bounds = bounds(required(root, "", "bounds", "one [min, max] pair per axis"), "bounds");
   required(root, "", "start", "coordinates or a region name");
   const YAML::Node task = required(root, "", "task", "the LTL formula");
 
@@ -532,6 +563,7 @@ Spec Parser::parse(const std::string& text) {
     if (!obs.IsSequence()) fail(obs, "obstacles", "expected a list of shapes, got " + describe(obs));
     for (std::size_t i = 0; i < obs.size(); ++i) ws.obstacles.push_back(shape(obs[i], item("obstacles", i)));
   }
+  ws.obstacles.insert(ws.obstacles.end(), map_obstacles.begin(), map_obstacles.end());
 
   if (const YAML::Node regs = root["regions"]; regs.IsDefined() && !regs.IsNull()) {
     if (!regs.IsMap()) fail(regs, "regions", "expected a mapping from AP name to shape, got " + describe(regs));
@@ -669,6 +701,12 @@ Spec parse_spec(const std::string& text, const std::string& source_name) { retur
 Spec load_spec(const std::string& path) { return parse_spec(read_input_file(path), path); }
 
 std::string read_input_file(const std::string& path) {
+  std::string text = read_input_bytes(path);
+  check_utf8(text, path);
+  return text;
+}
+
+std::string read_input_bytes(const std::string& path) {
   // A NUL inside the path would name the file of its prefix to the system ("x.yaml\0junk").
   if (const auto nul = path.find('\0'); nul != std::string::npos)
     throw SpecError(path.substr(0, nul) + "\\0" + path.substr(nul + 1), "", "the path contains a NUL character");
@@ -689,7 +727,6 @@ std::string read_input_file(const std::string& path) {
   if (text.size() > kMaxInputBytes)
     throw SpecError(path, "", "larger than the limit of " + std::to_string(kMaxInputBytes >> 20) + " MiB of an input file");
   if (in.bad()) throw SpecError(path, "", std::string("cannot read the file (") + std::strerror(errno) + ")");
-  check_utf8(text, path);
   return text;
 }
 

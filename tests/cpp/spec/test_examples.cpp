@@ -109,6 +109,7 @@ TEST_CASE("examples: sealed goals are unreachable / all others reachable", "[spe
       {"drone_phi1.yaml", {"g2"}, 0.25},
       {"drone_phi2.yaml", {"g2"}, 0.25},
       {"unit_square.yaml", {}, 0.02},
+      {"floor_plan.yaml", {"store"}, 0.05},  // an occupancy grid map; the store's door is 0.3 m
   };
   for (const auto& row : rows) {
     INFO(row.file);

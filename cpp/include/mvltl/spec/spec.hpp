@@ -147,6 +147,8 @@ inline bool operator!=(const Spec& a, const Spec& b) { return !(a == b); }
 /// there: `/dev/zero` does not hang) and text that is not UTF-8 (naming the line and column
 /// of the first bad byte).
 std::string read_input_file(const std::string& path);
+/// The same checks and size limit, for a binary file (an image): no UTF-8 check.
+std::string read_input_bytes(const std::string& path);
 
 /// Throws SpecError(source, "", ...) naming the line and column of the first byte of `text`
 /// that is not UTF-8.
