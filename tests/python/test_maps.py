@@ -72,25 +72,27 @@ def test_grid_cells_agree_with_the_image(tmp_path, kind, negate, unknown):
     assert len(json.loads(spec.to_json())["obstacles"]) < want.sum()
 
 
-def test_bad_map_files_name_the_file_and_key(tmp_path):
+BAD_MAPS = [   # (the map YAML, the message it gives)
+    ("image: m.pgm\nresolution: 0.1\norigin: [0, 0, 0.5]\n", r"m\.yaml: origin: a rotated map"),
+    ("image: missing.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n", r"missing\.pgm: cannot read the file"),
+    ("image: m.pgm\nresolution: -1\norigin: [0, 0, 0]\n", r"m\.yaml: resolution: must be > 0"),
+    ("image: m.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nfree_thresh: 0.9\n", r"thresholds must satisfy"),
+    ("image: bad.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n", r"bad\.pgm: not a readable PGM image"),
+    ("image: m.gif\nresolution: 0.1\norigin: [0, 0, 0]\n", r"m\.yaml: image: 'm\.gif': expected a \.pgm or \.png"),
+]
+
+
+@pytest.mark.parametrize("map_yaml, message", BAD_MAPS)
+def test_bad_map_files_name_the_file_and_key(tmp_path, map_yaml, message):
     write_pgm(tmp_path / "m.pgm", np.full((4, 4), 254))
+    (tmp_path / "bad.pgm").write_bytes(b"P5\n4 4\n255\n\x00")           # shorter than 4 x 4
     np.testing.assert_allclose(map_spec(tmp_path, "m.pgm").bounds, [[0.0, 0.4], [0.0, 0.4]])   # valid as written
-    (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 0.1\norigin: [0, 0, 0.5]\n")
-    with pytest.raises(mvltl.SpecError, match=r"m\.yaml: origin: a rotated map"):
+    (tmp_path / "m.yaml").write_text(map_yaml)
+    with pytest.raises(mvltl.SpecError, match=message):
         mvltl.load_spec(tmp_path / "s.yaml")
-    (tmp_path / "m.yaml").write_text("image: missing.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n")
-    with pytest.raises(mvltl.SpecError, match=r"missing\.pgm: cannot read the file"):
-        mvltl.load_spec(tmp_path / "s.yaml")
-    (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: -1\norigin: [0, 0, 0]\n")
-    with pytest.raises(mvltl.SpecError, match=r"m\.yaml: resolution: must be > 0"):
-        mvltl.load_spec(tmp_path / "s.yaml")
-    (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nfree_thresh: 0.9\n")
-    with pytest.raises(mvltl.SpecError, match=r"thresholds must satisfy"):
-        mvltl.load_spec(tmp_path / "s.yaml")
-    (tmp_path / "bad.pgm").write_bytes(b"P5\n4 4\n255\n\x00")
-    (tmp_path / "m.yaml").write_text("image: bad.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n")
-    with pytest.raises(mvltl.SpecError, match=r"bad\.pgm: not a readable PGM image"):
-        mvltl.load_spec(tmp_path / "s.yaml")
+
+
+def test_a_map_needs_two_dimensions(tmp_path):
     (tmp_path / "s3.yaml").write_text(json.dumps(dict(dimension=3, map="m.yaml", start=[0, 0, 0], task="F o")))
     with pytest.raises(mvltl.SpecError, match=r"map: an occupancy grid map needs dimension 2"):
         mvltl.load_spec(tmp_path / "s3.yaml")
