@@ -182,7 +182,7 @@ def _segments_table(record: dict) -> str:
         collapses = sum(1 for r in rows if r["final"] < r["best"] - 0.05)
         prog = statistics.median(r["progress"] / max(r["length"], 1e-9) for r in rows) if rows else 0.0
         lines.append(f"| {k[0]} | {k[1]} | {k[2]} | {k[3]} | {len(at90)} of {n}" + (f" ({failed} failed)" if failed else "")
-                     + f" | {med if med is not None else '-'} | {kept} | {prior} | {collapses} | {100 * prog:.0f} % |")
+                     + f" | {f'{med:g}' if med is not None else '-'} | {kept} | {prior} | {collapses} | {100 * prog:.0f} % |")
     return "\n".join(lines)
 
 

@@ -6,6 +6,7 @@ namespace py = pybind11;
 void bind_ltl(py::module_& m);
 void bind_automata(py::module_& m);
 void bind_spec(py::module_& m);
+void bind_geometry(py::module_& m);
 void bind_planning(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
@@ -13,5 +14,6 @@ PYBIND11_MODULE(_core, m) {
   bind_ltl(m);
   bind_automata(m);
   bind_spec(m);
+  bind_geometry(m);
   bind_planning(m);
 }

@@ -118,6 +118,17 @@ class Parser {
   explicit Parser(std::string file) : file_(std::move(file)) {}
 
   Spec parse(const std::string& text);
+  /// One shape (the spec schema: box, sphere, cylinder, polygon) of a `dimension`-D workspace.
+  Shape parse_one_shape(const std::string& text, int dimension) {
+    dim_ = dimension;
+    YAML::Node n;
+    try {
+      n = YAML::Load(text);
+    } catch (const YAML::ParserException& e) {
+      throw SpecError(file_, "", "syntax error: " + e.msg);
+    }
+    return shape(n, "shape");
+  }
 
  private:
   std::string file_;
@@ -697,6 +708,11 @@ bool operator==(const Spec& a, const Spec& b) {
 }
 
 Spec parse_spec(const std::string& text, const std::string& source_name) { return Parser(source_name).parse(text); }
+
+geometry::Shape parse_shape(const std::string& text, int dimension, const std::string& source_name) {
+  if (dimension != 2 && dimension != 3) throw SpecError(source_name, "dimension", "must be 2 or 3");
+  return Parser(source_name).parse_one_shape(text, dimension);
+}
 
 Spec load_spec(const std::string& path) { return parse_spec(read_input_file(path), path); }
 

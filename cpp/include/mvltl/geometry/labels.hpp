@@ -54,6 +54,7 @@ class Labeler {
   Labeler(const Workspace& workspace, std::vector<std::string> aps);
 
   const std::vector<std::string>& aps() const { return aps_; }
+  int dimension() const { return dimension_; }
 
   /// L_X(p) as a mask.
   std::uint64_t mask(const Point& p) const;

@@ -147,6 +147,10 @@ inline bool operator!=(const Spec& a, const Spec& b) { return !(a == b); }
 /// there: `/dev/zero` does not hang) and text that is not UTF-8 (naming the line and column
 /// of the first bad byte).
 std::string read_input_file(const std::string& path);
+/// One shape in the spec schema (YAML or JSON text of a mapping: box, sphere, cylinder or
+/// polygon), validated as a spec's shapes are. Throws SpecError naming `source_name`.
+geometry::Shape parse_shape(const std::string& text, int dimension, const std::string& source_name = "<shape>");
+
 /// The same checks and size limit, for a binary file (an image): no UTF-8 check.
 std::string read_input_bytes(const std::string& path);
 
