@@ -49,6 +49,12 @@ def _config(args):
     from .training.config import load_config
 
     board = getattr(args, "tensorboard", None)
+    if board:
+        import importlib.util
+
+        if importlib.util.find_spec("tensorboard") is None:     # before any job starts, not in each
+            raise ValueError("--tensorboard needs the tensorboard package: .venv/bin/pip install tensorboard "
+                             "(or the 'tensorboard' extra)")
     return load_config(args.config, protocol=args.protocol, steps=args.budget, dynamics=_dynamics_arg(args),
                        tensorboard=str(Path(board).resolve()) if board else None)
 
@@ -177,7 +183,11 @@ def _cmd_export(args: argparse.Namespace) -> int:
     from .export import export_chain
 
     out = Path(args.out) if args.out else Path(args.train_dir) / f"export_{args.format}"
-    chain_file = export_chain(args.train_dir, out, args.format, laps=args.laps)
+    try:
+        chain_file = export_chain(args.train_dir, out, args.format, laps=args.laps)
+    except RuntimeError as e:          # a missing exporter package
+        print(f"mvltl: error: {e}", file=sys.stderr)
+        return 2
     record = json.loads(chain_file.read_text())
     print(f"wrote {len(record['pieces'])} {args.format} actors and {chain_file} "
           f"(order: {len(record['order'])} pieces, {record['laps']} suffix laps)")

@@ -77,12 +77,12 @@ def _save_actor(module, obs_dim: int, fmt: str, path: Path) -> None:
             traced = torch.jit.trace(module, example)
         atomic_write(path, lambda tmp: traced.save(str(tmp)))
         return
-    try:
-        import onnx  # noqa: F401 - torch.onnx needs it; a clear message instead of torch's
-        import onnxscript  # noqa: F401
-    except ImportError as e:
+    import importlib.util
+
+    if importlib.util.find_spec("onnx") is None or importlib.util.find_spec("onnxscript") is None:
+        # (torch's exporter needs both; a clear message instead of torch's)
         raise RuntimeError("--format onnx needs the onnx and onnxscript packages: .venv/bin/pip install onnx "
-                           "onnxscript (or the 'export' extra); --format torchscript needs neither") from e
+                           "onnxscript (or the 'export' extra); --format torchscript needs neither")
 
     def write(tmp) -> None:
         # (torch's exporter logs that torchvision's operators are skipped, and warns of its own

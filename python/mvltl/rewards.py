@@ -135,16 +135,17 @@ class Goal:
         self.point = np.asarray(point, float).copy()
         self.radius = _positive(radius, "goal radius")
         self.region = [dict(r) for r in region] if region else None
+        self._shapes = core_shapes(self.region, self.point.size) if self.region else None
         self.test = test
 
     def distance(self, x: np.ndarray) -> float:
         if self.region is None:
             return float(np.linalg.norm(x - self.point))
-        return _region_distance(self.region, x)[0]
+        return _region_distance(self._shapes, x)[0]
 
     def nearest(self, x: np.ndarray) -> np.ndarray:
         """The goal's point nearest to ``x`` (the region's, or ``point``)."""
-        return self.point if self.region is None else _region_distance(self.region, x)[1]
+        return self.point if self.region is None else _region_distance(self._shapes, x)[1]
 
     def reached(self, x: np.ndarray, distance: float | None = None) -> bool:
         d = self.distance(x) if distance is None else distance
@@ -345,44 +346,21 @@ class TubeReward:
 
 # ----------------------------------------------------------------------------- regions
 
+def core_shapes(shapes: Iterable[Mapping[str, Any]], dimension: int) -> list:
+    """The planner's own shapes (``_core.Shape``: ``contains``, ``nearest``, ``distance``; C++
+    geometry/shape.hpp) of spec shape mappings, validated as a spec's are. Python computes no
+    geometry of its own."""
+    from mvltl import _core
+
+    return [_core.parse_shape(json.dumps(dict(s)), int(dimension)) for s in shapes]
+
+
 def nearest_in_shape(shape: Mapping[str, Any], x: Any) -> np.ndarray:
     """The point of the closed ``shape`` (a spec shape: box, sphere, cylinder, convex polygon or
-    prism) nearest to ``x`` (``x`` itself inside). ``|x - nearest_in_shape(shape, x)|`` is the
-    Euclidean distance to the shape, 0 inside."""
+    prism) nearest to ``x`` (``x`` itself inside), by the planner's geometry. ``|x -
+    nearest_in_shape(shape, x)|`` is the Euclidean distance to the shape, 0 inside."""
     p = np.asarray(x, dtype=float).reshape(-1)
-    kind = shape["type"]
-    if kind == "box":
-        return np.clip(p, np.asarray(shape["min"], float)[: p.size], np.asarray(shape["max"], float)[: p.size])
-    if kind == "sphere":
-        c, r = np.asarray(shape["center"], float)[: p.size], float(shape["radius"])
-        d = float(np.linalg.norm(p - c))
-        return p.copy() if d <= r else c + (p - c) * (r / d)
-    out = p.copy()
-    if kind == "cylinder":
-        c, r = np.asarray(shape["center"], float)[:2], float(shape["radius"])
-        d = float(np.linalg.norm(p[:2] - c))
-        if d > r:
-            out[:2] = c + (p[:2] - c) * (r / d)
-        z0, z1 = map(float, shape["height"])
-        out[2] = min(max(p[2], z0), z1)
-        return out
-    if kind == "polygon":
-        v = np.asarray(shape["vertices"], float)
-        if not _shape_contains(dict(shape, height=None), 2)(p[:2]):
-            best, best_d = None, math.inf
-            for a, b in zip(v, np.roll(v, -1, axis=0)):
-                ab = b - a
-                t = float(np.clip(np.dot(p[:2] - a, ab) / max(float(np.dot(ab, ab)), 1e-18), 0.0, 1.0))
-                q = a + t * ab
-                d = float(np.linalg.norm(p[:2] - q))
-                if d < best_d:
-                    best, best_d = q, d
-            out[:2] = best
-        height = shape.get("height")
-        if height is not None and p.size > 2:
-            out[2] = min(max(p[2], float(height[0])), float(height[1]))
-        return out
-    raise ValueError(f"unknown shape type {kind!r}")
+    return np.asarray(core_shapes([shape], p.size)[0].nearest(p), float)
 
 
 def _spec_dict(spec: Any) -> dict:
@@ -410,16 +388,15 @@ def goal_regions(spec: Any, goal_label: Iterable[str]) -> list[dict]:
     return [shapes[ap] for ap in sorted(goal_label) if ap in shapes]
 
 
-def _region_distance(shapes: list[dict], x: np.ndarray) -> tuple[float, np.ndarray]:
-    """(distance, target): the largest distance from x to one of ``shapes`` (0 iff x is in all
-    of them, closed; a lower bound of the distance to their intersection) and the nearest point
-    of that farthest shape."""
+def _region_distance(shapes: list, x: np.ndarray) -> tuple[float, np.ndarray]:
+    """(distance, target): the largest distance from x to one of ``shapes`` (``core_shapes``; 0
+    iff x is in all of them, closed; a lower bound of the distance to their intersection) and
+    the nearest point of that farthest shape."""
     best_d, best_p = -1.0, x
     for shape in shapes:
-        p = nearest_in_shape(shape, x)
-        d = float(np.linalg.norm(x - p))
+        d = float(shape.distance(x))
         if d > best_d:
-            best_d, best_p = d, p
+            best_d, best_p = d, np.asarray(shape.nearest(x), float)
     return max(best_d, 0.0), best_p
 
 
@@ -510,61 +487,20 @@ class NedReward:
 
 # ----------------------------------------------------------------------------- labeler
 
-def _shape_contains(shape: Mapping[str, Any], dim: int) -> Callable[[np.ndarray], bool]:
-    kind = shape["type"]
-    if kind == "box":
-        lo, hi = np.asarray(shape["min"], float), np.asarray(shape["max"], float)
-        return lambda p: bool(np.all(p >= lo) and np.all(p <= hi))
-    if kind == "sphere":
-        c, r = np.asarray(shape["center"], float), float(shape["radius"])
-        return lambda p: bool(np.linalg.norm(p - c) <= r)
-    if kind == "cylinder":
-        c, r = np.asarray(shape["center"], float), float(shape["radius"])
-        z0, z1 = map(float, shape["height"])
-        return lambda p: bool(np.linalg.norm(p[:2] - c) <= r and z0 <= p[2] <= z1)
-    if kind == "polygon":
-        v = np.asarray(shape["vertices"], float)
-        # Convex: inside iff on the same side of every edge (either orientation).
-        e = np.roll(v, -1, axis=0) - v
-        area2 = float(np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]))
-        sign = 1.0 if area2 > 0 else -1.0
-        height = shape.get("height")
-        z = tuple(map(float, height)) if height is not None else None
-
-        def contains(p: np.ndarray) -> bool:
-            if z is not None and not (z[0] <= p[2] <= z[1]):
-                return False
-            rel = p[:2] - v
-            cross = e[:, 0] * rel[:, 1] - e[:, 1] * rel[:, 0]
-            return bool(np.all(sign * cross >= -1e-12))
-        return contains
-    raise ValueError(f"unknown shape type {kind!r}")
-
-
 def labeler_from_spec(spec: Any) -> Callable[[Any], frozenset]:
     """L_X for a spec (an ``mvltl.Spec``, its ``to_json()`` text, or the dict): x -> the set of
-    AP names holding at x. Same semantics as the planner (geometry/labels.hpp): the robot centre
-    only, closed shapes; each region's name; ``obstacle_label`` inside any (uninflated)
-    obstacle; ``start_label`` a disc/ball of its radius around ``start``."""
-    if hasattr(spec, "to_json"):
-        spec = spec.to_json()
-    data = json.loads(spec) if isinstance(spec, str) else dict(spec)
-    dim = int(data.get("dimension", 2))
-    tests: list[tuple[str, Callable[[np.ndarray], bool]]] = []
-    for name, shape in (data.get("regions") or {}).items():
-        tests.append((name, _shape_contains(shape, dim)))
-    obstacle_label = data.get("obstacle_label")
-    if obstacle_label:
-        for shape in data.get("obstacles") or []:
-            tests.append((obstacle_label, _shape_contains(shape, dim)))
-    start_label = data.get("start_label")
-    if start_label and isinstance(data.get("start"), list):
-        tests.append((start_label["name"], _shape_contains(
-            {"type": "sphere", "center": data["start"], "radius": start_label["radius"]}, dim)))
+    AP names holding at x: the planner's labeller itself (``_core.Labeler``, geometry/labels.hpp:
+    the robot centre only, closed shapes; each region's name; ``obstacle_label`` inside any
+    uninflated obstacle; ``start_label`` a ball of its radius around ``start``)."""
+    from mvltl import _core
+
+    if not isinstance(spec, _core.Spec):
+        spec = _core.parse_spec(json.dumps(_spec_dict(spec)), "the labelled spec")
+    labeler = _core.Labeler(spec)
+    dim = labeler.dimension
 
     def label(x: Any) -> frozenset:
-        p = _position(x, dim, "x")
-        return frozenset(name for name, test in tests if test(p))
+        return frozenset(labeler.labels(_position(x, dim, "x")))
     return label
 
 
@@ -664,7 +600,7 @@ class TlReward:
         self._x = np.zeros(self.dim)
         self.regions = None if regions is None else {k: dict(v) for k, v in regions.items()}
         if self.regions is not None:
-            self._next = [self._next_regions(q) for q in range(n)]
+            self._next = [core_shapes(self._next_regions(q), self.dim) for q in range(n)]
             self.targets = self._targets     # only a TL reward that knows the regions has targets
 
     def _next_regions(self, q: int) -> list[dict]:

@@ -62,81 +62,6 @@ def _polygon_area(v: np.ndarray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
-def _is_convex(v: np.ndarray) -> bool:
-    n = len(v)
-    if n <= 3:
-        return True
-    signs = set()
-    for i in range(n):
-        a, b, c = v[i], v[(i + 1) % n], v[(i + 2) % n]
-        cr = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0])
-        if abs(cr) > 1e-12:
-            signs.add(cr > 0)
-    return len(signs) <= 1
-
-
-def _ear_clip(v: np.ndarray) -> list[np.ndarray]:
-    """Triangulate a simple polygon (ear clipping, O(n^3), n is small)."""
-    pts = [np.asarray(x, float) for x in v]
-    if _polygon_area(np.asarray(pts)) < 0:
-        pts = pts[::-1]
-    tris = []
-
-    def inside(pt, a, b, c):
-        d1 = (b[0] - a[0]) * (pt[1] - a[1]) - (b[1] - a[1]) * (pt[0] - a[0])
-        d2 = (c[0] - b[0]) * (pt[1] - b[1]) - (c[1] - b[1]) * (pt[0] - b[0])
-        d3 = (a[0] - c[0]) * (pt[1] - c[1]) - (a[1] - c[1]) * (pt[0] - c[0])
-        return d1 >= 0 and d2 >= 0 and d3 >= 0
-
-    guard = 0
-    while len(pts) > 3 and guard < 10000:
-        guard += 1
-        n = len(pts)
-        for i in range(n):
-            a, b, c = pts[i - 1], pts[i], pts[(i + 1) % n]
-            cr = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0])
-            if cr <= 1e-12:
-                continue
-            if any(inside(q, a, b, c) for j, q in enumerate(pts) if j not in (i - 1 if i else n - 1, i, (i + 1) % n)):
-                continue
-            tris.append(np.array([a, b, c]))
-            del pts[i]
-            break
-        else:  # degenerate: fall back to a fan
-            break
-    for k in range(1, len(pts) - 1):
-        tris.append(np.array([pts[0], pts[k], pts[k + 1]]))
-    return tris
-
-
-def contains(shape: Mapping[str, Any], x: np.ndarray, dim: int) -> bool:
-    """Whether point ``x`` lies in a spec shape (same semantics as the planner's labels)."""
-    x = np.asarray(x, float)
-    t = shape["type"]
-    if t == "box":
-        return bool(np.all(x[:dim] >= np.asarray(shape["min"])[:dim]) and np.all(x[:dim] <= np.asarray(shape["max"])[:dim]))
-    if t == "sphere":
-        c = np.asarray(shape["center"], float)
-        return float(np.sum((x[: len(c)] - c) ** 2)) <= shape["radius"] ** 2
-    if dim == 3 and "height" in shape and shape["height"] is not None:
-        lo, hi = shape["height"]
-        if not lo <= x[2] <= hi:
-            return False
-    if t == "cylinder":
-        c = np.asarray(shape["center"], float)[:2]
-        return float(np.sum((x[:2] - c) ** 2)) <= shape["radius"] ** 2
-    if t == "polygon":
-        v = np.asarray(shape["vertices"], float)
-        inside = False
-        px, py = x[0], x[1]
-        for i in range(len(v)):
-            (x1, y1), (x2, y2) = v[i - 1], v[i]
-            if (y1 > py) != (y2 > py) and px < (x2 - x1) * (py - y1) / (y2 - y1) + x1:
-                inside = not inside
-        return inside
-    raise ValueError(f"unknown shape type {t!r}")
-
-
 class World:
     """The static world of one spec in its own PyBullet DIRECT client.
 
@@ -209,11 +134,7 @@ class World:
         if t == "polygon":
             v = np.asarray(shape["vertices"], float)
             z0, z1 = self.z_range(shape, collide)
-            pieces = [v] if _is_convex(v) else _ear_clip(v)
-            ids = []
-            for piece in pieces:
-                ids.append(self._prism(piece, z0, z1, rgba, collide))
-            return ids
+            return [self._prism(v, z0, z1, rgba, collide)]   # (the spec loader admits convex polygons only)
         raise ValueError(f"unknown shape type {t!r}")
 
     def _prism(self, v: np.ndarray, z0: float, z1: float, rgba, collide: bool) -> int:

@@ -10,7 +10,6 @@ import json
 import math
 import os
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Mapping
 
 __all__ = ["N_BAR_CHOICES", "PROTOCOLS", "TrainConfig", "load_config"]
