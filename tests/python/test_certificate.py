@@ -238,11 +238,16 @@ def test_mvplan_reports_the_bound_and_exits_4_above_it(tmp_path):
     ok = mvplan("plan", str(spec_path), "--task", PHI_FIN, "--out", str(tmp_path / "p.json"))
     assert ok.returncode == 0, ok.stderr
     assert "minimal (lower bound 1)" in ok.stderr
-    # Without the trees' time to meet it (one iteration, no witness search in time): above the bound.
+    # Without the time to meet it (one iteration; the time limit, which counts from the planner's
+    # start, stops the witness): no plan (3), a plan above the bound (4) or, on a fast machine, one
+    # at it (0); each reported as such.
     above = mvplan("plan", str(spec_path), "--task", PHI_FIN, "--iterations", "1", "--time-limit", "0.0001",
                    "--out", str(tmp_path / "q.json"))
     data = json.loads((tmp_path / "q.json").read_text())
-    if data["violation"]["minimal"] is False:
+    if not data["found"]:
+        assert above.returncode == 3 and "no plan found" in above.stderr
+        assert data["certificate"]["stopped"] or data["certificate"]["computed"]
+    elif data["violation"]["minimal"] is False:
         assert above.returncode == 4
         assert "warning" in above.stderr and "above its lower bound" in above.stderr
     else:

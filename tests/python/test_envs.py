@@ -1,6 +1,7 @@
 """PyBullet environments (python/mvltl/envs): checker, plan tracking, collisions, action checks."""
 from __future__ import annotations
 
+import json
 import math
 import warnings
 from pathlib import Path
@@ -257,18 +258,18 @@ def test_render_and_save(tmp_path, car_plan, drone_plan):
         env.close()
 
 
-def test_nonconvex_polygon_is_exact():
+def test_a_nonconvex_polygon_is_refused_as_the_spec_loader_refuses_it():
+    """(The envs once ear-clipped polygons that no spec could hold; a prism is its convex hull.)"""
     spec = {"dimension": 2, "bounds": [[0, 4], [0, 4]], "robot": {"radius": 0.1}, "start": [0.5, 0.5],
             "obstacles": [{"type": "polygon", "vertices": [[1, 1], [3, 1], [3, 3], [2.5, 3], [2.5, 1.5],
                                                             [1.5, 1.5], [1.5, 3], [1, 3]]}],
             "regions": {}}
     seg = type("S", (), {"waypoints": np.array([[0.5, 0.5], [2.0, 2.5]]),
                          "cost_to_go": np.array([2.2, 0.0]), "index": 0, "length": 2.2})()
-    env = envs.make("car", spec, seg)
-    assert len(env.world.obstacle_ids) > 1      # ear-clipped
-    assert not env._collides_at([2.0, 2.5])     # inside the notch: free
-    assert env._collides_at([1.25, 2.5])        # in the left arm
-    env.close()
+    with pytest.raises(ValueError, match="is not convex"):
+        envs.make("car", spec, seg)
+    with pytest.raises(mvltl.SpecError, match="not convex"):
+        mvltl.parse_spec(json.dumps(dict(spec, task="F o")), "nonconvex.json")
 
 
 @pytest.mark.parametrize("baseline", ["tl", "grrt"])

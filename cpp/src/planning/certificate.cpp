@@ -184,7 +184,12 @@ ViolationBound violation_lower_bound(const FreeSpace& space, const RelaxedProduc
 
 WitnessPath witness_lasso(const FreeSpace& space, const RelaxedProduct& product, const geometry::Labeler& labeler,
                           const geometry::CollisionChecker& checker, const Point& start, double step,
-                          const Objective& objective, double suffix_weight, const ViolationBound& bound) {
+                          const Objective& objective, double suffix_weight, const ViolationBound& bound,
+                          const std::function<bool()>& stop) {
+  std::size_t polls = 0;
+  auto poll = [&] {
+    if (stop && (++polls & 1023) == 0 && stop()) throw DecompositionStopped();
+  };
   const auto& cells = space.cells();
   const int nq = product.num_states();
   struct Edge { int to; double length; int inner; };  // inner: its trace in `traces`, -1: none crossed
@@ -228,6 +233,7 @@ WitnessPath witness_lasso(const FreeSpace& space, const RelaxedProduct& product,
   // Face neighbours: centre to centre when that segment passes through the shared face
   // (each half then lies in one closed free cell), else through the face's centre.
   for (const auto& [a, b] : space.touching()) {
+    poll();
     const int va = vertex_of[static_cast<std::size_t>(a)], vb = vertex_of[static_cast<std::size_t>(b)];
     if (va < 0 || vb < 0 || !space.face_adjacent(a, b)) continue;
     const Point ca = position[static_cast<std::size_t>(va)], cb = position[static_cast<std::size_t>(vb)];
@@ -286,6 +292,7 @@ WitnessPath witness_lasso(const FreeSpace& space, const RelaxedProduct& product,
   // Product node (v, q): the planner's node (x_v, q); an edge reads L(x_v) on q -> q', then
   // the labels it crosses on q' (RelaxedProduct::edge_violation).
   auto succ = [&](int node, auto&& emit) {
+    poll();
     const int v = node / nq, q = node % nq;
     for (const Edge& e : edges[static_cast<std::size_t>(v)])
       for (int t = product.first_transition(q); t < product.first_transition(q + 1); ++t) {

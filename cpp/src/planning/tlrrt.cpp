@@ -187,7 +187,8 @@ class TlRrtPlanner {
       const FreeSpace space(spec_.workspace, nba_.aps(), decomposition(true, stop_));
       const ViolationBound fine = violation_lower_bound(space, product_, world_.labeler, spec_.start);
       witness_ = witness_lasso(space, product_, world_.labeler, world_.checker, spec_.start, *options_.step,
-                               objective_, options_.suffix_weight, fine.computed ? fine : bound_);
+                               objective_, options_.suffix_weight, fine.computed ? fine : bound_,
+                               [this] { return stop_(); });
       if (witness_.found()) c.witness = witness_.cost.violation;
       c.witness_cells = space.cells().size();
     } catch (const DecompositionStopped&) {   // the time limit (or Ctrl-C): no witness

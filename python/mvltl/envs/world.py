@@ -62,6 +62,17 @@ def _polygon_area(v: np.ndarray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
+def _convex(v: np.ndarray) -> bool:
+    """Whether the polygon is convex: the planner's own check (``_core.parse_shape``)."""
+    from mvltl import _core
+
+    try:
+        _core.parse_shape(json.dumps({"type": "polygon", "vertices": np.asarray(v, float).tolist()}), 2)
+    except ValueError:
+        return False
+    return True
+
+
 class World:
     """The static world of one spec in its own PyBullet DIRECT client.
 
@@ -134,7 +145,9 @@ class World:
         if t == "polygon":
             v = np.asarray(shape["vertices"], float)
             z0, z1 = self.z_range(shape, collide)
-            return [self._prism(v, z0, z1, rgba, collide)]   # (the spec loader admits convex polygons only)
+            if not _convex(v):     # (as the spec loader: the prism would be its convex hull)
+                raise ValueError(f"polygon {v.tolist()} is not convex: split it into convex polygons")
+            return [self._prism(v, z0, z1, rgba, collide)]
         raise ValueError(f"unknown shape type {t!r}")
 
     def _prism(self, v: np.ndarray, z0: float, z1: float, rgba, collide: bool) -> int:

@@ -15,6 +15,7 @@
 /// product edges; the cheapest lasso of the roadmap times the automaton, with the planner's
 /// exact edge violation, is a plan. The planner seeds its trees with it and never returns
 /// anything worse.
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -57,9 +58,11 @@ struct WitnessPath {
   bool found() const { return !prefix.empty(); }
 };
 /// With a computed `bound`, accepting nodes in its accepting zone and state are tried first,
-/// and a lasso of its violation ends the search.
+/// and a lasso of its violation ends the search. `stop` is polled as the roadmap is built and
+/// searched (every 1024 steps); true ends it with DecompositionStopped (the planner's time limit).
 WitnessPath witness_lasso(const FreeSpace& space, const RelaxedProduct& product, const geometry::Labeler& labeler,
                           const geometry::CollisionChecker& checker, const geometry::Point& start, double step,
-                          const Objective& objective, double suffix_weight, const ViolationBound& bound);
+                          const Objective& objective, double suffix_weight, const ViolationBound& bound,
+                          const std::function<bool()>& stop = {});
 
 }  // namespace mvltl::planning
