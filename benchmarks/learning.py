@@ -18,7 +18,7 @@ benchmark resumes where it stopped; ``--fresh`` retrains.
    more than 5 points below the policy's best), and each policy's progress along its path at
    the end (``mvltl eval --pieces``, 5 episodes, median metres covered of the segment's length).
 2. ``value`` -- **what learning adds over the prior**, under perturbed dynamics: the product
-   defaults (pieces of 2.5 m) on ``car_phi1.yaml`` and ``drone_phi2.yaml`` (their own tasks,
+   defaults (whole segments) on ``car_phi1.yaml`` and ``drone_phi2.yaml`` (their own tasks,
    φ1,inf and φ2,inf), ``--value-budget`` steps per piece (default 30 000); then the learned chain
    and the chain of priors (``ChainedPolicy.load(..., prior=True)``) on the same 50 episodes.
 3. ``demos`` -- **the product defaults as a user runs them**: ``mvltl demo --spec S`` (nominal
