@@ -1,5 +1,5 @@
-"""Occupancy grid maps as input (spec key ``map``: ROS map_server YAML + PGM / PNG image,
-cpp/src/spec/occupancy_map.cpp): the cells agree with the image under map_server's rule, the
+"""Occupancy grid maps as input (spec key ``map``: ROS map_server YAML + PGM / PNG image in 2D,
+a voxel .npy array in 3D; cpp/src/spec/occupancy_map.cpp): the cells agree with the image under map_server's rule, the
 boxes cover exactly the blocked cells, bad map files are spec errors naming file and key, and
 the shipped floor plan plans collision-free (checked on the grid itself) and certified."""
 from __future__ import annotations
@@ -92,9 +92,11 @@ def test_bad_map_files_name_the_file_and_key(tmp_path, map_yaml, message):
         mvltl.load_spec(tmp_path / "s.yaml")
 
 
-def test_a_map_needs_two_dimensions(tmp_path):
+def test_a_3d_map_is_a_voxel_map(tmp_path):
+    write_pgm(tmp_path / "m.pgm", np.full((4, 4), 254))
+    (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n")
     (tmp_path / "s3.yaml").write_text(json.dumps(dict(dimension=3, map="m.yaml", start=[0, 0, 0], task="F o")))
-    with pytest.raises(mvltl.SpecError, match=r"map: an occupancy grid map needs dimension 2"):
+    with pytest.raises(mvltl.SpecError, match=r"m\.yaml: voxels: missing"):
         mvltl.load_spec(tmp_path / "s3.yaml")
 
 
@@ -129,3 +131,38 @@ def test_a_map_and_its_boxes_written_out_are_the_same_world(tmp_path):
     a, b = mvltl.plan(spec, seed=0, iterations=500), mvltl.plan(again, seed=0, iterations=500)
     assert a.lower_bound == b.lower_bound == 1 and a.violation == b.violation
     np.testing.assert_array_equal(a.points("prefix"), b.points("prefix"))      # the same plan
+
+
+@pytest.mark.parametrize("dtype", [bool, np.uint8, np.int64, np.float32, np.float64])
+def test_voxel_maps_cover_exactly_their_occupied_voxels(tmp_path, dtype):
+    rng = np.random.default_rng(5)
+    occupied = rng.random((9, 7, 5)) < 0.3
+    occupied[2:7, 1:5, 1:4] = True                  # a block merged along x, y and z
+    occupied[0, 0, 0] = False                       # the start's voxel
+    np.save(tmp_path / "v.npy", occupied.astype(dtype))
+    origin, res = (-1.0, 0.5, 2.0), 0.2
+    (tmp_path / "v.yaml").write_text(f"voxels: v.npy\nresolution: {res}\norigin: {list(origin)}\n")
+    (tmp_path / "s.yaml").write_text(json.dumps(dict(dimension=3, map="v.yaml", robot=dict(radius=0.0),
+                                                     start=[origin[0] + 0.01, origin[1] + 0.01, origin[2] + 0.01],
+                                                     task="F o")))
+    spec = mvltl.load_spec(tmp_path / "s.yaml")
+    np.testing.assert_allclose(spec.bounds, [[o, o + n * res] for o, n in zip(origin, occupied.shape)])
+    i, j, k = np.mgrid[0:9, 0:7, 0:5]
+    centres = np.stack([origin[0] + (i.ravel() + 0.5) * res, origin[1] + (j.ravel() + 0.5) * res,
+                        origin[2] + (k.ravel() + 0.5) * res], axis=1)
+    assert np.array_equal(covered(spec, centres), occupied.ravel())
+    assert len(json.loads(spec.to_json())["obstacles"]) < occupied.sum()
+
+
+@pytest.mark.parametrize("array, message", [
+    (np.zeros((4, 4), bool), "expected a 3D array"),
+    (np.asfortranarray(np.zeros((3, 4, 5), bool)), "Fortran order"),
+    (np.zeros((3, 3, 3), np.complex64), "dtype"),
+])
+def test_bad_voxel_arrays_name_the_file(tmp_path, array, message):
+    np.save(tmp_path / "v.npy", array)
+    (tmp_path / "v.yaml").write_text("voxels: v.npy\nresolution: 0.1\norigin: [0, 0, 0]\n")
+    (tmp_path / "s.yaml").write_text(json.dumps(dict(dimension=3, map="v.yaml", start=[0.01, 0.01, 0.01],
+                                                     task="F o")))
+    with pytest.raises(mvltl.SpecError, match=rf"v\.npy: not a readable \.npy voxel array: {message}"):
+        mvltl.load_spec(tmp_path / "s.yaml")

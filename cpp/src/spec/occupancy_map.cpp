@@ -4,6 +4,7 @@
 #include <png.h>
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -199,6 +200,135 @@ std::vector<geometry::Shape> occupied_boxes(const OccupancyGrid& grid, bool unkn
       }
     for (const auto& [run, first_row] : open)
       if (!next.count(run)) close(run, first_row, row);
+    open.swap(next);
+  }
+  return out;
+}
+
+namespace {
+
+// The .npy array: magic, version, a header dict (descr, fortran_order, shape), the data.
+std::vector<std::uint8_t> read_npy(const std::string& path, int (&shape)[3]) {
+  const std::string data = read_input_bytes(path);
+  auto fail = [&](const std::string& what) -> void { throw SpecError(path, "", "not a readable .npy voxel array: " + what); };
+  if (data.size() < 10 || data.compare(0, 6, "\x93NUMPY") != 0) fail("no NumPy magic");
+  const int major = static_cast<unsigned char>(data[6]);
+  const std::size_t len_bytes = major == 1 ? 2 : 4;
+  if (major < 1 || major > 3) fail("version " + std::to_string(major));
+  std::size_t header_len = 0;
+  for (std::size_t b = 0; b < len_bytes; ++b) header_len |= static_cast<std::size_t>(static_cast<unsigned char>(data[8 + b])) << (8 * b);
+  const std::size_t start = 8 + len_bytes + header_len;
+  if (start > data.size()) fail("header longer than the file");
+  const std::string header = data.substr(8 + len_bytes, header_len);
+  auto value_of = [&](const std::string& key) {
+    const auto at = header.find("'" + key + "'");
+    if (at == std::string::npos) fail("no " + key + " in the header");
+    return header.substr(header.find(':', at) + 1);
+  };
+  const std::string descr_text = value_of("descr");
+  const auto q0 = descr_text.find('\''), q1 = descr_text.find('\'', q0 + 1);
+  const std::string descr = descr_text.substr(q0 + 1, q1 - q0 - 1);
+  if (value_of("fortran_order").find("True") < value_of("fortran_order").find(',')) fail("Fortran order (save it in C order)");
+  const std::string shape_text = value_of("shape");
+  std::vector<long long> dims;
+  for (std::size_t i = shape_text.find('(') + 1; i < shape_text.size() && shape_text[i] != ')'; ++i)
+    if (std::isdigit(static_cast<unsigned char>(shape_text[i]))) {
+      long long v = 0;
+      while (i < shape_text.size() && std::isdigit(static_cast<unsigned char>(shape_text[i]))) v = 10 * v + (shape_text[i++] - '0');
+      dims.push_back(v);
+      --i;
+    }
+  if (dims.size() != 3) fail("expected a 3D array (nx, ny, nz), got " + std::to_string(dims.size()) + " dimensions");
+  const long long count = dims[0] * dims[1] * dims[2];
+  if (count < 1 || count > kMaxMapCells) fail("size (at most 2^26 voxels)");
+  std::size_t item = 0;
+  const char kind = descr.size() >= 2 ? descr[1] : '?';
+  if (descr.size() >= 3) item = static_cast<std::size_t>(std::stoul(descr.substr(2)));
+  if (descr.size() >= 1 && descr[0] == '>' && item > 1) fail("big-endian data");
+  if (!((kind == 'b' && item == 1) || ((kind == 'u' || kind == 'i') && (item == 1 || item == 2 || item == 4 || item == 8)) ||
+        (kind == 'f' && (item == 4 || item == 8))))
+    fail("dtype " + descr + " (bool, integers or floats)");
+  if (data.size() - start < static_cast<std::size_t>(count) * item) fail("the data is shorter than the shape");
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(count));
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const char* p = data.data() + start + i * item;
+    bool nonzero = false;
+    if (kind == 'f' && item == 4) { float f; std::memcpy(&f, p, 4); nonzero = f != 0.0f; }
+    else if (kind == 'f') { double d; std::memcpy(&d, p, 8); nonzero = d != 0.0; }
+    else for (std::size_t b = 0; b < item; ++b) nonzero = nonzero || p[b] != 0;
+    out[i] = nonzero ? 1 : 0;
+  }
+  for (int k = 0; k < 3; ++k) shape[k] = static_cast<int>(dims[static_cast<std::size_t>(k)]);
+  return out;
+}
+
+}  // namespace
+
+VoxelGrid load_voxel_map(const std::string& yaml_path) {
+  const std::string text = read_input_file(yaml_path);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw SpecError(yaml_path, "", "syntax error: " + e.msg);
+  }
+  if (!root.IsMap()) throw SpecError(yaml_path, "", "expected a voxel map mapping (voxels, resolution, origin)");
+  const YAML::Node voxels = root["voxels"];
+  if (!voxels.IsDefined() || !voxels.IsScalar() || voxels.Scalar().empty())
+    throw SpecError(yaml_path, "voxels", "missing: the .npy occupancy array, relative to this file");
+  VoxelGrid grid;
+  grid.resolution = number_key(root, yaml_path, "resolution", true, 0);
+  if (!(grid.resolution > 0)) throw SpecError(yaml_path, "resolution", "must be > 0 (metres per voxel)");
+  const YAML::Node origin = root["origin"];
+  if (!origin.IsSequence() || origin.size() != 3) throw SpecError(yaml_path, "origin", "expected [x, y, z]: voxel (0, 0, 0)'s lower corner");
+  try {
+    for (int k = 0; k < 3; ++k) grid.origin[k] = origin[k].as<double>();
+  } catch (const YAML::Exception&) {
+    throw SpecError(yaml_path, "origin", "expected numbers [x, y, z]");
+  }
+  const std::string path = voxels.Scalar()[0] == '/' ? voxels.Scalar() : folder_of(yaml_path) + voxels.Scalar();
+  int shape[3] = {0, 0, 0};
+  grid.occupied = read_npy(path, shape);
+  grid.nx = shape[0], grid.ny = shape[1], grid.nz = shape[2];
+  return grid;
+}
+
+std::vector<geometry::Shape> occupied_boxes(const VoxelGrid& grid) {
+  using Rect = std::array<int, 4>;  // i0, i1, j0, j1 (half-open) of one layer
+  std::vector<geometry::Shape> out;
+  std::map<Rect, int> open;         // rectangle -> the layer it started
+  const double r = grid.resolution;
+  auto close = [&](const Rect& rect, int k0, int k1) {
+    out.push_back(geometry::Shape::box(3, grid.origin + r * geometry::Point(rect[0], rect[2], k0),
+                                       grid.origin + r * geometry::Point(rect[1], rect[3], k1)));
+  };
+  for (int k = 0; k <= grid.nz; ++k) {
+    std::map<Rect, int> next;
+    if (k < grid.nz) {
+      // This layer's rectangles: runs along i, merged across j (as the 2D maps' rows).
+      std::map<std::pair<int, int>, int> runs;  // run [i0, i1) -> the j it started
+      std::vector<Rect> layer;
+      for (int j = 0; j <= grid.ny; ++j) {
+        std::map<std::pair<int, int>, int> now;
+        if (j < grid.ny)
+          for (int i = 0; i < grid.nx;) {
+            if (!grid.at(i, j, k)) { ++i; continue; }
+            const int i0 = i;
+            while (i < grid.nx && grid.at(i, j, k)) ++i;
+            const auto it = runs.find({i0, i});
+            now[{i0, i}] = it != runs.end() ? it->second : j;
+          }
+        for (const auto& [run, j0] : runs)
+          if (!now.count(run)) layer.push_back({run.first, run.second, j0, j});
+        runs.swap(now);
+      }
+      for (const Rect& rect : layer) {
+        const auto it = open.find(rect);
+        next[rect] = it != open.end() ? it->second : k;
+      }
+    }
+    for (const auto& [rect, k0] : open)
+      if (!next.count(rect)) close(rect, k0, k);
     open.swap(next);
   }
   return out;

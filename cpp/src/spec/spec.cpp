@@ -530,26 +530,34 @@ Spec Parser::parse(const std::string& text) {
   std::vector<geometry::Shape> map_obstacles;
   std::optional<geometry::Aabb> map_extent;
   if (const YAML::Node m = root["map"]; m.IsDefined() && !m.IsNull()) {
-    if (dim_ != 2) fail(m, "map", "an occupancy grid map needs dimension 2");
     const YAML::Node file = m.IsMap() ? m["file"] : m;
     if (m.IsMap()) check_map(m, "map", {"file", "unknown"}, "map: file, unknown");
     if (!file.IsDefined() || !file.IsScalar() || file.Scalar().empty())
-      fail(m, "map", "expected the map_server YAML file, or {file: ..., unknown: obstacle | free}");
+      fail(m, "map", "expected the map's YAML file, or {file: ..., unknown: obstacle | free}");
     bool unknown_is_obstacle = true;
     if (m.IsMap() && m["unknown"].IsDefined()) {
       const YAML::Node u = m["unknown"];
       if (!u.IsScalar() || (u.Scalar() != "obstacle" && u.Scalar() != "free"))
         fail(u, "map.unknown", "expected obstacle or free");
+      if (dim_ == 3) fail(u, "map.unknown", "a voxel map has no unknown cells");
       unknown_is_obstacle = u.Scalar() == "obstacle";
     }
     const std::string& name = file.Scalar();
     const auto slash = file_.rfind('/');
     const std::string path = name[0] == '/' || slash == std::string::npos ? name : file_.substr(0, slash + 1) + name;
-    const OccupancyGrid grid = load_occupancy_map(path);
-    map_obstacles = occupied_boxes(grid, unknown_is_obstacle);
     geometry::Aabb extent;
-    extent.min = geometry::Point(grid.origin_x, grid.origin_y, 0);
-    extent.max = geometry::Point(grid.origin_x + grid.width * grid.resolution, grid.origin_y + grid.height * grid.resolution, 0);
+    if (dim_ == 2) {   // an occupancy grid (map_server)
+      const OccupancyGrid grid = load_occupancy_map(path);
+      map_obstacles = occupied_boxes(grid, unknown_is_obstacle);
+      extent.min = geometry::Point(grid.origin_x, grid.origin_y, 0);
+      extent.max = geometry::Point(grid.origin_x + grid.width * grid.resolution,
+                                   grid.origin_y + grid.height * grid.resolution, 0);
+    } else {           // a voxel grid (.npy)
+      const VoxelGrid grid = load_voxel_map(path);
+      map_obstacles = occupied_boxes(grid);
+      extent.min = grid.origin;
+      extent.max = grid.origin + grid.resolution * geometry::Point(grid.nx, grid.ny, grid.nz);
+    }
     map_extent = extent;
   }
   if (map_extent && !root["bounds"].IsDefined())

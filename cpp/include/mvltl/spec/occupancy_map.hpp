@@ -33,4 +33,23 @@ OccupancyGrid load_occupancy_map(const std::string& yaml_path);
 /// row, merged with the identical run of the rows above; they cover those cells exactly.
 std::vector<geometry::Shape> occupied_boxes(const OccupancyGrid& grid, bool unknown_is_obstacle);
 
+/// A 3D voxel map: a YAML file with `voxels` (a NumPy .npy array of shape (nx, ny, nz), C order,
+/// bool / integer / float: nonzero is occupied), `resolution` (m per voxel) and `origin`
+/// ([x, y, z] of voxel (0, 0, 0)'s lower corner). Voxel (i, j, k) spans origin + [i, j, k] *
+/// resolution to origin + [i + 1, j + 1, k + 1] * resolution.
+struct VoxelGrid {
+  int nx = 0, ny = 0, nz = 0;
+  double resolution = 0.0;
+  geometry::Point origin = geometry::Point::Zero();
+  std::vector<std::uint8_t> occupied;  ///< index (i * ny + j) * nz + k
+  bool at(int i, int j, int k) const { return occupied[(static_cast<std::size_t>(i) * ny + j) * nz + k] != 0; }
+};
+
+/// Reads a voxel map's YAML and its .npy array. Throws SpecError naming the file and key.
+VoxelGrid load_voxel_map(const std::string& yaml_path);
+
+/// The occupied voxels as 3D boxes: runs along x, merged across y in each layer, then identical
+/// rectangles across z; they cover exactly the occupied voxels.
+std::vector<geometry::Shape> occupied_boxes(const VoxelGrid& grid);
+
 }  // namespace mvltl::spec
