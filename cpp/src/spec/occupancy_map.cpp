@@ -108,23 +108,40 @@ double number_key(const YAML::Node& root, const std::string& file, const char* k
   }
 }
 
-}  // namespace
-
-OccupancyGrid load_occupancy_map(const std::string& yaml_path) {
-  const std::string text = read_input_file(yaml_path);
+// A map's YAML: its mapping, the file its data key names (relative to the YAML's folder) and
+// its resolution (> 0); `what` lists the keys for the message of a file that is no mapping.
+struct MapYaml {
   YAML::Node root;
+  std::string data_path;
+  double resolution = 0;
+};
+
+MapYaml read_map_yaml(const std::string& yaml_path, const char* data_key, const char* data_what, const char* what) {
+  const std::string text = read_input_file(yaml_path);
+  MapYaml m;
   try {
-    root = YAML::Load(text);
+    m.root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw SpecError(yaml_path, "", "syntax error: " + e.msg);
   }
-  if (!root.IsMap()) throw SpecError(yaml_path, "", "expected a map_server mapping (image, resolution, origin, ...)");
-  const YAML::Node image = root["image"];
-  if (!image.IsDefined() || !image.IsScalar() || image.Scalar().empty())
-    throw SpecError(yaml_path, "image", "missing: the map's image file (PGM or PNG), relative to this file");
+  if (!m.root.IsMap()) throw SpecError(yaml_path, "", std::string("expected a mapping (") + what + ")");
+  const YAML::Node data = m.root[data_key];
+  if (!data.IsDefined() || !data.IsScalar() || data.Scalar().empty())
+    throw SpecError(yaml_path, data_key, std::string("missing: ") + data_what + ", relative to this file");
+  m.data_path = data.Scalar()[0] == '/' ? data.Scalar() : folder_of(yaml_path) + data.Scalar();
+  m.resolution = number_key(m.root, yaml_path, "resolution", true, 0);
+  if (!(m.resolution > 0)) throw SpecError(yaml_path, "resolution", "must be > 0 (metres per cell)");
+  return m;
+}
+
+}  // namespace
+
+OccupancyGrid load_occupancy_map(const std::string& yaml_path) {
+  const MapYaml m = read_map_yaml(yaml_path, "image", "the map's image file (PGM or PNG)",
+                                  "map_server: image, resolution, origin, ...");
+  const YAML::Node& root = m.root;
   OccupancyGrid grid;
-  grid.resolution = number_key(root, yaml_path, "resolution", true, 0);
-  if (!(grid.resolution > 0)) throw SpecError(yaml_path, "resolution", "must be > 0 (metres per cell)");
+  grid.resolution = m.resolution;
   const YAML::Node origin = root["origin"];
   if (!origin.IsSequence() || origin.size() < 2 || origin.size() > 3)
     throw SpecError(yaml_path, "origin", "expected [x, y, yaw]: the pose of the lower-left pixel");
@@ -145,7 +162,7 @@ OccupancyGrid load_occupancy_map(const std::string& yaml_path) {
   if (const YAML::Node mode = root["mode"]; mode.IsDefined() && !(mode.IsScalar() && mode.Scalar() == "trinary"))
     throw SpecError(yaml_path, "mode", "only map_server's trinary mode is supported");
 
-  const std::string image_path = image.Scalar()[0] == '/' ? image.Scalar() : folder_of(yaml_path) + image.Scalar();
+  const std::string& image_path = m.data_path;
   const auto ends_with = [&](const char* suffix) {
     const std::size_t n = std::strlen(suffix);
     return image_path.size() >= n && image_path.compare(image_path.size() - n, n, suffix) == 0;
@@ -157,7 +174,7 @@ OccupancyGrid load_occupancy_map(const std::string& yaml_path) {
   } else if (ends_with(".pgm") || ends_with(".PGM")) {
     grey = read_pgm(image_path, read_input_bytes(image_path));
   } else {
-    throw SpecError(yaml_path, "image", "'" + image.Scalar() + "': expected a .pgm or .png image");
+    throw SpecError(yaml_path, "image", "'" + root["image"].Scalar() + "': expected a .pgm or .png image");
   }
   grid.width = grey.width;
   grid.height = grey.height;
@@ -173,35 +190,22 @@ OccupancyGrid load_occupancy_map(const std::string& yaml_path) {
 }
 
 std::vector<geometry::Shape> occupied_boxes(const OccupancyGrid& grid, bool unknown_is_obstacle) {
-  auto blocked = [&](int col, int row) {
-    const MapCell c = grid.at(col, row);
-    return c == MapCell::occupied || (unknown_is_obstacle && c == MapCell::unknown);
-  };
+  // One layer of voxels: the same merge (runs along x, merged across y).
+  VoxelGrid layer;
+  layer.nx = grid.width, layer.ny = grid.height, layer.nz = 1;
+  layer.resolution = grid.resolution;
+  layer.origin = geometry::Point(grid.origin_x, grid.origin_y, 0);
+  layer.occupied.resize(grid.cells.size());
+  for (int col = 0; col < grid.width; ++col)
+    for (int row = 0; row < grid.height; ++row) {
+      const MapCell c = grid.at(col, row);
+      layer.occupied[static_cast<std::size_t>(col) * grid.height + row] =
+          c == MapCell::occupied || (unknown_is_obstacle && c == MapCell::unknown);
+    }
   std::vector<geometry::Shape> out;
-  std::map<std::pair<int, int>, int> open;  // run [c0, c1) -> the row it started
-  auto close = [&](std::pair<int, int> run, int first_row, int end_row) {
-    const double r = grid.resolution;
-    out.push_back(geometry::Shape::box(2, geometry::Point(grid.origin_x + run.first * r, grid.origin_y + first_row * r, 0),
-                                       geometry::Point(grid.origin_x + run.second * r, grid.origin_y + end_row * r, 0)));
-  };
-  for (int row = 0; row <= grid.height; ++row) {
-    std::map<std::pair<int, int>, int> next;
-    if (row < grid.height)
-      for (int col = 0; col < grid.width;) {
-        if (!blocked(col, row)) {
-          ++col;
-          continue;
-        }
-        const int start = col;
-        while (col < grid.width && blocked(col, row)) ++col;
-        const auto run = std::make_pair(start, col);
-        const auto it = open.find(run);
-        next[run] = it != open.end() ? it->second : row;
-      }
-    for (const auto& [run, first_row] : open)
-      if (!next.count(run)) close(run, first_row, row);
-    open.swap(next);
-  }
+  for (const geometry::Shape& box : occupied_boxes(layer))
+    out.push_back(geometry::Shape::box(2, geometry::Point(box.min.x(), box.min.y(), 0),
+                                       geometry::Point(box.max.x(), box.max.y(), 0)));
   return out;
 }
 
@@ -265,20 +269,10 @@ std::vector<std::uint8_t> read_npy(const std::string& path, int (&shape)[3]) {
 }  // namespace
 
 VoxelGrid load_voxel_map(const std::string& yaml_path) {
-  const std::string text = read_input_file(yaml_path);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw SpecError(yaml_path, "", "syntax error: " + e.msg);
-  }
-  if (!root.IsMap()) throw SpecError(yaml_path, "", "expected a voxel map mapping (voxels, resolution, origin)");
-  const YAML::Node voxels = root["voxels"];
-  if (!voxels.IsDefined() || !voxels.IsScalar() || voxels.Scalar().empty())
-    throw SpecError(yaml_path, "voxels", "missing: the .npy occupancy array, relative to this file");
+  const MapYaml m = read_map_yaml(yaml_path, "voxels", "the .npy occupancy array", "voxel map: voxels, resolution, origin");
+  const YAML::Node& root = m.root;
   VoxelGrid grid;
-  grid.resolution = number_key(root, yaml_path, "resolution", true, 0);
-  if (!(grid.resolution > 0)) throw SpecError(yaml_path, "resolution", "must be > 0 (metres per voxel)");
+  grid.resolution = m.resolution;
   const YAML::Node origin = root["origin"];
   if (!origin.IsSequence() || origin.size() != 3) throw SpecError(yaml_path, "origin", "expected [x, y, z]: voxel (0, 0, 0)'s lower corner");
   try {
@@ -286,9 +280,8 @@ VoxelGrid load_voxel_map(const std::string& yaml_path) {
   } catch (const YAML::Exception&) {
     throw SpecError(yaml_path, "origin", "expected numbers [x, y, z]");
   }
-  const std::string path = voxels.Scalar()[0] == '/' ? voxels.Scalar() : folder_of(yaml_path) + voxels.Scalar();
   int shape[3] = {0, 0, 0};
-  grid.occupied = read_npy(path, shape);
+  grid.occupied = read_npy(m.data_path, shape);
   grid.nx = shape[0], grid.ny = shape[1], grid.nz = shape[2];
   return grid;
 }
