@@ -216,7 +216,7 @@ class ChainedPolicy:
         try:
             start = np.asarray(json.loads(first_job.spec_json)["start"], float)
             obs, info = env.reset(seed=seed, options={"x0": start})
-            monitor = TraceMonitor(self.plan.automaton, labeler_from_spec(first_job.spec_json), self.visits_needed())
+            monitor = TraceMonitor(self.plan.automaton, labeler_from_spec(first_job.spec), self.visits_needed())
             positions = [info["x"].tolist()]
             monitor.observe(info["x"])
 

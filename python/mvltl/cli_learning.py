@@ -50,11 +50,10 @@ def _config(args):
 
     board = getattr(args, "tensorboard", None)
     if board:
-        import importlib.util
+        from .training import board as tensorboard
 
-        if importlib.util.find_spec("tensorboard") is None:     # before any job starts, not in each
-            raise ValueError("--tensorboard needs the tensorboard package: .venv/bin/pip install tensorboard "
-                             "(or the 'tensorboard' extra)")
+        if not tensorboard.available():     # before any job starts, not in each
+            raise ValueError(tensorboard.MISSING)
     return load_config(args.config, protocol=args.protocol, steps=args.budget, dynamics=_dynamics_arg(args),
                        tensorboard=str(Path(board).resolve()) if board else None)
 

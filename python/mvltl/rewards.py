@@ -494,8 +494,10 @@ def labeler_from_spec(spec: Any) -> Callable[[Any], frozenset]:
     uninflated obstacle; ``start_label`` a ball of its radius around ``start``)."""
     from mvltl import _core
 
-    if not isinstance(spec, _core.Spec):
-        spec = _core.parse_spec(json.dumps(_spec_dict(spec)), "the labelled spec")
+    if isinstance(spec, str):
+        spec = _core.parse_spec(spec, "the labelled spec")
+    elif not isinstance(spec, _core.Spec):
+        spec = _core.parse_spec(json.dumps(dict(spec)), "the labelled spec")
     labeler = _core.Labeler(spec)
     dim = labeler.dimension
 

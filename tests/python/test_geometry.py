@@ -68,21 +68,27 @@ def test_labels_are_the_planners_on_random_points(kind, dim):
         assert np.array_equal(np.array([name in g for g in got]), inside), name
 
 
+def normalised(shape: dict, dim: int) -> dict:
+    """The shape as the loader keeps it (a polygon counter-clockwise), for the oracle."""
+    spec = mvltl.parse_spec(json.dumps(dict(dimension=dim, bounds=[[0, 10]] * dim, start=[0.01] * dim,
+                                            regions={"a": shape}, task="F a")), "one-shape.json")
+    return json.loads(spec.to_json())["regions"]["a"]
+
+
 @pytest.mark.parametrize("kind, dim", CASES)
 def test_nearest_points_are_in_the_shape_and_no_farther_than_any_sampled_point(kind, dim):
     rng = np.random.default_rng(100 + CASES.index((kind, dim)))
-    shape = json.loads(json.dumps(random_shape(kind, dim, rng)))
+    shape = random_shape(kind, dim, rng)
     core = _core.parse_shape(json.dumps(shape), dim)
-    inside_samples = rng.uniform(0, 10, (20_000, dim))
-    inside_samples = inside_samples[oracle_contains(json.loads(mvltl.parse_spec(json.dumps(dict(
-        dimension=dim, bounds=[[0, 10]] * dim, start=[0.01] * dim, regions={"a": shape}, task="F a")),
-        "s").to_json())["regions"]["a"], inside_samples)]
+    samples = rng.uniform(0, 10, (20_000, dim))
+    inside = samples[oracle_contains(normalised(shape, dim), samples)]
+    assert len(inside) > 20                                             # (the check below is not empty)
     for x in rng.uniform(0, 10, (300, dim)):
         p = rewards.nearest_in_shape(shape, x)
-        assert core.contains(p + 1e-9 * (core.nearest(p) - p)) or np.linalg.norm(core.nearest(p) - p) < 1e-9
+        assert core.distance(p) <= 1e-9                                     # in the closed shape
         d = np.linalg.norm(x - p)
         assert d == pytest.approx(core.distance(x), abs=1e-9)
-        assert d <= np.linalg.norm(inside_samples - x, axis=1).min() + 1e-9   # no sampled point is nearer
+        assert d <= np.linalg.norm(inside - x, axis=1).min() + 1e-9         # no sampled inside point is nearer
 
 
 def test_bad_shapes_and_points_are_clear_errors():

@@ -49,7 +49,7 @@ def _random_episode(job, seed: int, steps: int) -> tuple[list, list, bool]:
 
     env = envs.make(job.robot, job.spec_json, job.segment, reward=segment_reward(job, steps), max_steps=steps,
                     lookahead=job.train_config.lookahead)
-    label = labeler_from_spec(job.spec_json)
+    label = labeler_from_spec(job.spec)
     try:
         start = np.asarray(json.loads(job.spec_json)["start"], float)
         _obs, info = env.reset(seed=seed, options={"x0": start})

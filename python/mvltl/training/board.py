@@ -17,7 +17,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["Board", "open_board"]
+__all__ = ["MISSING", "Board", "available", "open_board"]
+
+
+MISSING = ("TrainConfig.tensorboard / --tensorboard needs the tensorboard package: .venv/bin/pip install "
+           "tensorboard (or the 'tensorboard' extra)")
+
+
+def available() -> bool:
+    """Whether TensorBoard can be written (the CLI asks before any job starts)."""
+    import importlib.util
+
+    return importlib.util.find_spec("tensorboard") is not None
 
 
 class Board:
@@ -27,8 +38,7 @@ class Board:
         try:
             from torch.utils.tensorboard import SummaryWriter
         except ImportError as e:     # torch is there (training runs); the tensorboard package may not be
-            raise RuntimeError("TrainConfig.tensorboard / --tensorboard needs the tensorboard package: "
-                               ".venv/bin/pip install tensorboard (or the 'tensorboard' extra)") from e
+            raise RuntimeError(MISSING) from e
         folder.mkdir(parents=True, exist_ok=True)
         self.folder = folder
         self._writer = SummaryWriter(log_dir=str(folder), purge_step=purge_step)

@@ -138,7 +138,7 @@ class SegmentJob:
         if self.final_piece:
             from mvltl.rewards import labeler_from_spec
 
-            piece = extend_into_goal(self.plan, piece, labeler_from_spec(self.spec_json),
+            piece = extend_into_goal(self.plan, piece, labeler_from_spec(self.spec),
                                      json.loads(self.spec_json).get("obstacle_label"))
         return piece
 
@@ -224,7 +224,7 @@ def segment_reward(job: SegmentJob, env_max_steps: int):
     gamma = job.train_config.discount(job.robot)
     k = job.train_config.collision_penalty
     if job.reward in PER_SEGMENT_REWARDS:
-        labeler = rewards.labeler_from_spec(job.spec_json)
+        labeler = rewards.labeler_from_spec(job.spec)
         test = segment_goal_test(job.plan, segment, labeler) if job.final_piece else None
         # The same goal for both: the segment's goal region on its last piece (rewards.Goal).
         region = (rewards.goal_regions(job.spec_json, segment.goal_label) if job.final_piece else []) or None
@@ -240,7 +240,7 @@ def segment_reward(job: SegmentJob, env_max_steps: int):
                                spacing=job.tube_spacing)
         r.r_minus *= k
         return r
-    return rewards.TlReward(job.plan, rewards.labeler_from_spec(job.spec_json),
+    return rewards.TlReward(job.plan, rewards.labeler_from_spec(job.spec),
                             regions=rewards.region_shapes_from_spec(job.spec_json),
                             path_states=getattr(segment, "qs", None))
 
