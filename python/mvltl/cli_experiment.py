@@ -24,8 +24,9 @@ def _budget(args: argparse.Namespace):
 
 
 def _protocol(args: argparse.Namespace):
-    return experiments.protocol(args.protocol, split_length=args.split_length, lookahead=args.lookahead,
-                                n_bar=args.n_bar)
+    return experiments.protocol(args.protocol, split_length=getattr(args, "split_length", None),
+                                lookahead=getattr(args, "lookahead", None), n_bar=getattr(args, "n_bar", None),
+                                dynamics=args.dynamics)
 
 
 def _cmd_infeasibility(args: argparse.Namespace) -> int:
@@ -91,8 +92,19 @@ def _print_ablation(result: dict) -> None:
         print(f"{x['question']}: {x['verdict']}")
 
 
+def _print_sweep(result: dict) -> None:
+    for scen, v in result["summary"].items():
+        for method, m in v["methods"].items():
+            cells = "  ".join(f"{k}x {c['final_mean']:.2f}" for k, c in m["curve"].items()
+                              if int(k) in result["multiples"])
+            print(f"{scen + '/' + method:<28} {cells}")
+        sep = v["separated_at"]
+        print(f"{scen}: methods " + ("not separated" if sep is None else f"separate at {sep}x"))
+
+
 PRINTERS = {"learning-curves": _print_learning, "feasibility": _print_feasibility,
-            "efficiency": _print_efficiency, "accepting-sets": _print_accepting, "ablation": _print_ablation}
+            "efficiency": _print_efficiency, "accepting-sets": _print_accepting, "ablation": _print_ablation,
+            "sweep": _print_sweep}
 
 
 def _command() -> str:
@@ -114,6 +126,8 @@ def _eval_episodes(name: str, budget, sched) -> int:
     runs = sched.own(name)          # a shared run's curve.json is cached by its first section
     if name in ("learning-curves", "ablation"):
         return len(runs) * budget.points * budget.episodes
+    if name == "sweep":
+        return len(runs) * budget.sweep_multiples[-1] * budget.episodes
     if name == "feasibility":
         return len(budget.feasibility) * budget.feasibility_episodes
     if name == "accepting-sets":
@@ -153,7 +167,7 @@ def _run_one(name: str, args: argparse.Namespace, budget, overall=None) -> dict:
     if overall is not None:
         overall.section(name)
     t0 = time.monotonic()
-    result = experiments.EXPERIMENTS[name](budget, root=args.out, results_md=None if args.no_report else args.results_md,
+    result = {**experiments.EXPERIMENTS, **experiments.SEPARATE}[name](budget, root=args.out, results_md=None if args.no_report else args.results_md,
                                            figures=args.figures, workers=args.workers, progress=not args.quiet,
                                            protocol=protocol)
     PRINTERS[name](result)
@@ -244,8 +258,10 @@ def _cmd_all(args: argparse.Namespace) -> int:
 
 
 def _cmd_claims(args: argparse.Namespace) -> int:
+    protocol = _protocol(args)
     cs = experiments.write_claims(args.results_md, args.out, _command(),
-                                  infeasibility_dir=args.infeasibility_out or f"{args.out}/infeasibility")
+                                  infeasibility_dir=args.infeasibility_out or f"{args.out}/infeasibility",
+                                  protocol=None if protocol.is_default else protocol)
     for c in cs:
         print(f"{c['verdict']:<14} {c['claim']}")
     print(f"report: {args.results_md}")
@@ -270,8 +286,11 @@ def _common(p: argparse.ArgumentParser) -> None:
                                               "the last command measured under --out, else the built-in one)")
     g = p.add_argument_group("protocol (the same for every method; docs/experiments.md)")
     g.add_argument("--protocol", choices=list(experiments.PROTOCOLS), default="paper",
-                   help="paper: the paper's segments, no lookahead, nominal n-bar (default); pieces: segments cut "
-                        "into 2.5 m pieces and lookahead 2, for every method")
+                   help="paper: the paper's segments, no lookahead, nominal n-bar, plain SAC (default); pieces: "
+                        "segments cut into 2.5 m pieces and lookahead 2; product: the paper's segments with the "
+                        "product learner (lookahead 2, starts along the path, residual policy over the "
+                        "path-following prior); for every method")
+    _dynamics_option(g)
     g.add_argument("--split-length", type=option("length"), help="cut segments into pieces of about this length, m (0: no split; "
                                                       "overrides --protocol)")
     g.add_argument("--lookahead", type=option("lookahead"), help="reward targets in every method's observation (overrides --protocol)")
@@ -280,6 +299,12 @@ def _common(p: argparse.ArgumentParser) -> None:
                         "limit (ablation; overrides --protocol)")
     g.add_argument("--methods", help="comma-separated methods of the learning curves (default all: "
                                      + ",".join(experiments.METHODS) + ")")
+
+
+def _dynamics_option(p) -> None:
+    p.add_argument("--dynamics", choices=list(experiments.DYNAMICS), default="nominal",
+                   help="physics every method trains and is evaluated in: nominal (default) or perturbed (the "
+                        "robot's preset, where the path-following prior alone fails; docs/training.md)")
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -324,6 +349,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "ablation": "issue 14's ablation on car phi1,fin: tube vs NED with and without splitting, n-bar nominal vs "
                     "step limit, lookahead 0 vs 2, at equal total steps (the protocol options are not used: the "
                     "variants are protocols)",
+        "sweep": "the learning curves' comparison at 1x, 3x and 10x the budget per policy (car phi1,fin and "
+                 "quadrotor phi2,fin at --budget paper; one run per seed to the largest multiple, the chain "
+                 "evaluated at every multiple); not part of 'all'",
     }
     for name, text in helps.items():
         p = sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".")
@@ -345,5 +373,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     cl.add_argument("--out", default="out/experiments", help="records of the experiments (default out/experiments)")
     cl.add_argument("--infeasibility-out", help="records of the infeasibility study (default <out>/infeasibility)")
     cl.add_argument("--results-md", default="docs/results.md", help="report file (default docs/results.md)")
+    cl.add_argument("--protocol", choices=list(experiments.PROTOCOLS), default="paper",
+                    help="judge the records of this protocol (default paper; its section title carries the tag)")
+    _dynamics_option(cl)
     cl.set_defaults(func=_cmd_claims)
     return ex

@@ -20,6 +20,7 @@ pytest.importorskip("pybullet")
 from mvltl import experiments  # noqa: E402
 from mvltl.experiments import report  # noqa: E402
 from mvltl.experiments.ablation import SECTION as ABLATION  # noqa: E402
+from mvltl.experiments.claims import NOT_SEPARATED  # noqa: E402
 from mvltl.experiments.scenarios import PHI1_FIN, Scenario  # noqa: E402
 
 RING = [  # walls around g2 (the sealed variant)
@@ -50,7 +51,7 @@ def ran(tmp_path_factory):
     (d / "open.json").write_text(json.dumps(_world([])))
     scen = Scenario("car_tiny_fin", "car, tiny φ1,fin", "car", str(d / "sealed.json"), str(d / "open.json"), PHI1_FIN)
     budget = experiments.budget("tiny", learning=(scen.name,), feasibility=(scen.name,), efficiency=(scen.name,),
-                                accepting=scen.name, ablation=scen.name)
+                                accepting=scen.name, ablation=scen.name, sweep=(scen.name,))
     kw = dict(root=d / "runs", results_md=d / "results.md", figures=d / "figures", workers=2, progress=False,
               scenarios={scen.name: scen})
     out = {"dir": d, "budget": budget}
@@ -61,6 +62,7 @@ def ran(tmp_path_factory):
     out["efficiency"] = experiments.efficiency(budget, **kw)
     out["accepting"] = experiments.accepting_sets(budget, **kw)
     out["ablation"] = experiments.ablation(budget, **kw)
+    out["sweep"] = experiments.sweep(budget, **kw)
     out["scenarios"] = {scen.name: scen}
     return out
 
@@ -197,7 +199,7 @@ def test_budget_rejects_unknown_names():
 
 
 @pytest.mark.parametrize("name", ["infeasibility", "learning-curves", "feasibility", "efficiency", "accepting-sets",
-                                  "ablation", "all", "claims"])
+                                  "ablation", "sweep", "all", "claims"])
 def test_experiment_help(name):
     out = subprocess.run([sys.executable, "-m", "mvltl", "experiment", name, "--help"], capture_output=True,
                          text=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
@@ -254,11 +256,13 @@ def test_claims_have_verdicts_from_the_records(ran, tmp_path):
     md = tmp_path / "r.md"
     md.write_text("# Results\n\n## Other\n\nx\n")
     cs = experiments.write_claims(md, ran["dir"] / "runs", "mvltl experiment claims", infeasibility_dir=tmp_path / "inf")
-    assert len(cs) == 7 and all(c["verdict"] in ("holds", "does not hold", "not run") for c in cs)
+    assert len(cs) == 9 and all(c["verdict"] in ("holds", "does not hold", "not run", NOT_SEPARATED) for c in cs)
     by = {c["experiment"]: c for c in cs}
     assert by["accepting-sets"]["verdict"] == "holds"        # the sealed world has no exact plan
     assert by["infeasibility"]["verdict"] == "holds"
-    assert [c["verdict"] for c in cs if c["claim"].startswith("Fig. 5")] == ["not run"]   # no quadrotor here
+    assert [c["verdict"] for c in cs if c["claim"].startswith("Fig. 5")] == ["not run"] * 2   # no quadrotor here
+    (car_sweep,) = [c for c in cs if c["experiment"] == "sweep" and c["claim"].startswith("Fig. 4")]
+    assert car_sweep["verdict"] != "not run" and "car_tiny_fin at 1x / 2x" in car_sweep["numbers"]
     text = md.read_text()
     assert text.index("## Claims of Sec. V") < text.index("## Other")
 
@@ -276,6 +280,86 @@ def test_learning_claim_says_when_no_method_succeeded():
     assert car["verdict"] == "does not hold"
     assert "no method succeeded at the end on car_phi1_fin:" in car["numbers"]
     assert "car_phi1_inf:" not in car["numbers"].split("—")[1]   # NED succeeded there
+
+
+def test_learning_claim_is_not_separated_when_nothing_succeeded_anywhere():
+    from mvltl.experiments.claims import _learning
+
+    tie = dict(holds=False, verdict="tie", ours_final=0.0, ours_std=0.0, baseline_final=0.0, baseline_std=0.0)
+    rec = dict(budget="paper", claims=[dict(tie, scenario="car_phi1_fin", baseline="NED"),
+                                       dict(tie, scenario="car_phi1_inf", baseline="TL")])
+    assert _learning(rec)[0]["verdict"] == NOT_SEPARATED
+
+
+def test_sweep_reports_every_multiple_at_equal_steps(ran):
+    b, sw = ran["budget"], ran["sweep"]
+    rows = sw["rows"]
+    assert len(rows) == len(experiments.METHODS) * b.seeds * b.sweep_multiples[-1]
+    for k in b.sweep_multiples:          # every method at the same total steps at every multiple
+        totals = {r["total_steps"] for r in rows if r["multiple"] == k}
+        assert len(totals) == 1
+        per_piece = [r for r in rows if r["multiple"] == k and r["method"] == "D-RRT*"]
+        assert per_piece[0]["steps_per_policy"] == k * b.steps
+    summary = sw["summary"]["car_tiny_fin"]
+    assert set(summary["methods"]) == set(experiments.METHODS)
+    for m in summary["methods"].values():
+        assert set(m["curve"]) == {str(k) for k in b.sweep_multiples}
+    assert set(summary["verdicts"]) == {str(k) for k in b.sweep_multiples}
+    assert Path(sw["figures"]["car_tiny_fin"]).stat().st_size > 10_000
+    text = (ran["dir"] / "results.md").read_text()
+    assert text.count("## Budget sweep\n") == 1 and "success at 2x" in text
+    # one run per seed to the largest multiple, a snapshot at every multiple
+    run = ran["dir"] / "runs" / "car_tiny_fin" / "sealed" / "ned" / experiments.Protocol().tag / f"steps{2 * b.steps}_seed0"
+    job = next(run.glob("segment_00*"))
+    snaps = sorted(int(p.stem.split("_")[1]) for p in (job / "snapshots").glob("model_*.zip"))
+    assert snaps and snaps == [b.steps * k for k in range(1, len(snaps) + 1)]
+
+
+def test_sweep_summary_says_where_the_methods_separate():
+    from mvltl.experiments.claims import _sweep
+    from mvltl.experiments.sweep import summarize
+
+    success = {("D-RRT*", 1): [0, 0, 0], ("D-RRT*", 2): [0.9, 0.8, 1.0], ("D-RRT*", 3): [1, 1, 1],
+               ("NED", 1): [0, 0, 0], ("NED", 2): [0, 0, 0], ("NED", 3): [0, 0.1, 0]}
+    rows = [dict(scenario="car_phi1_fin", method=m, seed=i, multiple=k, success_rate=v)
+            for (m, k), vals in success.items() for i, v in enumerate(vals)]
+    s = summarize(rows, (1, 3))["car_phi1_fin"]
+    assert s["methods"]["D-RRT*"]["left_zero_at"] == 2 and s["methods"]["NED"]["left_zero_at"] == 3
+    assert s["verdicts"] == {"1": {"NED": "tie"}, "3": {"NED": "better"}}
+    assert s["separated_at"] == 3                 # the reported multiples only
+    rec = dict(budget="paper", multiples=[1, 3], summary={"car_phi1_fin": s})
+    car, drone = _sweep(rec)
+    assert car["verdict"] == "holds" and drone["verdict"] == "not run"
+    flat = [dict(r, success_rate=0.0) for r in rows]
+    rec["summary"] = {"car_phi1_fin": summarize(flat, (1, 3))["car_phi1_fin"]}
+    assert _sweep(rec)[0]["verdict"] == NOT_SEPARATED
+
+
+def test_protocol_dynamics_reach_every_job_and_name_the_runs(tmp_path):
+    """``--dynamics perturbed``: every method trains and is evaluated in the robot's perturbed
+    preset; the runs live in their own folders; the nominal protocol's configs are unchanged."""
+    with pytest.raises(ValueError, match="dynamics must be one of"):
+        experiments.Protocol(dynamics="windy")
+    p = experiments.protocol("product", dynamics="perturbed")
+    assert p.tag == "split0_look2_nbar-nominal_product_perturbed"
+    assert p.cli_args() == "--protocol product --dynamics perturbed"
+    assert "perturbed dynamics" in p.describe()
+    (tmp_path / "sealed.json").write_text(json.dumps(_world(RING)))
+    scen = Scenario("car_tiny_fin", "car, tiny φ1,fin", "car", str(tmp_path / "sealed.json"),
+                    str(tmp_path / "sealed.json"), PHI1_FIN)
+    budget = experiments.budget("tiny", learning=(scen.name,), methods=("D-RRT*",))
+    run = experiments.Run.for_budget(scen, "sealed", "D-RRT*", 0, budget, p)
+    assert run.config(1).dynamics == "perturbed" and run.config(1).residual
+    nominal = experiments.Run.for_budget(scen, "sealed", "D-RRT*", 0, budget, experiments.protocol("product"))
+    assert nominal.config(1).dynamics is None
+    out = experiments.learning_curves(budget, root=tmp_path / "runs", results_md=tmp_path / "r.md",
+                                      figures=tmp_path / "f", workers=1, progress=False,
+                                      scenarios={scen.name: scen}, protocol=p)
+    from mvltl.training.manifest import read_manifest
+
+    manifest = read_manifest(run.folder(tmp_path / "runs"))
+    assert {e["job"]["config"]["dynamics"] for e in manifest["jobs"]} == {"perturbed"}
+    assert out["protocol"] == p.tag and "## Learning curves (Fig. 4, 5) [" + p.tag + "]" in (tmp_path / "r.md").read_text()
 
 
 def test_overall_progress_reads_the_pieces_files(tmp_path):

@@ -2,8 +2,9 @@
 
 Every experiment saves what it measured under ``--out`` (``results_<experiment>.json``;
 the infeasibility study ``infeasibility/results.json``). ``claims(root)`` reads those records
-and judges each claim of Sec. V by a stated rule: **holds**, **does not hold**, or **not run**
-when its experiment has no record (yet). Nothing here trains or evaluates; ``mvltl experiment
+and judges each claim of Sec. V by a stated rule: **holds**, **does not hold**, **not separated by
+this budget** (a comparison in which no method succeeded), or **not run** when its experiment
+has no record (yet). Nothing here trains or evaluates; ``mvltl experiment
 all`` writes this section last, and ``mvltl experiment claims`` rewrites it from the records.
 """
 from __future__ import annotations
@@ -13,7 +14,7 @@ from pathlib import Path
 
 from .report import load_result, machine_line, replace_section
 
-__all__ = ["claims", "write_claims", "SECTION", "MINIMAL_SHARE", "EXACT_SHARE"]
+__all__ = ["claims", "write_claims", "SECTION", "MINIMAL_SHARE", "EXACT_SHARE", "NOT_SEPARATED"]
 
 SECTION = "Claims of Sec. V: verdicts"
 #: "The chained policy minimally violates the task": its final success (no collision,
@@ -27,6 +28,10 @@ _PAPER = {
            "TL, NED and G-RRT*",
     "drone": "Fig. 5: on the quadrotor's φ2,inf (and φ2,fin) D-RRT* performs better than TL, NED and G-RRT*",
 }
+
+
+#: The verdict of a comparison no method succeeded in: the budget tested nothing.
+NOT_SEPARATED = "not separated by this budget"
 
 
 def _verdict(ok: bool | None) -> str:
@@ -51,7 +56,37 @@ def _learning(rec: dict | None) -> list[dict]:
         if idle:
             nums += (f" — no method succeeded at the end on {', '.join(idle)}: this budget does not separate "
                      "the methods there")
-        out.append(dict(claim, verdict=_verdict(all(c["holds"] for c in mine)), numbers=nums, budget=rec["budget"]))
+        verdict = _verdict(all(c["holds"] for c in mine))
+        # Lost only on scenarios where nothing succeeded: untested rather than refuted.
+        if verdict != "holds" and all(c["holds"] or c["scenario"] in idle for c in mine):
+            verdict = NOT_SEPARATED
+        out.append(dict(claim, verdict=verdict, numbers=nums, budget=rec["budget"]))
+    return out
+
+
+def _sweep(rec: dict | None) -> list[dict]:
+    """Fig. 4 / 5's comparison at the sweep's largest budget (``sweep.py``), per robot."""
+    out = []
+    for robot in ("car", "drone"):
+        claim = dict(claim=_PAPER[robot] + ", at larger budgets", experiment="sweep",
+                     rule="D-RRT* beats every baseline at the sweep's largest multiple of the budget (the learning "
+                          "curves' rule); not separated when no two methods differ at any multiple")
+        mine = {k: v for k, v in (rec or {}).get("summary", {}).items() if k.startswith(robot)}
+        if not mine:
+            out.append(dict(claim, verdict="not run", numbers="no sweep record for this robot"))
+            continue
+        top = str(rec["multiples"][-1])
+        nums, ok, separated = [], True, False
+        for scen, v in mine.items():
+            separated |= v["separated_at"] is not None
+            ok &= bool(v["verdicts"].get(top)) and all(x == "better" for x in v["verdicts"][top].values())
+            cells = ", ".join(f"{m} " + " / ".join(f"{c['final_mean']:.2f}" for k, c in m_v["curve"].items()
+                                                     if int(k) in rec["multiples"])
+                              for m, m_v in v["methods"].items())
+            nums.append(f"{scen} at {' / '.join(f'{k}x' for k in rec['multiples'])}: {cells}; "
+                        + ("not separated" if v["separated_at"] is None else f"separated at {v['separated_at']}x"))
+        verdict = "holds" if ok else ("does not hold" if separated else NOT_SEPARATED)
+        out.append(dict(claim, verdict=verdict, numbers="; ".join(nums), budget=f"{rec['budget']} x {top}"))
     return out
 
 
@@ -144,7 +179,7 @@ def claims(root: str | Path, infeasibility_dir: str | Path | None = None, suffix
     except (OSError, json.JSONDecodeError):
         inf = None
     learning = load_result(root, f"learning_curves{suffix}")
-    return (_learning(learning) + [_minimal(learning), _feasibility(load_result(root, f"feasibility{suffix}")),
+    return (_learning(learning) + _sweep(load_result(root, f"sweep{suffix}")) + [_minimal(learning), _feasibility(load_result(root, f"feasibility{suffix}")),
                                    _infeasibility(inf), _accepting(load_result(root, f"accepting_sets{suffix}")),
                                    _efficiency(load_result(root, f"efficiency{suffix}"))])
 

@@ -117,6 +117,8 @@ class Run:
                        n_bar=self.protocol.n_bar)
         if self.learning_starts is not None:
             changes["learning_starts"] = self.learning_starts
+        if self.protocol.dynamics != "nominal":      # nominal: the config's default (None), as before
+            changes["dynamics"] = self.protocol.dynamics
         return TrainConfig.for_protocol(self.protocol.learner, **changes)
 
     def _pieces(self, root: Path) -> int:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 __all__ = ["PHI1_FIN", "PHI1_INF", "PHI2_FIN", "PHI2_INF", "METHODS", "Scenario", "Budget", "BUDGETS",
-           "Protocol", "PROTOCOLS", "protocol", "scenarios_for", "budget"]
+           "Protocol", "PROTOCOLS", "DYNAMICS", "protocol", "scenarios_for", "budget"]
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 
@@ -88,13 +88,16 @@ class Protocol:
     (v_max dt), the paper's) or ``"step-limit"`` (the env's step limit, the ablation).
     ``learner``: the SAC of ``TrainConfig.for_protocol`` every method trains with: ``"paper"``
     (plain SAC from the paper's starts) or ``"product"`` (starts along the path, the residual
-    policy over the path-following prior; docs/training.md, "Protocols").
+    policy over the path-following prior; docs/training.md, "Protocols"). ``dynamics``: the
+    physics every method trains and is evaluated in (``envs.dynamics``): ``"nominal"`` or
+    ``"perturbed"`` (the robot's preset, where the path-following prior alone fails).
     """
 
     split_length: float = 0.0
     lookahead: int = 0
     n_bar: str = "nominal"
     learner: str = "paper"
+    dynamics: str = "nominal"
 
     def __post_init__(self) -> None:
         from mvltl.training.config import N_BAR_CHOICES
@@ -109,12 +112,16 @@ class Protocol:
 
         if self.learner not in LEARNERS:
             raise ValueError(f"learner must be one of {', '.join(LEARNERS)}, got {self.learner!r}")
+        if self.dynamics not in DYNAMICS:
+            raise ValueError(f"dynamics must be one of {', '.join(DYNAMICS)}, got {self.dynamics!r}")
 
     @property
     def tag(self) -> str:
-        """Folder-safe name: ``split0_look0_nbar-nominal`` (``_product`` appended for that learner)."""
+        """Folder-safe name: ``split0_look0_nbar-nominal`` (``_product`` appended for that learner,
+        ``_perturbed`` for those dynamics)."""
         tag = f"split{self.split_length:g}_look{self.lookahead}_nbar-{self.n_bar}"
-        return tag if self.learner == "paper" else f"{tag}_{self.learner}"
+        tag = tag if self.learner == "paper" else f"{tag}_{self.learner}"
+        return tag if self.dynamics == "nominal" else f"{tag}_{self.dynamics}"
 
     @property
     def is_default(self) -> bool:
@@ -131,10 +138,12 @@ class Protocol:
 
     def cli_args(self) -> str:
         """The ``mvltl experiment`` options that select this protocol (for the report)."""
+        physics = "" if self.dynamics == "nominal" else f" --dynamics {self.dynamics}"
+        nominal = replace(self, dynamics="nominal")
         for name, p in PROTOCOLS.items():
-            if p == self:
-                return f"--protocol {name}"
-        args = f"--split-length {self.split_length:g} --lookahead {self.lookahead} --n-bar {self.n_bar}"
+            if p == nominal:
+                return f"--protocol {name}{physics}"
+        args = f"--split-length {self.split_length:g} --lookahead {self.lookahead} --n-bar {self.n_bar}{physics}"
         return args if self.learner == "paper" else f"--protocol product {args}"
 
     def describe(self) -> str:
@@ -145,8 +154,12 @@ class Protocol:
                 else "n̄ = the env's step limit (ablation)")
         learner = ("plain SAC" if self.learner == "paper"
                    else "the product learner (starts along the path, residual policy over the prior)")
-        return f"{split}, {look}, {nbar}, {learner}, for every method"
+        physics = "" if self.dynamics == "nominal" else f", {self.dynamics} dynamics (training and evaluation)"
+        return f"{split}, {look}, {nbar}, {learner}{physics}, for every method"
 
+
+#: The physics a protocol may train in (``--dynamics``; ``envs.dynamics``' named presets).
+DYNAMICS = ("nominal", "perturbed")
 
 #: Named protocols (``--protocol``): the paper's (the default) and ours (the pieces and lookahead
 #: of ``mvltl train``'s defaults, applied to every method).
@@ -177,7 +190,9 @@ class Budget:
     ``efficiency_steps`` for the efficiency runs not shared with the learning curves;
     ``phi3_goals``: goals of φ3,fin in the efficiency study (0: left out). ``methods``: the
     methods of the learning curves (``METHODS`` keys; e.g. only D-RRT* and NED for an ablation).
-    ``ablation``: the scenario of ``mvltl experiment ablation`` (``ablation.py``).
+    ``ablation``: the scenario of ``mvltl experiment ablation`` (``ablation.py``). ``sweep``: the
+    scenarios of the budget sweep (``sweep.py``) and ``sweep_multiples`` the multiples of
+    ``steps`` it reports (one run to the largest, a snapshot at every multiple of ``steps``).
     """
 
     name: str
@@ -202,6 +217,8 @@ class Budget:
     overrides: dict = field(default_factory=dict)
     ablation: str = "car_phi1_fin"
     methods: tuple[str, ...] = tuple(METHODS)
+    sweep: tuple[str, ...] = ("car_phi1_fin",)
+    sweep_multiples: tuple[int, ...] = (1, 3, 10)
 
     def cli_args(self) -> str:
         """``--budget NAME`` and the overrides (``--seeds``, ``--steps``, ``--methods``) that make
@@ -222,6 +239,10 @@ class Budget:
         return " ".join(parts)
 
     def __post_init__(self) -> None:
+        if not self.sweep_multiples or any(isinstance(m, bool) or not isinstance(m, int) or m < 1
+                                           for m in self.sweep_multiples) \
+                or list(self.sweep_multiples) != sorted(set(self.sweep_multiples)):
+            raise ValueError(f"sweep_multiples must be increasing integers >= 1, got {self.sweep_multiples!r}")
         unknown = [m for m in self.methods if m not in METHODS]
         if unknown or not self.methods:
             raise ValueError(f"unknown method(s) {', '.join(unknown) or '(none given)'} "
@@ -233,18 +254,18 @@ BUDGETS: dict[str, Budget] = {
                    learning=("car_phi1_fin",), feasibility=("car_phi1_fin",), feasibility_steps=300,
                    feasibility_episodes=1, efficiency=("car_phi1_fin",), efficiency_steps=300,
                    efficiency_seeds=1, phi3_goals=0, accepting="car_phi1_fin", random_episodes=2,
-                   infeasibility_trials=2, learning_starts=100),
+                   infeasibility_trials=2, learning_starts=100, sweep_multiples=(1, 2)),
     "small": Budget("small", "small", steps=10_000, seeds=3, points=5, episodes=5, eval_episodes=5,
                     learning=("car_phi1_fin",), feasibility=("car_phi1_fin",), feasibility_steps=15_000,
                     feasibility_episodes=20, efficiency=("car_phi1_fin",),
                     efficiency_steps=20_000, efficiency_seeds=1, phi3_goals=0, accepting="car_phi1_fin",
-                    random_episodes=20, infeasibility_trials=50),
+                    random_episodes=20, infeasibility_trials=50, sweep_multiples=(1, 3)),
     "paper": Budget("paper", "paper", steps=30_000, seeds=3, points=6, episodes=20, eval_episodes=20,
                     learning=("car_phi1_fin", "car_phi1_inf", "drone_phi2_fin", "drone_phi2_inf"),
                     feasibility=("car_phi1_inf", "drone_phi2_inf"), feasibility_steps=60_000,
                     feasibility_episodes=50, efficiency=("car_phi1_fin", "drone_phi2_fin"),
                     efficiency_steps=60_000, efficiency_seeds=3, phi3_goals=12, accepting="car_phi1_fin",
-                    random_episodes=100, infeasibility_trials=50),
+                    random_episodes=100, infeasibility_trials=50, sweep=("car_phi1_fin", "drone_phi2_fin")),
 }
 
 
