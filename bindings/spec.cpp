@@ -3,6 +3,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "mvltl/spec/option_ranges.hpp"
 #include "mvltl/spec/spec.hpp"
 
 namespace py = pybind11;
@@ -87,6 +88,15 @@ void bind_spec(py::module_& m) {
   m.def("check_planner_options",
         &check_planner_options, py::arg("spec"),
         "Raises ValueError naming the first planner option of `spec` out of its documented range.");
+  // The planner option table as data: key -> dict of its range (min, max, min_open, integer,
+  // inf_allowed), the range in words (text) and what it is (what).
+  py::dict ranges;
+  for (const OptionRange& r : planner_option_ranges())
+    ranges[py::str(std::string(r.key))] =
+        py::dict(py::arg("min") = r.min, py::arg("max") = r.max, py::arg("min_open") = r.min_open,
+                 py::arg("integer") = r.integer, py::arg("inf_allowed") = r.inf_allowed,
+                 py::arg("text") = range_text(r), py::arg("what") = std::string(r.what));
+  m.attr("PLANNER_OPTION_RANGES") = ranges;
   m.attr("MAX_MAGNITUDE") = kMaxMagnitude;
   m.attr("MAX_INPUT_BYTES") = kMaxInputBytes;
   m.def("parse_spec", &parse_spec, py::arg("text"), py::arg("source_name") = "<string>",

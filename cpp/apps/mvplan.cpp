@@ -20,6 +20,7 @@
 #include <sstream>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "mvltl/automata/io.hpp"
@@ -27,7 +28,7 @@
 #include "mvltl/ltl/formula.hpp"
 #include "mvltl/ltl/parser.hpp"
 #include "mvltl/planning/plan_json.hpp"
-#include "mvltl/planning/task.hpp"
+#include "mvltl/planning/request.hpp"
 #include "mvltl/spec/spec.hpp"
 
 namespace {
@@ -337,23 +338,34 @@ int parse_plan_args(const std::vector<std::string>& args, PlanArgs& p) {
   return -1;
 }
 
-// The automaton to plan with (planning::task_automaton: --nba, --task or the spec's task).
-// Prints the error, naming where it is, and returns nothing on bad input.
-std::optional<mvltl::automata::Buchi> task_automaton(mvltl::spec::Spec& spec, const PlanArgs& p) {
-  namespace sp = mvltl::spec;
-  std::optional<std::string> hoa, task;
-  if (p.have_task) task = p.task;
+// The request of `plan`: the option overrides and --task, or --nba read from its file.
+// Prints the error and returns nothing when the file cannot be read.
+std::optional<mvltl::planning::PlanRequest> plan_request(const PlanArgs& p) {
+  mvltl::planning::PlanRequest r;
+  r.seed = p.seed, r.iterations = p.iterations, r.time_limit = p.time_limit, r.beta = p.beta, r.step = p.step;
+  if (p.no_relax) r.relax = false;
+  if (p.no_certify) r.certify = false;
+  if (p.have_task) r.task = p.task;
   if (p.have_nba) {
     try {
-      hoa = sp::read_input_file(p.nba_path);
-    } catch (const sp::SpecError& e) {
+      r.nba_hoa = mvltl::spec::read_input_file(p.nba_path);
+    } catch (const mvltl::spec::SpecError& e) {
       std::cerr << "mvplan: error: " << e.what() << "\n";
       return std::nullopt;
     }
   }
+  return r;
+}
+
+// The automaton to plan with (PlanSetup::setup: --nba, --task or the spec's task). Prints
+// the error, naming where it is, and returns false on bad input.
+bool setup_task(mvltl::planning::PlanSetup& setup, const PlanArgs& p) {
+  namespace sp = mvltl::spec;
+  const sp::Spec& spec = setup.spec();
   const std::string where = p.have_task ? std::string("--task: ") : spec.source + ": task: ";
   try {
-    return mvltl::planning::task_automaton(spec, task, hoa);
+    setup.setup();
+    return true;
   } catch (const mvltl::automata::HoaError& e) {
     std::cerr << "mvplan: error: " << p.nba_path << ": " << e.what() << "\n";
   } catch (const mvltl::ltl::ParseError& e) {
@@ -369,7 +381,7 @@ std::optional<mvltl::automata::Buchi> task_automaton(mvltl::spec::Spec& spec, co
     std::cerr << "mvplan: error: " << where << e.what() << " (mvplan ltl2nba --" << dashed(e.limit())
               << " tries other limits; plan with --nba FILE.hoa)\n";
   }
-  return std::nullopt;
+  return false;
 }
 
 int cmd_plan(const std::vector<std::string>& args) {
@@ -378,30 +390,25 @@ int cmd_plan(const std::vector<std::string>& args) {
   PlanArgs p;
   if (const int rc = parse_plan_args(args, p); rc >= 0) return rc;
 
-  sp::Spec spec;
+  sp::Spec loaded;
   try {
-    spec = sp::load_spec(p.spec_path);
+    loaded = sp::load_spec(p.spec_path);
   } catch (const sp::SpecError& e) {
     std::cerr << "mvplan: error: " << e.what() << "\n";
     return 2;
   }
-  auto nba = task_automaton(spec, p);
-  if (!nba) return 2;
-
-  sp::PlannerOptions& opt = spec.planner;
-  if (p.seed) opt.seed = *p.seed;
-  if (p.iterations) opt.iterations = *p.iterations;
-  if (p.time_limit) opt.time_limit = *p.time_limit;
-  if (p.no_relax) opt.relax = false;
-  if (p.no_certify) opt.certify = false;
-  if (p.beta) opt.beta = std::isinf(*p.beta) ? std::nullopt : std::optional<double>(*p.beta);
-  if (p.step) opt.step = *p.step;
+  auto request = plan_request(p);
+  if (!request) return 2;
+  std::optional<pl::PlanSetup> setup;
   try {
-    sp::check_planner_options(spec);
+    setup.emplace(loaded, std::move(*request));
   } catch (const std::invalid_argument& e) {
     std::cerr << "mvplan: error: " << e.what() << "\n";
     return 2;
   }
+  // Translated before the SIGINT handler is installed: Ctrl-C while translating ends mvplan.
+  if (!setup_task(*setup, p)) return 2;
+  const sp::Spec& spec = setup->spec();
 
   // Progress: a percentage line redrawn with \r, only on a terminal.
   const bool tty = !p.quiet && isatty(STDERR_FILENO);
@@ -420,12 +427,12 @@ int cmd_plan(const std::vector<std::string>& args) {
     };
   }
 
-  // Ctrl-C stops the search; plan_tlrrt adds options.time_limit itself.
+  // Ctrl-C stops the search; the planner adds the time limit itself.
   pl::Termination stop([] { return g_interrupted.load(std::memory_order_relaxed); });
   const auto previous = std::signal(SIGINT, on_sigint);
   pl::Plan plan;
   try {
-    plan = pl::plan_tlrrt(spec, *nba, opt, stop, progress);
+    plan = setup->solve(stop, progress);
   } catch (const std::invalid_argument& e) {
     std::signal(SIGINT, previous);
     if (drew) std::fputs("\n", stderr);
@@ -434,7 +441,6 @@ int cmd_plan(const std::vector<std::string>& args) {
   }
   std::signal(SIGINT, previous);
   if (drew) std::fputs("\n", stderr);
-  plan.provenance = pl::provenance_for(spec, p.have_nba ? "automaton" : p.have_task ? "task" : "spec");
 
   const std::string text = pl::plan_to_json(plan, spec.workspace.dimension);
   if (p.out_path.empty() || p.out_path == "-") {

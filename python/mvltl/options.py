@@ -6,7 +6,8 @@ refuses a value outside its range with a message that names the range, so ``mvlt
 --episodes -3`` ends at once with exit 2 (``argument --episodes: '-3': expected an integer in
 [1, 1000000]``) instead of reporting "success 0/-3", and ``--episodes 1000000000`` or ``nan``
 seconds never start a run that cannot end. The bounds are the ones a run can honour on one
-machine (and the C++ side's where it has its own: ``docs/spec_format.md``, "Limits").
+machine; the planner's options (iterations, time limit, beta, step) take the planner's own
+ranges (``_core.PLANNER_OPTION_RANGES``, the C++ table the spec loader checks too).
 """
 from __future__ import annotations
 
@@ -15,6 +16,16 @@ import math
 from typing import Callable
 
 __all__ = ["LIMITS", "option"]
+
+
+def _planner(key: str, what: str) -> tuple[type, float | tuple[float], float, str]:
+    """A ``LIMITS`` entry from the planner's range of ``key``."""
+    from mvltl import _core
+
+    r = _core.PLANNER_OPTION_RANGES[key]
+    return (int if r["integer"] else float, (r["min"],) if r["min_open"] else r["min"],
+            math.inf if r["inf_allowed"] else r["max"], what)
+
 
 #: name -> (int or float, lowest, highest, what the value is). Float ranges exclude NaN and the
 #: infinities; ``lowest`` is inclusive unless it is given as the open bound ``(value,)``.
@@ -30,17 +41,17 @@ LIMITS: dict[str, tuple[type, float | tuple[float], float, str]] = {
     "seeds": (int, 1, 1_000, "a number of seeds"),
     "trials": (int, 1, 100_000, "a number of trials"),
     "goals": (int, 1, 64, "a number of goals"),
-    "iterations": (int, 1, 1_000_000_000, "a number of iterations"),
+    "iterations": _planner("iterations", "a number of iterations"),
     "states": (int, 0, 10_000_000, "a size limit (0: none)"),
     "lookahead": (int, 0, 64, "a number of targets"),
-    "time_limit": (float, (0.0,), 1e7, "a number of seconds"),
+    "time_limit": _planner("time_limit", "a number of seconds"),
     "time_limit_or_none": (float, 0.0, 1e7, "a number of seconds (0: none)"),
     "rate": (float, (0.0,), 1e9, "a number of steps per second"),
     "length": (float, 0.0, 1e6, "a length in metres"),
     "probability": (float, 0.0, 1.0, "a probability"),
-    "beta": (float, (0.0,), math.inf, "a weight (inf: violation first)"),
+    "beta": _planner("beta", "a weight (inf: violation first)"),
     "clearance": (float, 0.0, 100.0, "a margin in metres"),
-    "step": (float, (0.0,), 1e6, "a length in metres"),
+    "step": _planner("step", "a length in metres"),
 }
 
 

@@ -39,18 +39,22 @@ def load_spec(path: str | os.PathLike[str]) -> Spec:
 _PLAN_KEYS = {"found": bool, "aps": list, "prefix": list, "suffix": list, "segments": list, "violation": dict,
               "stats": dict}
 
-#: seed: unsigned 64 bits; iterations: signed 64 bits, at least 1 (the C++ types).
-_INT_RANGES = {"seed": (0, 2**64 - 1), "iterations": (1, 2**63 - 1)}
+#: The C++ types of the integer overrides: seed is unsigned 64 bits (the type is its range);
+#: iterations signed 64 bits, whose documented range the planner checks (a value beyond the
+#: type is beyond that range too, and is refused here in the planner's words).
+_INT_TYPES = {"seed": (0, 2**64 - 1), "iterations": (-2**63, 2**63 - 1)}
 
 
 def _check_int(name: str, value) -> None:
     if value is None:
         return
-    lo, hi = _INT_RANGES[name]
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise ValueError(f"{name} must be an integer, got {value!r}")
+    lo, hi = _INT_TYPES[name]
     if not lo <= value <= hi:
-        raise ValueError(f"{name} must be in [{lo}, {hi}], got {value}")
+        limits = _core.PLANNER_OPTION_RANGES
+        span = limits[name]["text"] if name in limits else f"in [{lo}, {hi}]"
+        raise ValueError(f"planner option {name} must be {span}, got {value}")
 
 
 @dataclass(frozen=True)
@@ -279,9 +283,9 @@ def plan(
 ) -> Plan:
     """Plan a minimally-violating lasso path for ``spec`` (a ``Spec`` or a spec file path).
 
-    Keyword options override the spec's ``planner:`` keys (``beta=math.inf``: lexicographic,
-    violation first). ``task`` replaces the spec's formula; ``nba`` (an ``mvltl.Buchi`` or HOA
-    text) replaces its automaton. ``progress(done, budget, solved)`` is called about ten times a
+    Keyword options override the spec's ``planner:`` keys, checked against the same ranges
+    (``beta`` > 0, or ``math.inf``: lexicographic, violation first). ``task`` replaces the
+    spec's formula; ``nba`` (an ``mvltl.Buchi`` or HOA text) replaces its automaton. ``progress(done, budget, solved)`` is called about ten times a
     second from the planning thread. ``clearance`` (> 0) plans for a robot that much larger than
     the spec's (a safety margin for controllers that track the path with some error, e.g. the
     learned policies); the plan JSON records it as ``"clearance"``. ``certify=False`` skips the
@@ -299,7 +303,7 @@ def plan(
     _check_int("seed", seed)
     _check_int("iterations", iterations)
     for name, value in (("time_limit", time_limit), ("beta", beta), ("step", step)):
-        if value is not None and (isinstance(value, bool) or not isinstance(value, numbers.Real) or math.isnan(value)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, numbers.Real)):
             raise ValueError(f"planner option {name} must be a number, got {value!r}")
     nba_hoa = nba.to_hoa() if isinstance(nba, _core.Buchi) else nba
     source = spec.source

@@ -449,6 +449,14 @@ def test_plan_options_and_errors():
         mvltl.plan(spec, iterations=100000, progress=boom)
 
 
+@pytest.mark.parametrize("beta", [-math.inf, 0.0, -1.0, math.nan])
+def test_plan_beta_is_positive_or_inf(beta):
+    """One rule for beta in mvplan, the spec and mvltl.plan: > 0, or inf (lexicographic)."""
+    spec = mvltl.load_spec(EXAMPLES / "unit_square.yaml")
+    with pytest.raises(ValueError, match=r"planner option beta must be positive .*inf or null: lexicographic"):
+        mvltl.plan(spec, beta=beta, iterations=50)
+
+
 def test_spec_bindings(tmp_path):
     spec = mvltl.load_spec(EXAMPLES / "car_phi1.yaml")
     assert spec.dimension == 2

@@ -36,6 +36,7 @@
 // violations of a part's segments sum to the part's violation.
 #include "mvltl/planning/decompose.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -196,6 +197,34 @@ void decompose(Plan& plan, const automata::Buchi& nba) {
     step.segment = seg;
     if (seg >= 0) plan.segments[static_cast<std::size_t>(seg)].violation += step.cost;
   }
+}
+
+bool is_hop(const HopFacts& segment, const HopFacts* before) {
+  if (!before || segment.length > kHopLength || before->part != segment.part) return false;
+  std::vector<std::string> a = segment.goal_label, b = before->goal_label;
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  a.erase(std::unique(a.begin(), a.end()), a.end());
+  b.erase(std::unique(b.begin(), b.end()), b.end());
+  return a == b;
+}
+
+namespace {
+
+HopFacts hop_facts(const Plan& plan, const Segment& s) {
+  // The path length as the plan JSON gives it: the cost to go from the first waypoint.
+  HopFacts f{s.part, s.cost_to_go.empty() ? 0.0 : s.cost_to_go.front(), {}};
+  for (std::size_t i = 0; i < plan.aps.size() && i < 64; ++i)
+    if (s.goal_label >> i & 1u) f.goal_label.push_back(plan.aps[i]);
+  return f;
+}
+
+}  // namespace
+
+bool is_hop(const Plan& plan, std::size_t index) {
+  if (index == 0 || index >= plan.segments.size()) return false;
+  const HopFacts before = hop_facts(plan, plan.segments[index - 1]);
+  return is_hop(hop_facts(plan, plan.segments[index]), &before);
 }
 
 }  // namespace mvltl::planning

@@ -1,4 +1,4 @@
-// The automaton of a planning call, and plan_spec (see task.hpp).
+// The automaton of a planning call (see task.hpp).
 #include "mvltl/planning/task.hpp"
 
 #include <stdexcept>
@@ -29,12 +29,6 @@ automata::Buchi task_automaton(spec::Spec& spec, const std::optional<std::string
   if (spec.planner.time_limit && *spec.planner.time_limit > 0) options.time_limit = *spec.planner.time_limit;
   options.stop = stop;
   return automata::translate(f, options);
-}
-
-Plan plan_spec(const spec::Spec& spec_in, const Termination& stop, const Progress& progress) {
-  spec::Spec spec = spec_in;
-  const automata::Buchi nba = task_automaton(spec);
-  return plan_tlrrt(spec, nba, spec.planner, stop, progress);
 }
 
 }  // namespace mvltl::planning

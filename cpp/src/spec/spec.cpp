@@ -4,6 +4,7 @@
 
 #include "mvltl/geometry/fcl_collision_checker.hpp"
 #include "mvltl/spec/occupancy_map.hpp"
+#include "mvltl/spec/option_ranges.hpp"
 
 #include <nlohmann/json.hpp>
 #include <sys/stat.h>
@@ -219,10 +220,17 @@ class Parser {
     return number(n, path);
   }
 
-  double positive(const YAML::Node& n, const std::string& path) const {
-    const double v = number(n, path);
-    if (!(v > 0.0)) fail(n, path, "must be positive, got " + num(v));
+  // A number of the planner option range `r` (+inf where the range allows it).
+  double ranged_number(const YAML::Node& n, const std::string& path, const OptionRange& r) const {
+    const double v = r.inf_allowed ? number_or_inf(n, path) : number(n, path);
+    if (!within(r, v)) fail(n, path, "must be " + range_text(r) + ", got " + value_text(r, v));
     return v;
+  }
+
+  long long ranged_integer(const YAML::Node& n, const std::string& path, const OptionRange& r) const {
+    const long long i = integer(n, path);
+    if (!within(r, static_cast<double>(i))) fail(n, path, "must be " + range_text(r) + ", got " + std::to_string(i));
+    return i;
   }
 
   long long integer(const YAML::Node& n, const std::string& path) const {
@@ -282,6 +290,7 @@ class Parser {
   Shape shape(const YAML::Node& n, const std::string& path) const;
   geometry::Aabb bounds(const YAML::Node& n, const std::string& path) const;
   PlannerOptions planner(const YAML::Node& n, const std::string& path) const;
+  void planner_number(PlannerOptions& o, const std::string& key, const YAML::Node& v, const std::string& p) const;
 };
 
 Shape Parser::shape(const YAML::Node& n, const std::string& path) const {
@@ -394,63 +403,46 @@ PlannerOptions Parser::planner(const YAML::Node& n, const std::string& path) con
     const std::string key = it->first.Scalar();
     const YAML::Node v = it->second;
     const std::string p = child(path, key);
-    if (key == "step") {
-      o.step = positive(v, p);
-    } else if (key == "iterations") {
-      const long long i = integer(v, p);
-      if (i < 1 || i > kMaxIterations)
-        fail(v, p, "must be in [1, " + std::to_string(kMaxIterations) + "], got " + std::to_string(i));
-      o.iterations = i;
+    if (key == "relax") {
+      o.relax = boolean(v, p);
+    } else if (key == "certify") {
+      o.certify = boolean(v, p);
     } else if (key == "seed") {
       const long long s = integer(v, p);
       if (s < 0) fail(v, p, "must be >= 0, got " + std::to_string(s));
       o.seed = static_cast<std::uint64_t>(s);
-    } else if (key == "beta") {
-      if (v.IsNull()) continue;
-      const double b = number_or_inf(v, p);
-      if (!(b > 0.0)) fail(v, p, "must be positive (or null / .inf for lexicographic), got " + num(b));
-      if (!std::isinf(b)) o.beta = b;
-    } else if (key == "time_limit") {
-      if (v.IsNull()) continue;
-      o.time_limit = positive(v, p);
-    } else if (key == "goal_bias") {
-      const double g = number(v, p);
-      if (g < 0.0 || g > 1.0) fail(v, p, "must be in [0, 1], got " + num(g));
-      o.goal_bias = g;
-    } else if (key == "rewire_factor") {
-      o.rewire_factor = positive(v, p);
-    } else if (key == "suffix_weight") {
-      const double w = number(v, p);
-      if (w < 0.0) fail(v, p, "must be >= 0, got " + num(w));
-      o.suffix_weight = w;
-    } else if (key == "relax") {
-      o.relax = boolean(v, p);
-    } else if (key == "certify") {
-      o.certify = boolean(v, p);
-    } else if (key == "bound_resolution") {
-      if (!v.IsNull()) o.bound_resolution = positive(v, p);
-    } else if (key == "bound_iterations") {
-      if (v.IsNull()) continue;
-      const long long i = integer(v, p);
-      if (i < 0 || i > kMaxIterations)
-        fail(v, p, "must be in [0, " + std::to_string(kMaxIterations) + "], got " + std::to_string(i));
-      o.bound_iterations = i;
-    } else if (key == "suffix_trees") {
-      const long long i = integer(v, p);
-      if (i < 1 || i > 64) fail(v, p, "must be in [1, 64], got " + std::to_string(i));
-      o.suffix_trees = static_cast<int>(i);
-    } else if (key == "max_automaton_states") {
-      const long long i = integer(v, p);
-      if (i < 0 || i > std::numeric_limits<int>::max())
-        fail(v, p, "must be in [0, " + std::to_string(std::numeric_limits<int>::max()) + "] (0: no limit), got " + std::to_string(i));
-      o.max_automaton_states = static_cast<int>(i);
-    } else if (key == "prefix_time_share" || key == "refine_goal_bias") {
-      const double x = number(v, p);
-      if (x < 0.0 || x > 1.0) fail(v, p, "must be in [0, 1], got " + num(x));
-      (key == "prefix_time_share" ? o.prefix_time_share : o.refine_goal_bias) = x;
+    } else if (v.IsNull() && (key == "beta" || key == "time_limit" || key == "bound_resolution" ||
+                              key == "bound_iterations")) {
+      continue;  // null: the option's absent value
+    } else {
+      planner_number(o, key, v, p);
     }
   }
   return o;
+}
+
+// Sets the numeric option `key` of `o` to `v`, checked against its planner_option_range.
+void Parser::planner_number(PlannerOptions& o, const std::string& key, const YAML::Node& v,
+                            const std::string& p) const {
+  const OptionRange& r = planner_option_range(key);
+  if (r.integer) {
+    const long long i = ranged_integer(v, p, r);
+    if (key == "iterations") o.iterations = i;
+    else if (key == "bound_iterations") o.bound_iterations = i;
+    else if (key == "suffix_trees") o.suffix_trees = static_cast<int>(i);
+    else if (key == "max_automaton_states") o.max_automaton_states = static_cast<int>(i);
+    return;
+  }
+  const double x = ranged_number(v, p, r);
+  if (key == "step") o.step = x;
+  else if (key == "beta") o.beta = std::isinf(x) ? std::nullopt : std::optional<double>(x);  // inf: lexicographic
+  else if (key == "time_limit") o.time_limit = x;
+  else if (key == "goal_bias") o.goal_bias = x;
+  else if (key == "rewire_factor") o.rewire_factor = x;
+  else if (key == "suffix_weight") o.suffix_weight = x;
+  else if (key == "bound_resolution") o.bound_resolution = x;
+  else if (key == "prefix_time_share") o.prefix_time_share = x;
+  else if (key == "refine_goal_bias") o.refine_goal_bias = x;
 }
 
 bool inside_bounds(const geometry::Aabb& box, const geometry::Aabb& bounds, int dim) {
@@ -821,20 +813,9 @@ std::string world_fingerprint(const Spec& spec) {
 void check_planner_options(const Spec& spec) {
   const PlannerOptions& o = spec.planner;
   auto bad = [](const std::string& m) { throw std::invalid_argument("planner option " + m); };
-  const std::string limit = limit_text(kMaxMagnitude);
-  auto in_range = [&](double v) { return std::isfinite(v) && std::abs(v) <= kMaxMagnitude; };
-  if (o.step && !(*o.step > 0 && in_range(*o.step))) bad("step must be a number > 0 and at most " + limit + ", got " + num(*o.step));
-  if (o.iterations < 1 || o.iterations > kMaxIterations)
-    bad("iterations must be in [1, " + std::to_string(kMaxIterations) + "], got " + std::to_string(o.iterations));
-  if (o.beta && !(*o.beta > 0 && in_range(*o.beta)))
-    bad("beta must be a number > 0 and at most " + limit + " (or inf / null: lexicographic), got " + num(*o.beta));
-  if (o.time_limit && !(*o.time_limit > 0 && in_range(*o.time_limit)))
-    bad("time_limit must be a number of seconds > 0 and at most " + limit + ", got " + num(*o.time_limit));
-  if (!(o.goal_bias >= 0 && o.goal_bias <= 1)) bad("goal_bias must be in [0, 1], got " + num(o.goal_bias));
-  if (!(o.rewire_factor > 0 && in_range(o.rewire_factor))) bad("rewire_factor must be > 0 and at most " + limit + ", got " + num(o.rewire_factor));
-  if (o.max_automaton_states < 0)
-    bad("max_automaton_states must be >= 0 (0: no limit), got " + std::to_string(o.max_automaton_states));
-  if (!(o.suffix_weight >= 0 && in_range(o.suffix_weight))) bad("suffix_weight must be >= 0 and at most " + limit + ", got " + num(o.suffix_weight));
+  for (const OptionRange& r : planner_option_ranges())
+    if (const auto v = r.value(o); v && !within(r, *v))
+      bad(std::string(r.key) + " must be " + range_text(r) + ", got " + value_text(r, *v));
   const int d = spec.workspace.dimension;
   const double least = kMinStepFraction * (spec.workspace.bounds.max - spec.workspace.bounds.min).head(d).maxCoeff();
   if (o.step && *o.step < least)

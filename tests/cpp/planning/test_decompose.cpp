@@ -214,3 +214,45 @@ TEST_CASE("decompose: degenerate parts", "[decompose]") {
     CHECK_THROWS_AS(decompose(p, automaton(2)), std::invalid_argument);
   }
 }
+
+namespace {
+
+// A segment of `part` from (x0, 0) to (x1, 0) with goal label `label`.
+Segment hand_segment(int index, const char* part, double x0, double x1, std::uint64_t label) {
+  Segment s;
+  s.index = index, s.part = part, s.goal_label = label;
+  s.waypoints = pts({{x0, 0.0}, {x1, 0.0}});
+  s.cost_to_go = {x1 - x0, 0.0};
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("is_hop: a short segment after one of the same goal label, in the same part", "[decompose][hop]") {
+  using mvltl::planning::is_hop;
+  using mvltl::planning::kHopLength;
+  Plan p = base_plan();
+  p.segments = {hand_segment(0, "prefix", 0.0, 0.01, G1),           // the plan's first: never a hop
+                hand_segment(1, "prefix", 0.01, 2.0, G1),
+                hand_segment(2, "prefix", 2.0, 2.0 + kHopLength, G1),  // a hop (at most kHopLength)
+                hand_segment(3, "prefix", 2.05, 2.06, G1 | G2),      // another goal label
+                hand_segment(4, "suffix", 2.06, 2.07, G1 | G2),      // the suffix's first
+                hand_segment(5, "suffix", 2.07, 2.2, G1 | G2)};      // too long
+  CHECK_FALSE(is_hop(p, 0));
+  CHECK_FALSE(is_hop(p, 1));
+  CHECK(is_hop(p, 2));
+  CHECK_FALSE(is_hop(p, 3));
+  CHECK_FALSE(is_hop(p, 4));
+  CHECK_FALSE(is_hop(p, 5));
+  CHECK_FALSE(is_hop(p, 6));  // out of range
+}
+
+TEST_CASE("is_hop on facts: goal labels compare as sets of APs", "[decompose][hop]") {
+  using mvltl::planning::HopFacts;
+  using mvltl::planning::is_hop;
+  const HopFacts before{"prefix", 1.0, {"g1", "g2"}};
+  CHECK(is_hop(HopFacts{"prefix", 0.0, {"g2", "g1"}}, &before));
+  CHECK_FALSE(is_hop(HopFacts{"prefix", 0.0, {"g2"}}, &before));
+  CHECK_FALSE(is_hop(HopFacts{"suffix", 0.0, {"g1", "g2"}}, &before));
+  CHECK_FALSE(is_hop(HopFacts{"prefix", 0.0, {"g1", "g2"}}, nullptr));
+}

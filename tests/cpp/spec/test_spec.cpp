@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <string>
 
 using mvltl::geometry::Point;
@@ -482,7 +483,10 @@ TEST_CASE("check_planner_options holds overrides to the documented ranges", "[sp
     }
     return std::string("no error");
   };
-  CHECK(message([](auto& o) { o.beta = 0.0; }).rfind("planner option beta must be a number > 0", 0) == 0);
+  CHECK(message([](auto& o) { o.beta = 0.0; }).rfind("planner option beta must be positive", 0) == 0);
+  CHECK(message([](auto& o) { o.beta = -std::numeric_limits<double>::infinity(); }).find("got -inf") != std::string::npos);
+  CHECK(message([](auto& o) { o.suffix_trees = 0; }) == "planner option suffix_trees must be in [1, 64], got 0");
+  CHECK(message([](auto& o) { o.max_automaton_states = -1; }).find("in [0, 2147483647] (0: no limit)") != std::string::npos);
   CHECK(message([](auto& o) { o.time_limit = 0.0; }).rfind("planner option time_limit must be", 0) == 0);
   CHECK(message([](auto& o) { o.step = 1e-300; }).find("below the limit") != std::string::npos);
   CHECK(message([](auto& o) { o.step = 1e300; }).find("at most 1e+09") != std::string::npos);

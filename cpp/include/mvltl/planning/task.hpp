@@ -1,12 +1,11 @@
 #pragma once
 /// \file task.hpp
-/// Which automaton a planning call uses, and the one-call planner of a spec file.
+/// Which automaton a planning call uses (request.hpp makes the whole call).
 #include <functional>
 #include <optional>
 #include <string>
 
 #include "mvltl/automata/buchi.hpp"
-#include "mvltl/planning/tlrrt.hpp"
 #include "mvltl/spec/spec.hpp"
 
 namespace mvltl::planning {
@@ -23,8 +22,5 @@ namespace mvltl::planning {
 automata::Buchi task_automaton(spec::Spec& spec, const std::optional<std::string>& task = std::nullopt,
                                const std::optional<std::string>& nba_hoa = std::nullopt,
                                const std::function<bool()>& stop = {});
-
-/// Translates spec.task and plans with spec.planner.
-Plan plan_spec(const spec::Spec& spec, const Termination& stop = Termination::never(), const Progress& progress = {});
 
 }  // namespace mvltl::planning

@@ -169,10 +169,10 @@ std::string formula_error_text(const std::string& formula, std::size_t column, c
 /// keys); plans record it (docs/formats.md, "provenance") and consumers compare it.
 std::string world_fingerprint(const Spec& spec);
 
-/// Throws std::invalid_argument naming the option ("planner option beta must be > 0 ...")
-/// when spec.planner breaks a documented range of docs/spec_format.md (`planner:` table) or a
-/// limit above (step against the bounds). parse_spec checks every key it reads; callers that
-/// override options (`mvplan plan --beta`, mvltl.plan(beta=...)) call this on the result.
+/// Throws std::invalid_argument naming the option ("planner option beta must be positive ...")
+/// when spec.planner breaks its range of planner_option_ranges() (option_ranges.hpp) or a
+/// limit above (step against the bounds). parse_spec checks every key it reads against the
+/// same ranges; planning::solve calls this on the options with a request's overrides.
 void check_planner_options(const Spec& spec);
 
 /// Reads and validates a spec file (YAML, or JSON: a JSON document is valid YAML and the
