@@ -42,6 +42,8 @@ if(MVLTL_BUILD_PYTHON AND SKBUILD)
   install(TARGETS _core DESTINATION mvltl)
   # mvplan ships inside the wheel; the console-script shim in python/mvltl/_mvplan.py runs it.
   install(TARGETS mvplan DESTINATION mvltl/bin)
+  # The example specs and maps ship too (mvltl.data finds them; `mvltl demo` plans one).
+  install(DIRECTORY examples/ DESTINATION mvltl/examples)
 endif()
 
 if(MVLTL_BUILD_TESTS AND NOT SKBUILD)

@@ -22,12 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .monitor import TraceMonitor, plan_violation_for_laps
+from .monitor import EVAL_EPISODE_SEED, TraceMonitor, plan_violation_for_laps
 from .pieces import hops_after, is_hop
 from .training.manifest import MANIFEST, model_path, read_manifest
 from .training.tasks import SegmentJob, job_step_limit, make_eval_env, segment_reward
 
-__all__ = ["ChainedPolicy", "Episode", "drive", "evaluate_chain", "model_path", "summary_line"]
+__all__ = ["EVAL_EPISODE_SEED", "ChainedPolicy", "Episode", "drive", "evaluate_chain", "model_path", "summary_line"]
 
 
 @dataclass

@@ -42,7 +42,9 @@ def _cmd_formulas(args: argparse.Namespace) -> int:
     from .planning import load_spec, plan
     from .plotting import plot_plan
 
-    example = Path(__file__).resolve().parents[2] / "examples" / "car_phi1.yaml"
+    from .data import examples_dir
+
+    example = examples_dir() / "car_phi1.yaml"
     if example.exists():
         spec = load_spec(example)
         result = plan(spec, seed=0)

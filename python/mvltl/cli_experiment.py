@@ -57,56 +57,6 @@ def _infeasibility_verdict(result: dict, out: str, report: tuple[str, str] | Non
     return 0 if ok else 1
 
 
-def _print_learning(result: dict) -> None:
-    print(f"{'task/method':<28} {'final success':>14} {'curve mean':>11}")
-    for key, v in result["summary"].items():
-        print(f"{key:<28} {v['final_mean']:>8.2f} ± {v['final_std']:.2f} {v['auc']:>11.2f}")
-    for c in result["claims"]:
-        print(f"{'holds' if c['holds'] else 'FAILS'}: D-RRT* beats {c['baseline']} on {c['scenario']}")
-
-
-def _print_feasibility(result: dict) -> None:
-    for r in result["records"]:
-        print(f"{r['title']}: plan violation {r['sealed_plan_violation']} sealed -> {r['feasible_plan_violation']} "
-              f"without the walls; exactly satisfied {r['exact']}/{r['episodes']}")
-
-
-def _print_efficiency(result: dict) -> None:
-    for key, v in result["summary"].items():
-        wall = "-" if v["median_wall"] is None else f"{v['median_wall']:.0f} s"
-        print(f"{key:<28} segments at 90 %: {v['reached']}/{v['segments']}; median wall per segment {wall}")
-
-
-def _print_accepting(result: dict) -> None:
-    print(f"{result['title']}: exact plan {'found' if result['strict_plan_found'] else 'none'}; "
-          f"plan violation {result['plan_violation']}")
-    for name, v in result["summary"].items():
-        print(f"{name:<16} accepting-sets reward max {v['reward_max']}; minimally violating "
-              f"{v['minimally_violating']}/{v['episodes']}")
-
-
-def _print_ablation(result: dict) -> None:
-    for k, v in result["summary"].items():
-        print(f"{v['label']:<34} final success {v['final_mean']:.2f} ± {v['final_std']:.2f}")
-    for x in result["answers"]:
-        print(f"{x['question']}: {x['verdict']}")
-
-
-def _print_sweep(result: dict) -> None:
-    for scen, v in result["summary"].items():
-        for method, m in v["methods"].items():
-            cells = "  ".join(f"{k}x {c['final_mean']:.2f}" for k, c in m["curve"].items()
-                              if int(k) in result["multiples"])
-            print(f"{scen + '/' + method:<28} {cells}")
-        sep = v["separated_at"]
-        print(f"{scen}: methods " + ("not separated" if sep is None else f"separate at {sep}x"))
-
-
-PRINTERS = {"learning-curves": _print_learning, "feasibility": _print_feasibility,
-            "efficiency": _print_efficiency, "accepting-sets": _print_accepting, "ablation": _print_ablation,
-            "sweep": _print_sweep}
-
-
 def _command() -> str:
     return "mvltl " + " ".join(shlex.quote(a) for a in sys.argv[1:])
 
@@ -118,21 +68,13 @@ def _schedule(names, args: argparse.Namespace, budget):
 
     root, protocol = Path(args.out), _protocol(args)
     scen = scenarios_for(budget.world)
-    return make_schedule([(n, experiments.RUNS_FOR[n](budget, scen, protocol, root)) for n in names], root)
+    return make_schedule([(n, experiments.EXPERIMENTS[n].runs(budget, scen, protocol, root)) for n in names], root)
 
 
 def _eval_episodes(name: str, budget, sched) -> int:
     """Monitored chain episodes an experiment evaluates (not training: not in the ETA)."""
-    runs = sched.own(name)          # a shared run's curve.json is cached by its first section
-    if name in ("learning-curves", "ablation"):
-        return len(runs) * budget.points * budget.episodes
-    if name == "sweep":
-        return len(runs) * budget.sweep_multiples[-1] * budget.episodes
-    if name == "feasibility":
-        return len(budget.feasibility) * budget.feasibility_episodes
-    if name == "accepting-sets":
-        return 2 * budget.random_episodes
-    return 0
+    # (a shared run's curve.json is cached by its first section: only the own runs count)
+    return experiments.EXPERIMENTS[name].episodes(budget, [e.run for e in sched.own(name)])
 
 
 def _dry_run(names, args: argparse.Namespace, budget) -> int:
@@ -167,10 +109,12 @@ def _run_one(name: str, args: argparse.Namespace, budget, overall=None) -> dict:
     if overall is not None:
         overall.section(name)
     t0 = time.monotonic()
-    result = {**experiments.EXPERIMENTS, **experiments.SEPARATE}[name](budget, root=args.out, results_md=None if args.no_report else args.results_md,
-                                           figures=args.figures, workers=args.workers, progress=not args.quiet,
-                                           protocol=protocol)
-    PRINTERS[name](result)
+    experiment = experiments.EXPERIMENTS[name]
+    result = experiment.run(budget, root=args.out, results_md=None if args.no_report else args.results_md,
+                            figures=args.figures, workers=args.workers, progress=not args.quiet, protocol=protocol,
+                            overall=overall)
+    for line in experiment.summary(result):
+        print(line)
     say(f"== {name}: {time.monotonic() - t0:.0f} s")
     return result
 
@@ -212,7 +156,7 @@ def _cmd_all(args: argparse.Namespace) -> int:
     from .experiments.report import machine_line, replace_section
 
     budget = _budget(args)
-    names = list(experiments.EXPERIMENTS)
+    names = [n for n, e in experiments.EXPERIMENTS.items() if e.in_all]
     if args.dry_run:
         return _dry_run(names, args, budget)
     t0 = time.monotonic()
@@ -341,20 +285,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     inf.add_argument("--quiet", action="store_true", help="no progress bar")
     inf.set_defaults(func=_cmd_infeasibility)
 
-    helps = {
-        "learning-curves": "Fig. 4/5: D-RRT* vs G-RRT*, NED, TL at equal environment steps (chained policy, monitored)",
-        "feasibility": "sealing walls removed: plan violation 0 and the chained policy satisfies the task exactly",
-        "efficiency": "Fig. 6b: wall time per reach-avoid segment to 90 %% success, D-RRT* vs D-NED",
-        "accepting-sets": "the accepting-sets reward (Hasanbeig et al.) is flat on phi1,fin with g2 sealed; ours is not",
-        "ablation": "issue 14's ablation on car phi1,fin: tube vs NED with and without splitting, n-bar nominal vs "
-                    "step limit, lookahead 0 vs 2, at equal total steps (the protocol options are not used: the "
-                    "variants are protocols)",
-        "sweep": "the learning curves' comparison at 1x, 3x and 10x the budget per policy (car phi1,fin and "
-                 "quadrotor phi2,fin at --budget paper; one run per seed to the largest multiple, the chain "
-                 "evaluated at every multiple); not part of 'all'",
-    }
-    for name, text in helps.items():
-        p = sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".")
+    for name, experiment in experiments.EXPERIMENTS.items():
+        p = sub.add_parser(name, help=experiment.help,
+                           description=experiment.help[0].upper() + experiment.help[1:] + ".")
         _common(p)
         p.set_defaults(func=_cmd_learning)
     al = sub.add_parser("all", help="every experiment in turn (infeasibility last), regenerating docs/results.md",

@@ -12,12 +12,15 @@ import sys
 import time
 from pathlib import Path
 
+from .data import example
+from .monitor import EVAL_EPISODE_SEED
 from .options import option
 from .training.plans import train_plan
 
 __all__ = ["add_parsers", "train_plan"]
 
-DEMO_SPEC = Path(__file__).resolve().parents[2] / "examples" / "demo_car.yaml"
+#: The spec `mvltl demo` runs without --spec (in ``data.examples_dir()``).
+DEMO_SPEC_NAME = "demo_car.yaml"
 #: Margin (m) the demo plans with around the robot: the policies track the plan with some error.
 #: (The quadrotor's plain-SAC policies needed 0.3 m; the residual policies over the prior fly the
 #: 0.1 m plans, docs/benchmarks.md "Learning".)
@@ -207,7 +210,7 @@ def _demo(args: argparse.Namespace) -> int:
     from .atomic import atomic_write_text
 
     t0 = time.monotonic()
-    spec_path = Path(args.spec) if args.spec else DEMO_SPEC
+    spec_path = Path(args.spec) if args.spec else example(DEMO_SPEC_NAME)
     spec = load_spec(spec_path)
     robot = args.robot or ("car" if json.loads(spec.to_json())["dimension"] == 2 else "drone")
     out = Path(args.out)
@@ -223,9 +226,9 @@ def _demo(args: argparse.Namespace) -> int:
           f"{len(result.segments)} segments, {result.stats['time_s']:.2f} s")
     plot_plan(result, spec, out / "plan.png")
     cfg = _config(args)
-    from .pieces import chain_units
+    from .pieces import chain_pieces
 
-    units = len(chain_units(result, cfg.split_length))
+    units = len(chain_pieces(result, cfg.split_length))
     split = f"pieces of at most {cfg.split_length:g} m" if cfg.split_length else "whole segments"
     print(f"[2/4] training {units} policies with SAC for the {len(result.segments)} segments ({split}, "
           f"{'residual over the path-following prior' if cfg.residual else 'plain SAC'}; {cfg.steps} steps each at "
@@ -245,9 +248,9 @@ def _demo(args: argparse.Namespace) -> int:
     run_args = argparse.Namespace(seed=args.seed, gif=str(out / "run.gif") if args.gif else None)
     _run_and_report(policy, run_args, out / "run")
     print(f"[4/4] evaluating {args.episodes} episodes (and the chain of priors alone, for comparison)")
-    ev = evaluate_chain(policy, args.episodes, seed=1000, progress=not args.quiet)
+    ev = evaluate_chain(policy, args.episodes, seed=EVAL_EPISODE_SEED, progress=not args.quiet)
     atomic_write_text(out / "eval.json", json.dumps(ev, indent=1) + "\n")
-    ev_prior = evaluate_chain(ChainedPolicy.load(final, laps=args.laps, prior=True), args.episodes, seed=1000,
+    ev_prior = evaluate_chain(ChainedPolicy.load(final, laps=args.laps, prior=True), args.episodes, seed=EVAL_EPISODE_SEED,
                               progress=False)
     atomic_write_text(out / "eval_prior.json", json.dumps(ev_prior, indent=1) + "\n")
     wall = time.monotonic() - t0
@@ -374,7 +377,8 @@ def add_parsers(sub) -> None:
     ev = sub.add_parser("eval", help="run the chained policy N times: success rate, violation, collisions")
     ev.add_argument("train_dir", metavar="TRAIN_DIR")
     ev.add_argument("--episodes", type=option("episodes"), default=50)
-    ev.add_argument("--seed", type=option("seed"), default=1000, help="first episode seed (default 1000)")
+    ev.add_argument("--seed", type=option("seed"), default=EVAL_EPISODE_SEED,
+                    help=f"first episode seed (default {EVAL_EPISODE_SEED})")
     ev.add_argument("--laps", type=option("laps"), help="suffix laps (default: as trained)")
     ev.add_argument("--out", metavar="FILE", help="results JSON (default TRAIN_DIR/eval.json, with --pieces "
                                                   "TRAIN_DIR/eval_pieces.json)")
@@ -420,7 +424,7 @@ def add_parsers(sub) -> None:
     dm = sub.add_parser("demo", help="the whole pipeline on a built-in example: plan, train, run, evaluate",
                         description="Plan the built-in car example (paper's phi1 with one goal sealed; or --spec), "
                                     "train its segments in parallel, run and evaluate the chained policy.")
-    dm.add_argument("--spec", metavar="SPEC", help=f"workspace + task (default {DEMO_SPEC.name})")
+    dm.add_argument("--spec", metavar="SPEC", help=f"workspace + task (default {DEMO_SPEC_NAME})")
     dm.add_argument("--robot", choices=["car", "drone"], help="default: car for 2D specs, drone for 3D")
     dm.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     dm.add_argument("--episodes", type=option("episodes"), default=50, help="evaluation episodes (default 50)")

@@ -23,7 +23,11 @@ from typing import Any, Callable, Iterable
 
 import numpy as np
 
-__all__ = ["TraceMonitor", "plan_violation_for_laps"]
+__all__ = ["EVAL_EPISODE_SEED", "TraceMonitor", "plan_violation_for_laps"]
+
+#: First seed of the episodes a chain is evaluated on by ``mvltl eval`` and the experiments
+#: (apart from the seeds of the training runs' own evaluations, ``training.worker.EVAL_SEED``).
+EVAL_EPISODE_SEED = 1000
 
 
 def plan_violation_for_laps(plan: Any, laps: int) -> int:

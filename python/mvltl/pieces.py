@@ -5,12 +5,13 @@ policy (``mvltl.chain``) and the experiments count and order the pieces with the
 
 * ``pieces_for`` / ``split_segment``: segments longer than ``split_length`` are cut at waypoints
   into pieces of about equal path length; only the last piece carries the automaton transition;
-* ``chain_units``: (segment, piece, pieces) of every policy of the chain, in execution order;
+* ``chain_pieces``: (segment, piece, pieces) of every policy of the chain, in execution order;
   a *hop* (``is_hop``: a segment of no real motion, the planner's stay-put edge after arriving
   in a region) gets no policy: the segment before it ends where both transitions are taken;
 * ``start_noises`` / ``arrival_headings``: where and facing which way each piece starts (the
   hand-over ball of the piece before it, the direction the chain arrives from);
-* ``resample_path`` / ``resample_segment``: a piece's tube waypoints at even spacing;
+* ``resample_path`` / ``resample_segment``: a piece's tube waypoints at even spacing, and
+  ``default_radius`` the radius of its balls;
 * ``extend_into_goal`` / ``segment_goal_test``: the goal point pushed inside its region, and the
   test that the label there takes the segment's transition at its planned cost.
 """
@@ -21,16 +22,24 @@ from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["FIRST_SEGMENT_NOISE", "HOP_LENGTH", "arrival_headings", "chain_units", "extend_into_goal", "hops_after",
+from mvltl import _core
+
+__all__ = ["FIRST_SEGMENT_NOISE", "HOP_LENGTH", "MIN_DEFAULT_RADIUS", "arrival_headings", "chain_pieces",
+           "default_radius", "extend_into_goal", "hops_after",
            "is_hop", "pieces_for", "resample_path", "resample_segment", "segment_goal_test", "split_segment",
            "start_noises"]
+
+#: Smallest default ball radius (workspace units, metres in the examples): segments whose
+#: waypoints nearly coincide (e.g. a one-step hop inside a goal region) still get a usable ball.
+MIN_DEFAULT_RADIUS = 0.1
 
 #: Start spread (m) of a segment that nothing hands over to (the plan's first segment).
 FIRST_SEGMENT_NOISE = 0.05
 
 #: Path length (m) up to which a segment can be a hop (``is_hop``): well under a goal ball's
-#: radius and a control step's travel, so the robot is where the segment ends when it starts.
-HOP_LENGTH = 0.05
+#: radius and a control step's travel, so the robot is where the segment ends when it starts
+#: (the planner's constant).
+HOP_LENGTH = float(_core.HOP_LENGTH)
 
 
 def is_hop(plan, segment) -> bool:
@@ -41,14 +50,13 @@ def is_hop(plan, segment) -> bool:
     segment nor the suffix's first (which two segments hand over to), and follows a segment with
     the same goal label. No policy is trained for it: ``segment_goal_test`` of the segment before
     it also asks for the hop's transition, and the chain goes on to the next segment from there
-    (a policy trained for a 4 mm segment learns slowly from starts spread around its ball)."""
+    (a policy trained for a 4 mm segment learns slowly from starts spread around its ball). The
+    rule is the planner's (``planning::is_hop``, decompose.cpp)."""
     i = int(segment.index)
-    if i <= 0 or segment.length > HOP_LENGTH:
-        return False
-    before = plan.segments[i - 1]
-    if before.part != segment.part:          # the suffix's first segment
-        return False
-    return set(before.goal_label) == set(segment.goal_label)
+    before = plan.segments[i - 1] if i > 0 else None
+    return _core.is_hop(segment.part, float(segment.length), list(segment.goal_label),
+                        before_part=None if before is None else before.part,
+                        before_goal_label=[] if before is None else list(before.goal_label))
 
 
 def hops_after(plan, index: int) -> list:
@@ -97,45 +105,43 @@ def split_segment(segment, pieces: int) -> list:
     return parts
 
 
-def chain_units(plan, split_length: float) -> list[tuple[int, int, int]]:
+def chain_pieces(plan, split_length: float) -> list[tuple[int, int, int]]:
     """(segment index, piece, pieces) of every policy of the chain, in execution order (hops,
     ``is_hop``, have none)."""
     return [(s.index, k, n) for s in plan.segments if not is_hop(plan, s)
             for n in [pieces_for(s, split_length)] for k in range(n)]
 
 
-def start_noises(plan, units: list[tuple[int, int, int]], spacing: float = 0.0) -> list[float]:
-    """Start spread (std, m) of each chain unit: half the tube radius (``rewards.default_radius``
-    of the piece resampled at ``spacing``, 0: as planned) of every unit that can hand over to it
-    (the previous one; for the first suffix unit also the last one, for laps)."""
-    from mvltl.rewards import default_radius
-
+def start_noises(plan, pieces: list[tuple[int, int, int]], spacing: float = 0.0) -> list[float]:
+    """Start spread (std, m) of each piece of the chain: half the tube radius (``default_radius``
+    of the piece resampled at ``spacing``, 0: as planned) of every piece that can hand over to it
+    (the previous one; for the first suffix piece also the last one, for laps)."""
     radii = [default_radius(resample_segment(split_segment(plan.segments[i], n)[k], spacing).waypoints)
-             for i, k, n in units]
-    first_suffix = next((u for u, (i, k, _n) in enumerate(units) if plan.segments[i].part == "suffix"), None)
+             for i, k, n in pieces]
+    first_suffix = next((u for u, (i, k, _n) in enumerate(pieces) if plan.segments[i].part == "suffix"), None)
     out = []
-    for u in range(len(units)):
+    for u in range(len(pieces)):
         before = [u - 1] if u > 0 else []
         if u == first_suffix:
-            before.append(len(units) - 1)
+            before.append(len(pieces) - 1)
         out.append(max([FIRST_SEGMENT_NOISE] + [0.5 * radii[b] for b in before]))
     return out
 
 
-def _last_direction(plan, unit) -> np.ndarray | None:
-    i, k, n = unit
+def _last_direction(plan, piece) -> np.ndarray | None:
+    i, k, n = piece
     w = np.asarray(split_segment(plan.segments[i], n)[k].waypoints, float)
     d = np.diff(w[:, :2], axis=0)
     ok = np.linalg.norm(d, axis=1) > 1e-6
     return d[ok][-1] if ok.any() else None
 
 
-def arrival_headings(plan, units: list[tuple[int, int, int]], spread: float = math.pi) -> list[float | None]:
-    """The heading the chained robot has when each unit takes over: the direction of the last
-    non-degenerate path step before the unit's start (None: unknown, start in every direction).
-    The first suffix unit is reached from the prefix and, on later laps, from the suffix's end:
+def arrival_headings(plan, pieces: list[tuple[int, int, int]], spread: float = math.pi) -> list[float | None]:
+    """The heading the chained robot has when each piece takes over: the direction of the last
+    non-degenerate path step before the piece's start (None: unknown, start in every direction).
+    The first suffix piece is reached from the prefix and, on later laps, from the suffix's end:
     when those two directions differ by more than ``spread`` it gets None."""
-    steps = [_last_direction(plan, u) for u in units]
+    steps = [_last_direction(plan, u) for u in pieces]
 
     def before(u: int) -> np.ndarray | None:
         for d in reversed(steps[:u]):
@@ -143,13 +149,13 @@ def arrival_headings(plan, units: list[tuple[int, int, int]], spread: float = ma
                 return d
         return None
 
-    first_suffix = next((u for u, (i, _k, _n) in enumerate(units) if plan.segments[i].part == "suffix"), None)
+    first_suffix = next((u for u, (i, _k, _n) in enumerate(pieces) if plan.segments[i].part == "suffix"), None)
     out: list[float | None] = []
-    for u in range(len(units)):
+    for u in range(len(pieces)):
         d = before(u)
         heading = None if d is None else float(math.atan2(d[1], d[0]))
         if u == first_suffix and heading is not None:
-            lap = before(len(units))
+            lap = before(len(pieces))
             lap_heading = float(math.atan2(lap[1], lap[0]))
             gap = abs(math.atan2(math.sin(lap_heading - heading), math.cos(lap_heading - heading)))
             if gap > spread:
@@ -158,6 +164,15 @@ def arrival_headings(plan, units: list[tuple[int, int, int]], spread: float = ma
                 heading = heading + math.atan2(math.sin(lap_heading - heading), math.cos(lap_heading - heading)) / 2
         out.append(heading)
     return out
+
+
+def default_radius(waypoints: Any) -> float:
+    """The tube's default ball radius for a path: ``max(0.75 * its largest waypoint spacing,
+    MIN_DEFAULT_RADIUS)``: consecutive balls overlap (r > half the spacing), so they form a tube
+    without gaps, and even a one-step hop has a ball a robot at speed can hit."""
+    w = np.asarray(waypoints, float)
+    spacing = np.linalg.norm(np.diff(w, axis=0), axis=1) if len(w) > 1 else np.zeros(0)
+    return max(0.75 * float(spacing.max()) if spacing.size else 0.0, MIN_DEFAULT_RADIUS)
 
 
 def resample_path(points, spacing: float) -> np.ndarray:
@@ -214,7 +229,6 @@ def extend_into_goal(plan, segment, labeler, obstacle_label: str | None = None):
     leads the policy inside. Tried at 0.5, 0.75, 1 and 0.25 ball radii (no point inside an
     obstacle); unchanged when none qualifies or the segment has no direction (a hop in place)."""
     from mvltl.planning import Segment
-    from mvltl.rewards import default_radius
 
     w, c = np.asarray(segment.waypoints, float), np.asarray(segment.cost_to_go, float)
     d = np.diff(w, axis=0)

@@ -18,6 +18,8 @@ from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
+from mvltl.pieces import default_radius, resample_path
+
 __all__ = [
     "Goal",
     "GrrtReward",
@@ -32,9 +34,6 @@ __all__ = [
     "theorem1_min_r_plus_plus",
 ]
 
-#: Smallest default ball radius (workspace units, metres in the examples): segments whose
-#: waypoints nearly coincide (e.g. a one-step hop inside a goal region) still get a usable ball.
-MIN_DEFAULT_RADIUS = 0.1
 #: Default r++ is this factor above the Theorem-1 minimum (the theorem needs r++ >= bound; a
 #: margin makes the inequality strict, as the proof's J(pi*) > J(pi_bar) wants).
 R_PLUS_PLUS_MARGIN = 1.1
@@ -86,15 +85,6 @@ def theorem1_min_r_plus_plus(
         raise ValueError(f"N and n_bar must be >= 0, got N={N}, n_bar={n_bar}")
     bound = r_plus * (1.0 - gamma ** int(N)) / gamma ** int(n_bar)
     return bound / (1.0 - gamma) if terminal else bound
-
-
-def default_radius(waypoints: Any) -> float:
-    """The tube's default ball radius for a path: ``max(0.75 * its largest waypoint spacing,
-    MIN_DEFAULT_RADIUS)``: consecutive balls overlap (r > half the spacing), so they form a tube
-    without gaps, and even a one-step hop has a ball a robot at speed can hit."""
-    w = np.asarray(waypoints, float)
-    spacing = np.linalg.norm(np.diff(w, axis=0), axis=1) if len(w) > 1 else np.zeros(0)
-    return max(0.75 * float(spacing.max()) if spacing.size else 0.0, MIN_DEFAULT_RADIUS)
 
 
 def _path_arrays(waypoints: Any, cost_to_go: Any | None, what: str) -> tuple[np.ndarray, np.ndarray]:
@@ -181,7 +171,7 @@ class TubeReward:
 
     Defaults (computed per segment):
 
-    - ``radius r = max(0.75 * max_j |x_{j+1} - x_j|, MIN_DEFAULT_RADIUS)``: consecutive balls
+    - ``radius r = max(0.75 * max_j |x_{j+1} - x_j|, pieces.MIN_DEFAULT_RADIUS)``: consecutive balls
       overlap (r > half the largest spacing), so the balls form a tube without gaps.
     - ``N`` = number of distinct positive Dist values: each r+ strictly lowers D_min to one of
       them (0 pays r++ instead), so an episode collects at most N r+ (the paper's "N balls";
@@ -714,8 +704,6 @@ class GrrtReward(TubeReward):
                  gamma: float = 0.99, goal_radius: float | None = None, *,
                  laps: int = 1, horizon: float | None = None, max_steps: int | None = None,
                  step_length: float | None = None, n_bar: int | None = None, spacing: float = 0.0) -> None:
-        from mvltl.pieces import resample_path
-
         pre = np.asarray(plan.points("prefix"), dtype=float)
         suf = np.asarray(plan.points("suffix"), dtype=float)
         if pre.shape[0] == 0:

@@ -89,7 +89,8 @@ def test_learning_curves_count_each_methods_policies_by_their_own_evaluations(ra
     b, summary = ran["budget"], ran["curves"]["summary"]
     for method in experiments.METHODS:
         slug = method.lower().replace("*", "star").replace("-", "_")
-        folders = sorted((ran["dir"] / "runs" / "car_tiny_fin" / "sealed" / slug / experiments.Protocol().tag).glob("*"))
+        folders = sorted((ran["dir"] / "runs" / "car_tiny_fin" / "sealed" / slug / experiments.Protocol().tag).glob(
+            f"steps{b.steps}_seed*"))          # (the sweep's runs are longer: other folders)
         results = [json.loads(f.read_text()) for d in folders for f in d.glob("*/result.json")]
         counts = summary[f"car_tiny_fin/{method}"]
         assert counts["policies_trained"] == len(results) > 0
@@ -138,10 +139,10 @@ def test_accepting_sets_reward_is_flat_when_sealed(ran):
 def test_report_has_every_section_once(ran):
     text = (ran["dir"] / "results.md").read_text()
     for section in ("Learning curves (Fig. 4, 5)", "Feasibility generalisation", "Training efficiency (Fig. 6b)",
-                    "Baseline: visiting accepting sets (Hasanbeig et al.)", ABLATION):
+                    "Baseline: visiting accepting sets (Hasanbeig et al.)", ABLATION, "Budget sweep"):
         assert text.count(f"## {section}\n") == 1, section
     # every section states its measured wall time
-    assert text.count("Wall time: ") == 5
+    assert text.count("Wall time: ") == 6
     for link in [l for l in text.splitlines() if l.startswith("![")]:
         target = link[link.index("(") + 1:-1]
         assert (ran["dir"] / target).exists(), target
@@ -237,8 +238,8 @@ def test_schedule_counts_every_step_once_and_finished_runs_as_done(ran):
     from mvltl.experiments.schedule import make_schedule
 
     root = ran["dir"] / "runs"
-    sections = [(n, experiments.RUNS_FOR[n](ran["budget"], ran["scenarios"], experiments.Protocol(), root))
-                for n in experiments.EXPERIMENTS]
+    sections = [(n, e.runs(ran["budget"], ran["scenarios"], experiments.Protocol(), root))
+                for n, e in experiments.EXPERIMENTS.items()]
     sched = make_schedule(sections, root)
     shared = [e for e in sched.entries if e.shared_with]
     assert {e.section for e in shared} >= {"ablation", "efficiency", "accepting-sets"}
@@ -447,17 +448,16 @@ def test_dry_run_lists_the_runs_and_the_total(tmp_path):
 def test_experiment_all_reports_the_wall_time_per_section_and_in_all(tmp_path, monkeypatch, capsys):
     """The orchestration of `mvltl experiment all` (the experiments replaced by stubs that train
     nothing): the total first, all.json, the run section and the claims section in results.md."""
-    from mvltl import cli, cli_experiment
+    from mvltl import cli
 
-    def stub(name):
-        def run(budget, root, results_md, figures, workers, progress, protocol):
-            return dict(timing=dict(wall_s=1.5, steps=0, trained_steps=0, cached_steps=0), summary={}, claims=[],
-                        records=[], answers=[], title="t", strict_plan_found=False, plan_violation=1)
-        return run
+    class Stub(experiments.Experiment):
+        def __init__(self, real):
+            self.name, self.help, self.in_all = real.name, real.help, real.in_all
 
-    monkeypatch.setattr(experiments, "EXPERIMENTS", {n: stub(n) for n in experiments.EXPERIMENTS})
-    monkeypatch.setattr(experiments, "RUNS_FOR", {n: (lambda *a: []) for n in experiments.EXPERIMENTS})
-    monkeypatch.setattr(cli_experiment, "PRINTERS", {n: (lambda r: None) for n in experiments.EXPERIMENTS})
+        def run(self, budget, *, root, results_md, figures, workers, progress, protocol, overall):
+            return dict(timing=dict(wall_s=1.5, steps=0, trained_steps=0, cached_steps=0))
+
+    monkeypatch.setattr(experiments, "EXPERIMENTS", {n: Stub(e) for n, e in experiments.EXPERIMENTS.items()})
     md = tmp_path / "results.md"
     args = cli.build_parser().parse_args(["experiment", "all", "--budget", "tiny", "--out", str(tmp_path / "out"),
                                           "--results-md", str(md), "--figures", str(tmp_path / "fig"), "--quiet"])
@@ -465,7 +465,8 @@ def test_experiment_all_reports_the_wall_time_per_section_and_in_all(tmp_path, m
     out = capsys.readouterr().out
     assert "environment steps in all" in out.splitlines()[0] and "all experiments: " in out
     record = json.loads((tmp_path / "out" / "all.json").read_text())
-    assert [s["section"] for s in record["sections"]] == list(experiments.EXPERIMENTS) + ["infeasibility"]
+    assert [s["section"] for s in record["sections"]] == [
+        "learning-curves", "ablation", "feasibility", "efficiency", "accepting-sets", "infeasibility"]   # no sweep
     assert record["wall_s"] > 0
     text = md.read_text()
     assert text.index("## Run of `mvltl experiment all`") < text.index("## Claims of Sec. V") < text.index(

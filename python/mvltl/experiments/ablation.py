@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .base import Experiment
 from .curves import RULE, compare
 from .report import save_result, section_header, timing, write_section
 from .runs import Run, evaluate_snapshots, own_evaluation_counts, plan_world, train_runs
@@ -71,9 +72,9 @@ QUESTIONS = (
 
 
 def _pieces(scen: Scenario, root: Path, split: float) -> int:
-    from mvltl.pieces import chain_units
+    from mvltl.pieces import chain_pieces
 
-    return len(chain_units(plan_world(scen, "sealed", root), split))
+    return len(chain_pieces(plan_world(scen, "sealed", root), split))
 
 
 def _run(v: Variant, scen: Scenario, seed: int, budget: Budget, root: Path) -> Run:
@@ -102,7 +103,7 @@ def _summary(points: list[list[dict]]) -> dict:
 
 def ablation(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
              figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
-             scenarios: dict[str, Scenario] | None = None, protocol: Protocol | None = None) -> dict:
+             scenarios: dict[str, Scenario] | None = None, protocol: Protocol | None = None, overall=None) -> dict:
     """Train (or reuse) every variant, evaluate, write ``<root>/ablation.csv``, the figure and
     the report section; returns the summary, the comparisons and the timing."""
     from mvltl.atomic import atomic_write_text
@@ -113,7 +114,7 @@ def ablation(budget: Budget, root: str | Path = "out/experiments", results_md: s
     scen = scenarios[budget.ablation]
     runs = runs_for(budget, scenarios, None, root)
     total, before = steps_of(runs, root)
-    train_runs(runs, root, workers=workers, progress=progress)
+    train_runs(runs, root, workers=workers, progress=progress, overall=overall)
     curves = evaluate_snapshots(runs, root, budget.episodes, workers=workers, progress=progress)
     by_variant: dict[str, list] = {v.key: [] for v in VARIANTS}
     rows = []
@@ -230,3 +231,23 @@ def _report(result: dict, budget: Budget, scen: Scenario, md: Path, fig: Path) -
                      f"{a['auc']:.2f} vs {b['auc']:.2f})")
     lines += ["", "Reading (generated from the comparisons): " + " ".join(result["reading"])]
     write_section(md, SECTION, lines, [("ablation", fig)])
+
+
+class Ablation(Experiment):
+    name = "ablation"
+    help = ("tube vs NED with and without splitting, n-bar nominal vs step limit, lookahead 0 vs 2 on car "
+            "phi1,fin at equal total steps (the protocol options are not used: the variants are protocols)")
+
+    def runs(self, budget, scenarios, protocol, root):
+        return runs_for(budget, scenarios, protocol, root)
+
+    def run(self, budget, **options):
+        return ablation(budget, **options)
+
+    def episodes(self, budget, runs):
+        return len(runs) * budget.points * budget.episodes
+
+    def summary(self, result):
+        lines = [f"{v['label']:<34} final success {v['final_mean']:.2f} ± {v['final_std']:.2f}"
+                 for v in result["summary"].values()]
+        return lines + [f"{x['question']}: {x['verdict']}" for x in result["answers"]]

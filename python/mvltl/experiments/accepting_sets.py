@@ -19,8 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .base import Experiment
 from .report import save_result, section_header, timing, write_section
-from .runs import Run, plan_world, train_runs, world_spec
+from .runs import EPISODE_SEED, Run, plan_world, train_runs, world_spec
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
 from .schedule import steps_of
 
@@ -76,7 +77,7 @@ def runs_for(budget: Budget, scenarios: dict[str, Scenario], protocol: Protocol,
 
 def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
                    figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
-                   scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol()) -> dict:
+                   scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol(), overall=None) -> dict:
     import mvltl
     from mvltl.chain import ChainedPolicy
     from mvltl.monitor import TraceMonitor
@@ -93,7 +94,7 @@ def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results
     nba = plan.automaton
     (run,) = runs_for(budget, scenarios, protocol, root)    # the learning-curve run when shared
     total, before = steps_of([run], root)
-    train_runs([run], root, workers=workers, progress=progress)
+    train_runs([run], root, workers=workers, progress=progress, overall=overall)
     policy = ChainedPolicy.load(run.folder(root), laps=1)
     horizon = sum(job_step_limit(j) for j in policy.jobs)
     episodes = {"random actions": [], "D-RRT* (ours)": []}
@@ -108,7 +109,7 @@ def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results
                                                collided=collided))
         if k < 3:
             trajectories.append((np.asarray(pos), collided))
-        ep, _ = policy.run(seed=1000 + k)
+        ep, _ = policy.run(seed=EPISODE_SEED + k)
         episodes["D-RRT* (ours)"].append(dict(reward=exact_accepting_visits(nba, [frozenset(l) for l in ep.labels]),
                                               violation=ep.violation, collided=ep.collided))
         if k < 3:
@@ -165,3 +166,23 @@ def _report(result: dict, budget: Budget, md: Path, fig: Path, protocol: Protoco
               "Some episode earned an accepting-sets reward: the accepting set is reachable here (check the world).",
               ]
     write_section(md, protocol.section(SECTION), lines, [("accepting sets", fig)])
+
+
+class AcceptingSets(Experiment):
+    name = "accepting-sets"
+    help = "the accepting-sets reward (Hasanbeig et al.) is flat on phi1,fin with g2 sealed; ours is not"
+
+    def runs(self, budget, scenarios, protocol, root):
+        return runs_for(budget, scenarios, protocol, root)
+
+    def run(self, budget, **options):
+        return accepting_sets(budget, **options)
+
+    def episodes(self, budget, runs):
+        return 2 * budget.random_episodes
+
+    def summary(self, result):
+        lines = [f"{result['title']}: exact plan {'found' if result['strict_plan_found'] else 'none'}; "
+                 f"plan violation {result['plan_violation']}"]
+        return lines + [f"{name:<16} accepting-sets reward max {v['reward_max']}; minimally violating "
+                        f"{v['minimally_violating']}/{v['episodes']}" for name, v in result["summary"].items()]

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .base import Experiment
 from .report import mean_std, save_result, section_header, timing, write_section
 from .runs import EPISODE_SEED, Run, evaluate_snapshots, own_evaluation_counts, train_runs
 from .scenarios import METHODS, Budget, Protocol, Scenario, scenarios_for
@@ -136,7 +137,7 @@ def _claims(summary: dict, scenarios: list[str]) -> list[dict]:
 
 def learning_curves(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
                     figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
-                    scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol()) -> dict:
+                    scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol(), overall=None) -> dict:
     """Train (or reuse) every run of ``budget.methods`` under ``protocol``, evaluate the chained
     policies at every point, write ``<root>/learning_curves<suffix>.csv``, one PNG per scenario
     and the report section (the protocol's tag in the names unless it is the default)."""
@@ -147,7 +148,7 @@ def learning_curves(budget: Budget, root: str | Path = "out/experiments", result
     scenarios = scenarios or scenarios_for(budget.world)
     runs = runs_for(budget, scenarios, protocol, root)
     total, before = steps_of(runs, root)
-    train_runs(runs, root, workers=workers, progress=progress)
+    train_runs(runs, root, workers=workers, progress=progress, overall=overall)
     curves = evaluate_snapshots(runs, root, budget.episodes, workers=workers, progress=progress)
     rows = []
     for run, points in zip(runs, curves):
@@ -249,3 +250,24 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
     write_section(md, protocol.section(SECTION), lines,
                   [(f"learning curves, {scenarios[n].title}", f) for n, f in figs.items()] + shown)
 
+
+class LearningCurves(Experiment):
+    name = "learning-curves"
+    help = "Fig. 4/5: D-RRT* vs G-RRT*, NED, TL at equal environment steps (chained policy, monitored)"
+
+    def runs(self, budget, scenarios, protocol, root):
+        return runs_for(budget, scenarios, protocol, root)
+
+    def run(self, budget, **options):
+        return learning_curves(budget, **options)
+
+    def episodes(self, budget, runs):
+        return len(runs) * budget.points * budget.episodes
+
+    def summary(self, result):
+        lines = [f"{'task/method':<28} {'final success':>14} {'curve mean':>11}"]
+        lines += [f"{key:<28} {v['final_mean']:>8.2f} ± {v['final_std']:.2f} {v['auc']:>11.2f}"
+                  for key, v in result["summary"].items()]
+        lines += [f"{'holds' if c['holds'] else 'FAILS'}: D-RRT* beats {c['baseline']} on {c['scenario']}"
+                  for c in result["claims"]]
+        return lines

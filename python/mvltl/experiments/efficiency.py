@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .base import Experiment
 from .feasibility import eval_points
 from .report import save_result, section_header, timing, write_section
 from .runs import Run, train_runs
@@ -87,13 +88,13 @@ def _segments(manifest: dict) -> list[dict]:
 
 def efficiency(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
                figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
-               scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol()) -> dict:
+               scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol(), overall=None) -> dict:
     t0 = time.monotonic()
     root, figures = Path(root), Path(figures)
     chosen = _chosen(budget, scenarios or scenarios_for(budget.world), root)
     runs = _runs(budget, chosen, protocol)
     total, before = steps_of(runs, root)
-    manifests = train_runs(runs, root, workers=workers, progress=progress)
+    manifests = train_runs(runs, root, workers=workers, progress=progress, overall=overall)
     records = []
     for run, m in zip(runs, manifests):
         for seg in _segments(m):
@@ -189,3 +190,21 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
                      f"({c['ours_reached']} vs {c['ned_reached']} segments reached 90 %; median wall "
                      f"{fmt(c['ours_median_wall'])} vs {fmt(c['ned_median_wall'])})")
     write_section(md, protocol.section(SECTION), lines, [("training efficiency", fig)])
+
+
+class Efficiency(Experiment):
+    name = "efficiency"
+    help = "Fig. 6b: wall time per reach-avoid segment to 90 %% success, D-RRT* vs D-NED"
+
+    def runs(self, budget, scenarios, protocol, root):
+        return runs_for(budget, scenarios, protocol, root)
+
+    def run(self, budget, **options):
+        return efficiency(budget, **options)
+
+    def summary(self, result):
+        lines = []
+        for key, v in result["summary"].items():
+            wall = "-" if v["median_wall"] is None else f"{v['median_wall']:.0f} s"
+            lines.append(f"{key:<28} segments at 90 %: {v['reached']}/{v['segments']}; median wall per segment {wall}")
+        return lines

@@ -9,8 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .base import Experiment
 from .report import save_result, section_header, timing, write_section
-from .runs import Run, plan_world, train_runs
+from .runs import EPISODE_SEED, Run, plan_world, train_runs
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
 from .schedule import steps_of
 
@@ -35,7 +36,7 @@ def runs_for(budget: Budget, scenarios: dict[str, Scenario], protocol: Protocol,
 
 def feasibility(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
                 figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
-                scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol()) -> dict:
+                scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol(), overall=None) -> dict:
     from mvltl.chain import ChainedPolicy, evaluate_chain
     from mvltl.planning import load_spec
     from mvltl.plotting import plot_plan
@@ -45,15 +46,15 @@ def feasibility(budget: Budget, root: str | Path = "out/experiments", results_md
     scenarios = scenarios or scenarios_for(budget.world)
     runs = runs_for(budget, scenarios, protocol, root)
     total, before = steps_of(runs, root)
-    train_runs(runs, root, workers=workers, progress=progress)
+    train_runs(runs, root, workers=workers, progress=progress, overall=overall)
     records, figs = [], {}
     for run in runs:
         scen = run.scenario
         sealed, feasible = plan_world(scen, "sealed", root), plan_world(scen, "feasible", root)
         policy = ChainedPolicy.load(run.folder(root), laps=1)
-        ev = evaluate_chain(policy, budget.feasibility_episodes, seed=1000, progress=progress)
+        ev = evaluate_chain(policy, budget.feasibility_episodes, seed=EPISODE_SEED, progress=progress)
         exact = sum(1 for r in ev["runs"] if not r["collided"] and r["violation"] == 0)
-        shown = [policy.run(seed=1000 + k)[0] for k in range(min(3, budget.feasibility_episodes))]
+        shown = [policy.run(seed=EPISODE_SEED + k)[0] for k in range(min(3, budget.feasibility_episodes))]
         figs[scen.name] = figures / f"feasibility_{scen.name}{protocol.file_suffix}.png"
         plot_plan(feasible, load_spec(scen.feasible_spec), figs[scen.name],
                   trajectories=[(np.asarray(e.positions), e.collided) for e in shown],
@@ -93,3 +94,21 @@ def _report(result: dict, budget: Budget, md: Path, figs: dict, root: Path, prot
                      f"{r['feasible_plan_violation']} | {r['policies']} | {r['exact']}/{r['episodes']} "
                      f"({r['exact_rate']:.0%}) | {mv} | {r['collisions']} | {r['timeouts']} |")
     write_section(md, protocol.section(SECTION), lines, [(f"feasibility generalisation, {n}", f) for n, f in figs.items()])
+
+
+class Feasibility(Experiment):
+    name = "feasibility"
+    help = "sealing walls removed: plan violation 0 and the chained policy satisfies the task exactly"
+
+    def runs(self, budget, scenarios, protocol, root):
+        return runs_for(budget, scenarios, protocol, root)
+
+    def run(self, budget, **options):
+        return feasibility(budget, **options)
+
+    def episodes(self, budget, runs):
+        return len(budget.feasibility) * budget.feasibility_episodes
+
+    def summary(self, result):
+        return [f"{r['title']}: plan violation {r['sealed_plan_violation']} sealed -> {r['feasible_plan_violation']} "
+                f"without the walls; exactly satisfied {r['exact']}/{r['episodes']}" for r in result["records"]]

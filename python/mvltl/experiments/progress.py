@@ -6,9 +6,10 @@ a paper-budget run is no overview. ``Overall(schedule)`` instead polls the piece
 single bar of the whole command: its total is the schedule's (every section, method, seed and
 piece), steps trained before (cached runs, an interrupted run's checkpoints) start it as done,
 so its rate and ETA come from the steps trained by this command only (tqdm's ``initial``).
-While it is active ``runs.train_runs`` hides the per-piece bars and reports its training time
-(``training()``), so the command can state its training rate (steps trained / wall time spent
-training), which ``rate.py`` keeps for the next ``--dry-run``'s estimate.
+Passed to ``runs.train_runs`` (the experiments' ``overall`` argument), it hides the per-piece
+bars and counts the training time (``training()``), so the command can state its training rate
+(steps trained / wall time spent training), which ``rate.py`` keeps for the next
+``--dry-run``'s estimate.
 """
 from __future__ import annotations
 
@@ -19,14 +20,7 @@ import time
 
 from .schedule import Schedule
 
-__all__ = ["Overall", "active"]
-
-_active: list["Overall"] = []
-
-
-def active() -> "Overall | None":
-    """The overall bar of the running command, if any."""
-    return _active[-1] if _active else None
+__all__ = ["Overall"]
 
 
 class Overall:
@@ -58,11 +52,9 @@ class Overall:
                             smoothing=0, dynamic_ncols=True, mininterval=1.0 if tty else 60.0, leave=True)
         self._thread = threading.Thread(target=self._run, name="mvltl-overall-progress", daemon=True)
         self._thread.start()
-        _active.append(self)
         return self
 
     def __exit__(self, *exc) -> None:
-        _active.remove(self)
         self._stop.set()
         if self._thread is not None:
             self._thread.join()

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
+from mvltl.monitor import EVAL_EPISODE_SEED
+
 from .scenarios import METHODS, Budget, Protocol, Scenario
 
 __all__ = ["Run", "PLAN_CLEARANCE", "plan_world", "world_spec", "train_runs", "evaluate_snapshots", "own_evaluation_counts",
@@ -32,7 +34,7 @@ __all__ = ["Run", "PLAN_CLEARANCE", "plan_world", "world_spec", "train_runs", "e
 #: plan with some error).
 PLAN_CLEARANCE = 0.1
 #: Seeds of the evaluation episodes (different from the training runs' own evaluations).
-EPISODE_SEED = 1000
+EPISODE_SEED = EVAL_EPISODE_SEED
 #: How a point picks each policy's snapshot (``_snapshot``); part of the cache key of curve.json.
 SELECTION = "best-so-far"
 
@@ -123,9 +125,9 @@ class Run:
 
     def _pieces(self, root: Path) -> int:
         """Policies of a per-piece run of this protocol (the plan's pieces at its split_length)."""
-        from mvltl.pieces import chain_units
+        from mvltl.pieces import chain_pieces
 
-        return len(chain_units(plan_world(self.scenario, self.world, root), self.protocol.split_length))
+        return len(chain_pieces(plan_world(self.scenario, self.world, root), self.protocol.split_length))
 
     def jobs(self, root: Path):
         """(plan, spec, the ``SegmentJob`` list) of this run."""
@@ -171,19 +173,20 @@ def own_evaluation_counts(runs: Sequence[Run], root: Path, key: Callable[[Run], 
 
 
 def train_runs(runs: Sequence[Run], root: Path, workers: int = 2, progress: bool = True,
-               trainer: str = "batched") -> list[dict]:
+               trainer: str = "batched", overall=None) -> list[dict]:
     """Train every run not finished yet, all their jobs in one pool (``workers`` at a time;
     ``mvltl.training.train_plans``); returns each run's manifest (``train.json`` content), in
     order. A failed job fails the experiment with its error (rerunning the command resumes the
-    unfinished jobs)."""
+    unfinished jobs). ``overall``: the command's overall bar (``progress.Overall``), which then
+    replaces the per-piece bars and counts the training time."""
     from mvltl.locking import folder_lock
 
-    # The cache is shared by the experiments: one process at a time trains into it (issue 16).
+    # The cache is shared by the experiments: one process at a time trains into it.
     with folder_lock(root, "mvltl experiment (training runs)"):
-        return _train_runs(runs, root, workers, progress, trainer)
+        return _train_runs(runs, root, workers, progress, trainer, overall)
 
 
-def _train_runs(runs: Sequence[Run], root: Path, workers: int, progress: bool, trainer: str) -> list[dict]:
+def _train_runs(runs: Sequence[Run], root: Path, workers: int, progress: bool, trainer: str, overall) -> list[dict]:
     from mvltl.training.config import TrainConfig
     from mvltl.training.plans import PlanTraining, train_plans
 
@@ -197,9 +200,6 @@ def _train_runs(runs: Sequence[Run], root: Path, workers: int, progress: bool, t
                                                                     method=run.method, seed=run.seed, steps=run.steps,
                                                                     protocol=run.protocol.tag))))
     if requests:
-        from .progress import active
-
-        overall = active()
         # Under the command's overall bar (progress.py) the per-piece bars would only clutter it.
         timing = overall.training() if overall is not None else contextlib.nullcontext()
         with timing:

@@ -11,12 +11,12 @@ not a measurement).
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from pathlib import Path
+
+from mvltl.data import example
 
 __all__ = ["PHI1_FIN", "PHI1_INF", "PHI2_FIN", "PHI2_INF", "METHODS", "Scenario", "Budget", "BUDGETS",
            "Protocol", "PROTOCOLS", "DYNAMICS", "protocol", "scenarios_for", "budget"]
 
-EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 
 PHI1_FIN = "G !o & F (g1 & F (g2 & F (g3 & F ginit)))"
 PHI1_INF = "G !o & G F (g1 & F (g2 & F (g3 & F ginit)))"
@@ -67,7 +67,7 @@ def scenarios_for(size: str) -> dict[str, Scenario]:
     worlds = _worlds(size)
     out = {}
     for robot, phi, fin, inf in (("car", "φ1", PHI1_FIN, PHI1_INF), ("drone", "φ2", PHI2_FIN, PHI2_INF)):
-        sealed, feasible = (str(EXAMPLES / f) for f in worlds[robot])
+        sealed, feasible = (str(example(f)) for f in worlds[robot])
         for horizon, task in (("fin", fin), ("inf", inf)):
             name = f"{robot}_{phi.replace('φ', 'phi')}_{horizon}"
             out[name] = Scenario(name, f"{'car' if robot == 'car' else 'quadrotor'}, {phi},{horizon}",

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .base import Experiment
 from .curves import COLORS, RULE, compare
 from .report import section_header, save_result, timing, write_section
 from .runs import Run, evaluate_snapshots, train_runs
@@ -78,7 +79,7 @@ def summarize(rows: list[dict], multiples: tuple[int, ...]) -> dict:
 
 def sweep(budget: Budget, root: str | Path = "out/experiments", results_md: str | Path | None = "docs/results.md",
           figures: str | Path = "docs/figures", workers: int = 2, progress: bool = True,
-          scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol()) -> dict:
+          scenarios: dict[str, Scenario] | None = None, protocol: Protocol = Protocol(), overall=None) -> dict:
     """Train (or reuse) the sweep's runs, evaluate their chains at every multiple, write
     ``<root>/sweep<suffix>.csv``, one PNG per scenario and the report section."""
     from mvltl.atomic import atomic_write_text
@@ -88,7 +89,7 @@ def sweep(budget: Budget, root: str | Path = "out/experiments", results_md: str 
     scenarios = scenarios or scenarios_for(budget.world)
     runs = runs_for(budget, scenarios, protocol, root)
     total, before = steps_of(runs, root)
-    train_runs(runs, root, workers=workers, progress=progress)
+    train_runs(runs, root, workers=workers, progress=progress, overall=overall)
     curves = evaluate_snapshots(runs, root, budget.episodes, workers=workers, progress=progress)
     rows = [dict(scenario=run.scenario.name, method=run.method, seed=run.seed, multiple=p["point"],
                  steps_per_policy=p["steps_per_policy"], total_steps=p["total_steps"], success_rate=p["success_rate"],
@@ -180,3 +181,31 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
                      + ("do not separate at any multiple up to " f"{ks[-1]}x" if sep is None else f"separate at {sep}x")
                      + f" (D-RRT* against each baseline, better / worse / tie: {verdicts}).")
     write_section(md, protocol.section(SECTION), lines, [(f"budget sweep, {scenarios[n].title}", f) for n, f in figs.items()])
+
+
+class Sweep(Experiment):
+    name = "sweep"
+    help = ("the learning curves' comparison at 1x, 3x and 10x the budget per policy (car phi1,fin and quadrotor "
+            "phi2,fin at --budget paper; one run per seed to the largest multiple, the chain evaluated at every "
+            "multiple); not part of 'all'")
+    in_all = False
+
+    def runs(self, budget, scenarios, protocol, root):
+        return runs_for(budget, scenarios, protocol, root)
+
+    def run(self, budget, **options):
+        return sweep(budget, **options)
+
+    def episodes(self, budget, runs):
+        return len(runs) * budget.sweep_multiples[-1] * budget.episodes
+
+    def summary(self, result):
+        lines = []
+        for scen, v in result["summary"].items():
+            for method, m in v["methods"].items():
+                cells = "  ".join(f"{k}x {c['final_mean']:.2f}" for k, c in m["curve"].items()
+                                  if int(k) in result["multiples"])
+                lines.append(f"{scen + '/' + method:<28} {cells}")
+            sep = v["separated_at"]
+            lines.append(f"{scen}: methods " + ("not separated" if sep is None else f"separate at {sep}x"))
+        return lines

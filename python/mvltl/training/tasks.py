@@ -23,7 +23,7 @@ import json
 import math
 from dataclasses import dataclass
 from functools import cached_property
-from mvltl.pieces import (FIRST_SEGMENT_NOISE, arrival_headings, chain_units, extend_into_goal, resample_segment,
+from mvltl.pieces import (FIRST_SEGMENT_NOISE, arrival_headings, chain_pieces, extend_into_goal, resample_segment,
                           segment_goal_test, split_segment, start_noises)
 
 from .config import TrainConfig
@@ -184,15 +184,15 @@ def jobs_for_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_
     for i in wanted:
         if not 0 <= i < len(plan.segments):
             raise ValueError(f"segment {i} does not exist (the plan has {len(plan.segments)})")
-    units = chain_units(plan, config.split_length)
-    hops = sorted(set(wanted) - {i for i, _k, _n in units})
+    pieces = chain_pieces(plan, config.split_length)
+    hops = sorted(set(wanted) - {i for i, _k, _n in pieces})
     if segments is not None and hops:
         raise ValueError(f"segment {hops[0]} is a hop (no motion: pieces.is_hop): it has no policy of its own, "
                          f"segment {hops[0] - 1}'s policy takes its transition")
-    noise = start_noises(plan, units, tube_spacing(config, spec_json) if reward in PER_SEGMENT_REWARDS else 0.0)
-    headings = arrival_headings(plan, units, config.heading_noise)
+    noise = start_noises(plan, pieces, tube_spacing(config, spec_json) if reward in PER_SEGMENT_REWARDS else 0.0)
+    headings = arrival_headings(plan, pieces, config.heading_noise)
     jobs = []
-    for (i, k, n), sigma, heading in zip(units, noise, headings):
+    for (i, k, n), sigma, heading in zip(pieces, noise, headings):
         if i not in wanted:
             continue
         name = f"segment_{i:02d}" + (f"_{k}" if n > 1 else "")
