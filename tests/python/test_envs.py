@@ -453,3 +453,48 @@ def test_starts_along_the_path_stay_free_in_their_segment_and_move_along_it(car_
     assert np.linalg.norm(info["x"] - w[0]) < 0.3 and not info["along"]
     env.close()
     plain.close()
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_many_boxes_are_merged_into_compound_bodies_with_the_same_contacts(dim, monkeypatch):
+    """A map's thousands of boxes load as compound bodies of COMPOUND_CHILDREN boxes (PyBullet
+    drops children beyond that silently): a probe ball touches an obstacle in the merged world
+    exactly where it does in the world of one body per box, and where the C++ geometry says."""
+    import pybullet as p
+
+    from mvltl import _core
+    from mvltl.envs import world as world_mod
+
+    rng = np.random.default_rng(dim)
+    n = 300
+    lo = rng.uniform(0.0, 9.5, (n, dim))
+    hi = lo + rng.uniform(0.05, 0.4, (n, dim))
+    spec = {"dimension": dim, "bounds": [[0, 10]] * dim, "robot": {"radius": 0.1}, "start": [0.05] * dim,
+            "obstacles": [{"type": "box", "min": a.tolist(), "max": b.tolist()} for a, b in zip(lo, hi)],
+            "regions": {}, "task": "G !o"}
+    merged = world_mod.World(spec)
+    assert len(merged.obstacle_ids) == -(-n // world_mod.COMPOUND_CHILDREN)
+    monkeypatch.setattr(world_mod, "MERGE_BOXES_ABOVE", 10 ** 9)
+    single = world_mod.World(spec)
+    assert len(single.obstacle_ids) == n
+    boxes = [_core.parse_shape(json.dumps(o), dim) for o in spec["obstacles"]]
+    radius, z = 0.05, world_mod.PLANE_Z_2D
+    probes = np.concatenate([(lo + hi) / 2, rng.uniform(0.0, 10.0, (400, dim))])
+    for w in (merged, single):
+        ball = p.createCollisionShape(p.GEOM_SPHERE, radius=radius, physicsClientId=w.client)
+        w.probe = p.createMultiBody(1.0, ball, -1, basePosition=[0, 0, -5], physicsClientId=w.client)
+    agree = 0
+    for x in probes:
+        at = list(x) + ([z] if dim == 2 else [])
+        truth = min(b.distance(list(x)) for b in boxes) < radius - 1e-3
+        far = min(b.distance(list(x)) for b in boxes) > radius + 1e-3
+        seen = []
+        for w in (merged, single):
+            p.resetBasePositionAndOrientation(w.probe, at, [0, 0, 0, 1], physicsClientId=w.client)
+            p.performCollisionDetection(physicsClientId=w.client)
+            seen.append(w.in_contact(w.probe))
+        assert seen[0] == seen[1], x
+        if truth or far:                     # (within 1 mm of a surface either answer is fine)
+            assert seen[0] == truth, x
+            agree += 1
+    assert agree > 0.9 * len(probes)

@@ -5,9 +5,12 @@ Shapes (the spec's normalised JSON, see docs/spec_format.md):
 * ``box``      ``min``/``max``                  -> GEOM_BOX
 * ``sphere``   ``center``/``radius``            -> GEOM_SPHERE in 3D; a tall GEOM_CYLINDER in 2D
 * ``cylinder`` ``center`` (xy), ``radius``, ``height`` [lo, hi] (3D) -> GEOM_CYLINDER
-* ``polygon``  ``vertices`` (xy), ``height`` (3D, optional) -> a prism. Convex polygons are one
-  GEOM_MESH collision shape (PyBullet takes the convex hull of the vertices); non-convex ones are
-  ear-clipped into triangles, one convex prism body each, so the collision shape is exact.
+* ``polygon``  ``vertices`` (xy, convex, as the spec loader requires), ``height`` (3D, optional)
+  -> a prism, one GEOM_MESH collision shape.
+
+A world with more than ``MERGE_BOXES_ABOVE`` boxes (an occupancy map's merged cells, thousands
+of them) gets its boxes as static compound bodies of ``COMPOUND_CHILDREN`` neighbouring boxes
+each instead of one body per box: the same contacts, built an order of magnitude faster.
 
 In 2D every obstacle is a prism from z = 0 to ``WALL_HEIGHT_2D``; the car moves in the plane
 z = ``PLANE_Z_2D``. Regions are visual-only bodies (no collision shape), so they never collide.
@@ -36,6 +39,12 @@ ALONG_END = 0.1
 ALONG_NOISE = 0.05
 ALONG_SPEED = (0.5, 1.0)
 ALONG_HEADING_NOISE = math.pi / 8
+
+#: PyBullet keeps at most this many children of a compound shape and silently drops the rest
+#: (MAX_COMPOUND_COLLISION_SHAPES of its shared-memory API).
+COMPOUND_CHILDREN = 16
+#: Worlds with more boxes than this build them as compound bodies (``World._add_boxes``).
+MERGE_BOXES_ABOVE = 64
 
 OBSTACLE_RGBA = (0.45, 0.45, 0.5, 1.0)
 REGION_RGBAS = [
@@ -73,6 +82,18 @@ def _convex(v: np.ndarray) -> bool:
     return True
 
 
+def _z_order(points: np.ndarray) -> np.ndarray:
+    """Indices that sort ``points`` (n, 3) along a Z-order (Morton) curve of their bounding box:
+    points close in space come close in the order."""
+    span = np.ptp(points, axis=0)
+    q = ((points - points.min(axis=0)) / np.where(span > 0, span, 1.0) * 1023).astype(np.int64)
+    key = np.zeros(len(points), np.int64)
+    for bit in range(10):
+        for axis in range(3):
+            key |= ((q[:, axis] >> bit) & 1) << (3 * bit + axis)
+    return np.argsort(key, kind="stable")
+
+
 class World:
     """The static world of one spec in its own PyBullet DIRECT client.
 
@@ -90,7 +111,12 @@ class World:
         p.setTimeStep(time_step, physicsClientId=c)
         self.obstacle_ids: list[int] = []
         self.region_ids: dict[str, list[int]] = {}
-        for ob in self.spec.get("obstacles", []):
+        obstacles = self.spec.get("obstacles", [])
+        boxes = [ob for ob in obstacles if ob["type"] == "box"]
+        if len(boxes) > MERGE_BOXES_ABOVE:
+            self.obstacle_ids += self._add_boxes(boxes, OBSTACLE_RGBA)
+            obstacles = [ob for ob in obstacles if ob["type"] != "box"]
+        for ob in obstacles:
             self.obstacle_ids += self._add(ob, OBSTACLE_RGBA, collide=True)
         for k, (name, reg) in enumerate(self.spec.get("regions", {}).items()):
             self.region_ids[name] = self._add(reg, REGION_RGBAS[k % len(REGION_RGBAS)], collide=False)
@@ -120,11 +146,7 @@ class World:
         c = self.client
         t = shape["type"]
         if t == "box":
-            lo = np.asarray(shape["min"], float)
-            hi = np.asarray(shape["max"], float)
-            if self.dim == 2:
-                lo = np.r_[lo, 0.0]
-                hi = np.r_[hi, self.z_range(shape, collide)[1]]
+            lo, hi = self._box_extents(shape, collide)
             he = (hi - lo) / 2
             col = p.createCollisionShape(p.GEOM_BOX, halfExtents=he.tolist(), physicsClientId=c) if collide else -1
             vis = p.createVisualShape(p.GEOM_BOX, halfExtents=he.tolist(), rgbaColor=rgba, physicsClientId=c)
@@ -149,6 +171,34 @@ class World:
                 raise ValueError(f"polygon {v.tolist()} is not convex: split it into convex polygons")
             return [self._prism(v, z0, z1, rgba, collide)]
         raise ValueError(f"unknown shape type {t!r}")
+
+    def _box_extents(self, shape: Mapping[str, Any], collide: bool) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) corner of a box in 3D (a 2D box becomes its prism)."""
+        lo = np.asarray(shape["min"], float)
+        hi = np.asarray(shape["max"], float)
+        if self.dim == 2:
+            lo = np.r_[lo, 0.0]
+            hi = np.r_[hi, self.z_range(shape, collide)[1]]
+        return lo, hi
+
+    def _add_boxes(self, boxes: list[Mapping[str, Any]], rgba) -> list[int]:
+        """Static compound bodies of up to ``COMPOUND_CHILDREN`` boxes each, neighbours together
+        (Z-order of the centres), so each body's bounding box stays small for the broad phase."""
+        c = self.client
+        lo, hi = (np.array(a) for a in zip(*(self._box_extents(b, True) for b in boxes)))
+        centres, halves = (lo + hi) / 2, (hi - lo) / 2
+        ids = []
+        for chunk in np.array_split(_z_order(centres), -(-len(boxes) // COMPOUND_CHILDREN)):
+            kinds = [p.GEOM_BOX] * len(chunk)
+            he, at = halves[chunk].tolist(), centres[chunk].tolist()
+            col = p.createCollisionShapeArray(kinds, halfExtents=he, collisionFramePositions=at, physicsClientId=c)
+            vis = p.createVisualShapeArray(kinds, halfExtents=he, visualFramePositions=at, physicsClientId=c)
+            body = p.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
+                                     basePosition=[0.0, 0.0, 0.0], physicsClientId=c)
+            for k in range(len(chunk)):
+                p.changeVisualShape(body, -1, shapeIndex=k, rgbaColor=rgba, physicsClientId=c)
+            ids.append(body)
+        return ids
 
     def _prism(self, v: np.ndarray, z0: float, z1: float, rgba, collide: bool) -> int:
         c = self.client
