@@ -210,7 +210,7 @@ extern "C" void on_terminate(int sig) {
   std::raise(sig);
 }
 
-// Writes `text` to `path` atomically (issue 16): a temporary file in the same folder, synced,
+// Writes `text` to `path` atomically: a temporary file in the same folder, synced,
 // then renamed over the target, so a kill or a full disk leaves the previous file intact, and
 // SIGTERM or SIGHUP during the write no temporary file (SIGKILL can leave one).
 std::string write_atomically(const std::string& requested, const std::string& text) {

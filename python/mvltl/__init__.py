@@ -5,7 +5,7 @@ package is its Python front end. See README.md and docs/.
 
 Every name below loads on first use (PEP 562): ``import mvltl`` costs nothing, so the
 ``mvplan`` console script (``mvltl._mvplan``) reaches the binary within milliseconds and a
-Ctrl-C right after it starts reaches the binary instead of a Python traceback (issue 16);
+Ctrl-C right after it starts reaches the binary instead of a Python traceback;
 importing numpy (``planning``), PyBullet and gymnasium (``envs``, ``rewards``) costs about a
 second that users of one part should not pay for the others.
 """

@@ -302,7 +302,7 @@ def evaluate_chain(policy: ChainedPolicy, episodes: int, seed: int = 0, progress
 
 
 def summary_line(result: dict, wall_s: float | None = None) -> str:
-    """The one line scripts parse (issue contract):
+    """The one line scripts parse (a stable format):
     ``summary: success N/M episodes; mean violation V (plan minimum P); collisions C; wall T s``."""
     v = result["mean_violation"]
     v_text = "inf" if v is None else f"{v:.2f}"

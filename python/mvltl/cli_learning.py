@@ -212,7 +212,7 @@ def _demo(args: argparse.Namespace) -> int:
     t0 = time.monotonic()
     spec_path = Path(args.spec) if args.spec else example(DEMO_SPEC_NAME)
     spec = load_spec(spec_path)
-    robot = args.robot or ("car" if json.loads(spec.to_json())["dimension"] == 2 else "drone")
+    robot = args.robot or ("car" if spec.dimension == 2 else "drone")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     print(f"[1/4] planning {spec_path.name}: {spec.task}")

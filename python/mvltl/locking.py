@@ -2,7 +2,7 @@
 
 ``mvltl train``, ``finetune``, ``demo`` and the experiments' run cache write many files into
 their folder (``train.json``, ``plan.json``, one sub-folder per policy); two of them in the same
-folder overwrite each other's files without an error (issue 16). ``folder_lock(folder, what)``
+folder overwrite each other's files without an error. ``folder_lock(folder, what)``
 takes an exclusive ``flock`` on ``<folder>/.mvltl.lock`` for the duration of a ``with`` block and
 raises ``FolderLockedError`` at once when another process holds it, naming that process.
 

@@ -498,16 +498,26 @@ def labeler_from_spec(spec: Any) -> Callable[[Any], frozenset]:
 
 # ----------------------------------------------------------------------------- TL
 
+#: TL's progress distance: the weight of each positive literal beyond the first on an automaton
+#: edge (an edge that asks for two regions at once is far harder to take than one region).
+EXTRA_LITERAL_WEIGHT = 10.0
+
+
+def _edge_weight(positives: int) -> float:
+    """TL's weight of an automaton edge whose cheapest cube has ``positives`` positive literals."""
+    return 1.0 + EXTRA_LITERAL_WEIGHT * max(0, positives - 1)
+
+
 def _automaton_distance(automaton: Any) -> list[float]:
     """Dijkstra distance from each state to an accepting state (0 there), edge weight
-    1 + 10 * max(0, positives - 1) of its cheapest cube. ``Buchi.distance_to_acceptance`` is
+    ``_edge_weight`` of its cheapest cube. ``Buchi.distance_to_acceptance`` is
     1 for every state of relaxed-style automata (any state jumps to acceptance on the letter
     with all goals), which gives no progress signal."""
     import heapq
     n = int(automaton.num_states)
     rev: list[list[tuple[int, float]]] = [[] for _ in range(n)]
     for e in automaton.edges:
-        w = 1.0 + 10.0 * min((max(0, len(pos) - 1) for pos, _neg in e.cubes), default=0)
+        w = _edge_weight(min((len(pos) for pos, _neg in e.cubes), default=0))
         rev[int(e.dst)].append((int(e.src), w))
     dist = [math.inf] * n
     heap = [(0.0, int(q)) for q in automaton.accepting]
@@ -603,7 +613,7 @@ class TlReward:
             if src == dst or not e.cubes:
                 continue
             pos = min((tuple(p) for p, _neg in e.cubes), key=len)
-            key = (1.0 + 10.0 * max(0, len(pos) - 1) + self._finite(self.distance[dst]), dst, pos)
+            key = (_edge_weight(len(pos)) + self._finite(self.distance[dst]), dst, pos)
             if src not in best_edge or key < best_edge[src]:
                 best_edge[src] = key
         seen = set()

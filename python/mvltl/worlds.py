@@ -1,5 +1,5 @@
 """Generated test and benchmark worlds: goal rooms behind narrow doors, a sealed room, a bent
-corridor (issue 12). ``narrow_passage_world`` returns a spec document (a dict: write it as JSON
+corridor. ``narrow_passage_world`` returns a spec document (a dict: write it as JSON
 and load it with ``mvltl.load_spec``) whose minimum violation is known by construction."""
 
 from __future__ import annotations

@@ -135,7 +135,7 @@ class Grower {
     std::vector<double> length(near.size());
     for (std::size_t i = 0; i < near.size(); ++i) length[i] = (tree_.position(near[i]).x - x_new).norm();
     // The product edges into x_new: from each node (near position, q) along each transition
-    // q -> q' (issue 16, item 5: the successors of the near nodes' states, not all |Q|^2
+    // q -> q' (the successors of the near nodes' states, not all |Q|^2
     // pairs), grouped by q' and, within q', in the order (near position, q).
     edges_in_.clear();
     for (std::size_t i = 0; i < near.size(); ++i) {

@@ -10,7 +10,7 @@
 //   stats {iterations, prefix_iterations, suffix_iterations, nodes, time_s, first_solution_s,
 //   first_solution_iteration, first_feasible_s, first_feasible_iteration}, automaton {hoa},
 //   and, when Plan::provenance is set, provenance {spec, world, task, task_from, robot_radius}
-//   (issue 16: what the plan was made for; consumers compare it with their spec).
+//   (what the plan was made for; consumers compare it with their spec).
 // Labels are lists of AP names (in `aps` order). Points have `dimension` coordinates.
 // No plan (found == false): the same keys; prefix, suffix, segments and violation.steps are
 // empty, feasible is false, and violation.{prefix, suffix, total} and the three costs are

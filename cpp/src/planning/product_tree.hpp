@@ -26,7 +26,7 @@ struct Position {
 };
 
 // D_V(label, t) of the product's transitions t, one row per distinct label, each entry
-// computed on first use (issue 16, item 5): many positions share a label, so the rows are
+// computed on first use: many positions share a label, so the rows are
 // few, and one row is linear in the transitions (the dense |Q| x |Q| table per position it
 // replaces took 22 s and gigabytes before the first iteration on 10,000-20,000 states).
 class LabelViolations {

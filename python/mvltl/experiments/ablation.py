@@ -1,4 +1,4 @@
-"""The ablation of issue 14: which of our choices explains the learning-curve outcome.
+"""The ablation: which of our choices explains the learning-curve outcome.
 
 On one scenario (``budget.ablation``, car φ1,fin by default) the tube reward (D-RRT*) and NED are
 trained under the paper's protocol and with one factor changed at a time:
@@ -35,7 +35,7 @@ from .schedule import steps_of
 
 __all__ = ["ablation", "runs_for", "VARIANTS", "SECTION"]
 
-SECTION = "Ablation: tube vs NED, splitting, n̄, lookahead (issue 14)"
+SECTION = "Ablation: tube vs NED, splitting, n̄, lookahead"
 SPLIT = 2.5
 LOOKAHEAD = 2
 

@@ -37,6 +37,9 @@ PLAN_CLEARANCE = 0.1
 EPISODE_SEED = EVAL_EPISODE_SEED
 #: How a point picks each policy's snapshot (``_snapshot``); part of the cache key of curve.json.
 SELECTION = "best-so-far"
+#: A run of seed k trains with base seed ``RUN_SEED_STRIDE * k`` (a prime stride: the pieces'
+#: seeds of different runs never coincide; ``training.tasks.PIECE_SEED_STRIDE``).
+RUN_SEED_STRIDE = 1_000_003
 
 
 def _slug(method: str) -> str:
@@ -136,7 +139,7 @@ class Run:
         plan = plan_world(self.scenario, self.world, root)
         spec = world_spec(self.scenario, self.world)
         return plan, spec, jobs_for_plan(plan, spec, self.scenario.robot, self.reward, self.config(self._pieces(root)),
-                                         str(self.folder(root).resolve()), seed=1_000_003 * self.seed, laps=1)
+                                         str(self.folder(root).resolve()), seed=RUN_SEED_STRIDE * self.seed, laps=1)
 
     def manifest(self, root: Path) -> dict | None:
         """The run's ``train.json`` when it finished with this configuration, else None."""

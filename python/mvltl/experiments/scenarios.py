@@ -77,7 +77,7 @@ def scenarios_for(size: str) -> dict[str, Scenario]:
 
 @dataclass(frozen=True)
 class Protocol:
-    """How every method of an experiment is trained: the same for all of them (issue 14).
+    """How every method of an experiment is trained: the same for all of them.
 
     ``split_length``: segments longer than this (m) are cut into pieces of about this length for
     the per-piece methods (D-RRT*, NED), and the whole-task methods (G-RRT*, TL) get ``steps`` x

@@ -2,7 +2,7 @@
 runs) and read by ``ChainedPolicy.load``: the jobs (``SegmentJob`` fields), their results, the
 config and how they were trained.
 
-A training folder is self-contained and relocatable (issue 16): the paths in ``train.json`` that
+A training folder is self-contained and relocatable: the paths in ``train.json`` that
 point into the folder (each job's ``out_dir``, each result's ``out_dir``, ``model``, ``log`` and
 ``curve``) are written relative to it, and ``read_manifest`` resolves them against the folder it
 reads, so a copied or moved folder runs its own models. Paths outside the folder (a fine-tuned

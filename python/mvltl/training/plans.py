@@ -9,7 +9,7 @@ may bring its own jobs (fine-tuning: jobs that start from a trained policy) and 
 that are kept as they are rather than trained.
 
 Each folder is locked for the whole call (``mvltl.locking``: a second process writing it is
-refused, issue 16), and a plan not made for its spec is refused (``check_plan_matches``) unless
+refused), and a plan not made for its spec is refused (``check_plan_matches``) unless
 the request says ``force`` (``train.json`` then records ``plan_check_skipped``).
 """
 from __future__ import annotations

@@ -45,6 +45,8 @@ WHOLE_TASK_REWARDS = ("g-rrt", "tl")
 REWARDS = PER_SEGMENT_REWARDS + WHOLE_TASK_REWARDS
 ROBOTS = ("car", "drone")
 ROBOT_DIMENSION = {"car": 2, "drone": 3}
+#: Piece k of segment i trains with seed ``seed + PIECE_SEED_STRIDE * i + k`` (distinct per piece).
+PIECE_SEED_STRIDE = 1000
 
 
 @dataclass
@@ -197,7 +199,7 @@ def jobs_for_plan(plan, spec, robot: str, reward: str, config: TrainConfig, out_
             continue
         name = f"segment_{i:02d}" + (f"_{k}" if n > 1 else "")
         jobs.append(SegmentJob(index=i, piece=k, pieces=n, out_dir=os.path.join(out_dir, name),
-                               seed=seed + 1000 * i + k, start_noise=sigma, start_heading=heading, **common))
+                               seed=seed + PIECE_SEED_STRIDE * i + k, start_noise=sigma, start_heading=heading, **common))
     return jobs
 
 

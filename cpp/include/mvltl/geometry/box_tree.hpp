@@ -2,7 +2,7 @@
 // or overlap a query box, in O(log n + hits) instead of O(n). Built once (median splits on the
 // longest axis of the boxes' centres), immutable, thread safe. The labeller indexes its shapes
 // with it: a world of 20 000 small obstacles spent 85 % of its planning time testing every
-// obstacle's box for every label query (issue 27's probe).
+// obstacle's box for every label query.
 #pragma once
 #include <cstddef>
 #include <vector>

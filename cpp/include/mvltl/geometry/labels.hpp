@@ -1,6 +1,6 @@
 // The labelling function L_X : X -> 2^AP of the paper (Def. 1) and its extension to
-// straight segments (the labels a robot passes through between two tree nodes; issue 3:
-// "labels along an edge count").
+// straight segments (the labels a robot passes through between two tree nodes:
+// labels along an edge count).
 //
 // Semantics. Labels use the robot centre only (the robot radius matters for collision
 // only). A region's AP holds where the centre is inside the region's closed shape; the

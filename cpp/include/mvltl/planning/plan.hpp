@@ -78,7 +78,7 @@ struct Certificate {
   double time_s = 0.0;              ///< decompositions and searches, the witness's included
 };
 
-// ---- Provenance (issue 16; kept apart from the planner's output fields below) --------------
+// ---- Provenance (kept apart from the planner's output fields below) --------------
 /// What a plan was made for: filled by the front ends that plan from a spec (mvplan, the
 /// Python binding) with provenance_for (plan_json.hpp), written as the plan JSON's
 /// "provenance" object, and compared by the consumers of a plan (mvltl train / run / plot)

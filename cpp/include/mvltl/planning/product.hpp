@@ -41,7 +41,7 @@ class Objective {
 };
 
 /// Automaton side of the product: the transitions q -> q' of the NBA, each with the guard
-/// of all its NBA edges, stored sparsely (issue 16, item 5): memory and every query are
+/// of all its NBA edges, stored sparsely: memory and every query are
 /// linear in the number of distinct transitions, never in |Q|^2. Transitions have ids
 /// 0..num_transitions()-1, numbered state by state: those of q are
 /// [first_transition(q), first_transition(q + 1)), in the order of successors(q) (the order

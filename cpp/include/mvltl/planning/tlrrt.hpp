@@ -38,8 +38,8 @@ class Termination {
   std::function<bool()> stop_;
 };
 
-/// The automaton is larger than a planner budget (PlannerOptions::max_automaton_states,
-/// issue 16): thrown by plan_tlrrt before anything is built for it. An input error like
+/// The automaton is larger than a planner budget (PlannerOptions::max_automaton_states):
+/// thrown by plan_tlrrt before anything is built for it. An input error like
 /// the other std::invalid_argument of plan_tlrrt (mvplan: exit 2; Python: PlannerLimitError,
 /// a ValueError).
 class PlannerLimit : public std::invalid_argument {

@@ -76,7 +76,7 @@ struct PlannerOptions {
   double prefix_time_share = 1.0 / 3.0;
   /// goal_bias of the prefix tree once the suffix trees grow (it then only shortens paths).
   double refine_goal_bias = 0.1;
-  /// Size budget (issue 16): planning stops with planning::PlannerLimit before any tree is
+  /// Size budget: planning stops with planning::PlannerLimit before any tree is
   /// grown when the automaton, or its state-based form, has more states; 0: no limit. The
   /// same default as the translator's TranslateOptions::max_states.
   int max_automaton_states = 20000;
@@ -90,7 +90,7 @@ inline constexpr double kAutoStepFraction = 0.1;
 
 /// Largest magnitude of any number of a spec (coordinates, radii, heights, planner
 /// numbers): the planner squares and multiplies them, and 1e9 keeps every such product
-/// far from overflow (issue 16: coordinates around 1e155 crashed the planner).
+/// far from overflow (coordinates around 1e155 would overflow the planner's arithmetic).
 inline constexpr double kMaxMagnitude = 1e9;
 /// The most planner iterations (iterations, bound_iterations): a billion run for days; more is
 /// a typo, not a budget (`iterations: 1e10` ran until killed).
