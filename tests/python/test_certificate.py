@@ -240,9 +240,15 @@ def test_mvplan_reports_the_bound_and_exits_4_above_it(tmp_path):
     assert "minimal (lower bound 1)" in ok.stderr
     # Without the time to meet it (one iteration; the time limit, which counts from the planner's
     # start, stops the witness): no plan (3), a plan above the bound (4) or, on a fast machine, one
-    # at it (0); each reported as such.
-    above = mvplan("plan", str(spec_path), "--task", PHI_FIN, "--iterations", "1", "--time-limit", "0.0001",
+    # at it (0); each reported as such. The automaton comes translated (--nba): the limit would
+    # stop the translation first (exit 2).
+    nba = tmp_path / "phi.hoa"
+    nba.write_text(mvltl.translate(PHI_FIN).to_hoa())
+    above = mvplan("plan", str(spec_path), "--nba", str(nba), "--iterations", "1", "--time-limit", "0.0001",
                    "--out", str(tmp_path / "q.json"))
+    stopped = mvplan("plan", str(spec_path), "--task", PHI_FIN, "--time-limit", "0.0001", "--out", str(tmp_path / "r.json"))
+    assert stopped.returncode == 2 and "translation stopped: time_limit" in stopped.stderr
+    assert not (tmp_path / "r.json").exists()
     data = json.loads((tmp_path / "q.json").read_text())
     if not data["found"]:
         assert above.returncode == 3 and "no plan found" in above.stderr
