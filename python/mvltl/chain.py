@@ -159,7 +159,7 @@ class ChainedPolicy:
             check_plan_matches(jobs[0].plan, jobs[0].spec, plan_name=f"{manifest_file} (its plan)")
         if prior:
             from .envs import env_class
-            from .training.worker import ZeroActor
+            from .training.run import ZeroActor
 
             zero = ZeroActor(env_class(jobs[0].robot).action_dim)
             return cls(jobs, [zero] * len(jobs), laps=trained_laps if laps is None else laps, prior=True)

@@ -26,7 +26,7 @@ import numpy as np
 __all__ = ["EVAL_EPISODE_SEED", "TraceMonitor", "plan_violation_for_laps"]
 
 #: First seed of the episodes a chain is evaluated on by ``mvltl eval`` and the experiments
-#: (apart from the seeds of the training runs' own evaluations, ``training.worker.EVAL_SEED``).
+#: (apart from the seeds of the training runs' own evaluations, ``training.run.EVAL_SEED``).
 EVAL_EPISODE_SEED = 1000
 
 

@@ -288,7 +288,7 @@ def test_hops_get_no_policy_and_the_segment_before_takes_their_transition(tmp_pa
     plan = mvltl.plan(spec, seed=0, clearance=0.1)
     hops = [s for s in plan.segments if pieces.is_hop(plan, s)]
     assert hops and all(s.length <= pieces.HOP_LENGTH for s in hops)
-    units = pieces.chain_units(plan, 2.5)
+    units = pieces.chain_pieces(plan, 2.5)
     assert {i for i, _k, _n in units} == {s.index for s in plan.segments} - {s.index for s in hops}
     jobs = tasks.jobs_for_plan(plan, spec, "car", "tube", TrainConfig(split_length=2.5), str(tmp_path))
     assert [(j.index, j.piece) for j in jobs] == [(i, k) for i, k, _n in units]
@@ -910,16 +910,16 @@ def test_a_piece_starts_from_its_imitated_prior(tiny, tmp_path):
 
 @pytest.mark.parametrize("trainer", ["batched", "sb3"])
 def test_an_attempt_without_success_restarts_with_a_new_seed(tiny, tmp_path, monkeypatch, trainer):
-    from mvltl.training import worker
+    from mvltl.training import run
 
     _, spec, plan = tiny
     calls = []
 
-    def never(model, env, episodes, seed=worker.EVAL_SEED):      # every evaluation fails
+    def never(model, env, episodes, seed=run.EVAL_SEED):      # every evaluation fails
         calls.append(episodes)
         return dict(success=0.0, mean_return=0.0, collisions=0)
 
-    monkeypatch.setattr(worker, "evaluate_policy", never)
+    monkeypatch.setattr(run, "evaluate_policy", never)
     cfg = TrainConfig(**dict(TINY_CONFIG, steps=600, eval_every=300, checkpoint_every=300,
                              restart_after=300, attempts=2, heldout_episodes=0))
     job = tasks.jobs_for_plan(plan, spec, "car", "tube", cfg, str(tmp_path))[0]
@@ -936,11 +936,11 @@ def test_an_attempt_without_success_restarts_with_a_new_seed(tiny, tmp_path, mon
 
 @pytest.mark.parametrize("trainer", ["batched", "sb3"])
 def test_a_job_that_stopped_early_stays_stopped_on_resume(tiny, tmp_path, monkeypatch, trainer):
-    from mvltl.training import worker
+    from mvltl.training import run
 
     _, spec, plan = tiny
-    monkeypatch.setattr(worker, "evaluate_policy",
-                        lambda model, env, episodes, seed=worker.EVAL_SEED: dict(success=1.0, mean_return=1.0, collisions=0))
+    monkeypatch.setattr(run, "evaluate_policy",
+                        lambda model, env, episodes, seed=run.EVAL_SEED: dict(success=1.0, mean_return=1.0, collisions=0))
     cfg = TrainConfig(**dict(TINY_CONFIG, steps=1200, eval_every=300, checkpoint_every=600, target_success=1.0))
     job = tasks.jobs_for_plan(plan, spec, "car", "tube", cfg, str(tmp_path))[0]
     first = _train_one(job, trainer)
@@ -956,11 +956,11 @@ def test_a_piece_stops_on_a_plateau_once_its_best_is_good_enough(tiny, tmp_path,
     """Early stopping on: best 0.9 at the second evaluation, then 3 evaluations below it ->
     stop (plateau_evals 3); the kept model is the best one. Without early stopping (the
     experiments' curves) the run goes to its full budget."""
-    from mvltl.training import worker
+    from mvltl.training import run
 
     _, spec, plan = tiny
     successes = iter([0.5, 0.9, 0.85, 0.9, 0.8, 0.85, 0.7, 0.6, 0.6, 0.6, 0.6, 0.6])
-    monkeypatch.setattr(worker, "evaluate_policy", lambda model, env, episodes, seed=worker.EVAL_SEED: dict(
+    monkeypatch.setattr(run, "evaluate_policy", lambda model, env, episodes, seed=run.EVAL_SEED: dict(
         success=next(successes), mean_return=1.0, collisions=0))
     cfg = TrainConfig(**dict(TINY_CONFIG, steps=2400, eval_every=200, checkpoint_every=600, target_success=1.0,
                              plateau_evals=3, plateau_success=0.9, learning_starts=100))
@@ -1167,7 +1167,7 @@ def test_three_pieces_train_to_success_together_into_sb3_models(tmp_path):
 
     from stable_baselines3 import SAC
 
-    from mvltl.training import group, worker
+    from mvltl.training import group, run
 
     (tmp_path / "line.yaml").write_text(LINE_SPEC)
     spec = mvltl.load_spec(tmp_path / "line.yaml")
@@ -1186,7 +1186,7 @@ def test_three_pieces_train_to_success_together_into_sb3_models(tmp_path):
         assert model.policy.actor.latent_pi[0].out_features == 32
         env = tasks.make_eval_env(job)
         try:
-            assert worker.evaluate_policy(model, env, cfg.eval_episodes)["success"] == r["best_success"]
+            assert run.evaluate_policy(model, env, cfg.eval_episodes)["success"] == r["best_success"]
         finally:
             env.close()
     assert sum(r["best_success"] == 1.0 for r in results) >= 2

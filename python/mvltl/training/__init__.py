@@ -7,8 +7,9 @@
   geometry it uses is ``mvltl.pieces``)
 * ``batched``     ``BatchedSAC``: K SAC learners as stacked tensors, one batched matmul per layer
 * ``group``       ``train_group``: a group of pieces trained in lockstep by one ``BatchedSAC``
-* ``worker``      ``train_segment``: one SB3 SAC run (the ``--trainer sb3`` reference), and the
-  per-piece bookkeeping both trainers share (evaluations, log, curve, model, result)
+* ``run``         ``PieceRun``: one piece's steps and end, the same for both trainers (evaluations,
+  log, snapshots, restarts, checkpoints, curve, model, result), over a ``PieceTrainer``
+* ``worker``      ``train_segment``: one SB3 SAC run (the ``--trainer sb3`` reference)
 * ``checkpoint``  checkpoints (atomic, through ``mvltl.atomic``)
 * ``pool``        ``train_jobs``: groups (or single jobs) in parallel, local processes or Ray
 * ``manifest``    ``train.json`` of a training folder (``write_manifest``, ``model_path``)

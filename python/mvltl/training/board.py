@@ -45,7 +45,7 @@ class Board:
         self._last: tuple[int, float] | None = None
 
     def evaluation(self, row: dict, learner: dict[str, float]) -> None:
-        """One evaluation: ``row`` is the ``log.csv`` row (worker.LOG_COLUMNS), ``learner`` the
+        """One evaluation: ``row`` is the ``log.csv`` row (run.LOG_COLUMNS), ``learner`` the
         trainer's latest ``ent_coef`` / ``actor_loss`` / ``critic_loss`` (any may be missing)."""
         steps, wall = int(row["steps"]), float(row["wall_s"])
         w = self._writer

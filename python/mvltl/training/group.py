@@ -6,9 +6,10 @@ its warm-up acts with the warm-up prior instead), each slot's env steps (a vecto
 pieces' own envs: each its start distribution, reward, step limit), the transitions go to one
 preallocated replay tensor, and one batched SAC update runs for every slot past its warm-up
 (``utd`` / ``train_freq`` as SB3's ``gradient_steps`` / ``train_freq``, per slot). Per piece it
-is the SB3 path's run (``worker.py``): the same evaluations, log, ``model.zip`` (an SB3 ``SAC``
-file), snapshots, early stop at ``target_success``, restarts with a new seed after
-``restart_after`` steps without success, checkpoints and ``result.json``. A piece that finishes
+is the SB3 path's run: the same ``run.PieceRun`` sequence of evaluations, log, ``model.zip`` (an
+SB3 ``SAC`` file), snapshots, early stop at ``target_success``, restarts with a new seed after
+``restart_after`` steps without success, checkpoints and ``result.json``, with the slot as its
+``PieceTrainer`` (``_SlotTrainer``). A piece that finishes
 frees its slot, and the next piece of the group takes it; once no piece waits, free slots are
 dropped from the learner (``compact``), so a group's last pieces update at their own K. A piece
 whose folder holds ``release.request`` is checkpointed and handed back (``released``): the local
@@ -23,18 +24,15 @@ NumPy for the acting noise, minibatches, warm-up and resets), so a piece's run d
 """
 from __future__ import annotations
 
-import json
-import traceback
 from collections import deque
 from pathlib import Path
-from typing import Sequence
+from typing import Iterable, Sequence
 
 import numpy as np
 
-from mvltl.atomic import atomic_write, atomic_write_text
-
-from . import worker
-from .checkpoint import load_checkpoint, save_checkpoint_files, save_model
+from .checkpoint import save_checkpoint_files, save_model
+from .run import (RETURN_WINDOW, PieceRun, PieceTrainer, StepOutcome, failure_record, residual_spread, result_record,
+                  resume_record, warmup_action, write_result)
 from .tasks import SegmentJob, make_eval_env, make_training_env
 
 __all__ = ["train_group"]
@@ -75,7 +73,7 @@ class _Slot:
         self.rng: np.random.Generator | None = None
         self.steps = self.episodes = self.start_steps = 0
         self.ep_return = 0.0
-        self.recent: deque = deque(maxlen=20)
+        self.recent: deque = deque(maxlen=RETURN_WINDOW)
         self.obs = None
         self.attempt, self.earlier = 0, []
         kw = self.cfg.sac_kwargs(job.robot)
@@ -86,6 +84,52 @@ class _Slot:
             if env is not None:
                 env.close()
         self.env = self.eval_env = None
+
+
+class _SlotTrainer(PieceTrainer):
+    """Slot ``k`` of the group's batched SAC as its piece's run sees it (a view for one call:
+    ``compact`` renumbers the slots)."""
+
+    name = TRAINER
+
+    def __init__(self, model, buffer, slot: _Slot, k: int):
+        self.model, self.buffer, self.slot, self.k = model, buffer, slot, k
+        self.eval_env = slot.eval_env
+
+    def actor(self):
+        return self.model.numpy_actor(self.k)
+
+    def episodes(self) -> int:
+        return self.slot.episodes
+
+    def episode_returns(self) -> Iterable[float]:
+        return self.slot.recent
+
+    def learner_scalars(self) -> dict[str, float]:
+        return self.model.learner_scalars(self.k)
+
+    def save_model(self, path: str) -> None:
+        """The slot's policy in an SB3 ``SAC`` (built once per slot: SB3 needs spaces and a seed)."""
+        slot = self.slot
+        if slot.template is None:
+            from stable_baselines3 import SAC
+
+            kw = dict(slot.cfg.sac_kwargs(slot.job.robot), buffer_size=1)
+            slot.template = SAC("MlpPolicy", _Spaces(slot.env.observation_space, slot.env.action_space).env,
+                                seed=slot.run.seed, device="cpu", verbose=0, **kw)
+            slot.template.buffer_size = slot.cfg.buffer_size   # what a later SB3 run of this model gets
+        self.model.to_sb3(self.k, slot.template)
+        slot.template.num_timesteps, slot.template._episode_num = slot.steps, slot.episodes
+        save_model(slot.template, path)
+
+    def save_checkpoint(self, state: dict) -> None:
+        import torch
+
+        slot = self.slot
+        blob = dict(model=self.model.slot_state(self.k), replay=self.buffer.slot_state(self.k),
+                    rng=slot.rng.bit_generator.state, steps=slot.steps, episodes=slot.episodes,
+                    recent=list(slot.recent))
+        save_checkpoint_files(slot.out, slot.steps, dict(state=("state.pt", lambda tmp: torch.save(blob, tmp))), state)
 
 
 class _Group:
@@ -127,14 +171,13 @@ class _Group:
         except Exception as e:  # noqa: BLE001 - reported: the other pieces go on
             slot = self.slots[k]
             wall = slot.run.wall() if slot is not None and slot.run is not None else 0.0
-            self._finish(k, i, worker._result(self.jobs[i], status="failed", error=f"{type(e).__name__}: {e}",
-                                              traceback=traceback.format_exc(), wall_s=wall))
+            self._finish(k, i, failure_record(self.jobs[i], e, wall))
 
     def _finish(self, k: int, i: int, result: dict) -> None:
         out = Path(self.jobs[i].out_dir)
         out.mkdir(parents=True, exist_ok=True)
         (out / RELEASE_REQUEST).unlink(missing_ok=True)       # too late: the piece is done here
-        atomic_write_text(out / "result.json", json.dumps(result, indent=2) + "\n")
+        write_result(out, result)
         self.results[i] = result
         if self.slots[k] is not None:
             self.slots[k].close()
@@ -146,10 +189,7 @@ class _Group:
         slot = _Slot(job)                     # parses the config: a bad one fails here
         slot.out.mkdir(parents=True, exist_ok=True)
         self.slots[k] = slot
-        record = load_checkpoint(slot.out) if self.resume else None
-        if record is not None and record.get("trainer", "sb3") != TRAINER:
-            raise ValueError(f"{slot.out}: the checkpoint was written by the {record.get('trainer', 'sb3')} trainer; "
-                             f"resume with --trainer {record.get('trainer', 'sb3')}")
+        record = resume_record(slot.out, TRAINER) if self.resume else None
         slot.env, slot.eval_env = make_training_env(job), make_eval_env(job)
         dims = (int(slot.env.observation_space.shape[0]), int(slot.env.action_space.shape[0]))
         if self.model is None:
@@ -187,7 +227,7 @@ class _Group:
             raise ValueError(f"{job.name}: net {list(cfg.net)} / batch {cfg.batch_size} differ from its group's")
         if cfg.use_sde:
             raise ValueError(f"{job.name}: use_sde is not supported by the batched trainer (use --trainer sb3)")
-        slot.run = worker.PieceRun(job, slot.out, record, slot.attempt, slot.earlier)
+        slot.run = PieceRun(job, slot.out, record, slot.attempt, slot.earlier)
         model.configure(k, learning_rate=cfg.learning_rate, gamma=cfg.discount(job.robot), tau=cfg.tau,
                         ent_coef=cfg.ent_coef,
                         target_entropy=cfg.entropy_target(self.dims[1]))
@@ -211,83 +251,31 @@ class _Group:
 
                 model.from_sb3(k, SAC.load(job.init_model, device="cpu"))
             elif cfg.residual:        # the deterministic policy starts as the prior
-                model.residual_init(k, worker.residual_spread(cfg))
+                model.residual_init(k, residual_spread(cfg))
         slot.start_steps = slot.steps
         slot.obs, _ = slot.env.reset(seed=int(slot.rng.integers(2**31)))
-        if slot.run.stopped or slot.steps >= cfg.steps:
+        if not slot.run.begin(slot.steps):
             self._end(k)
-        else:
-            slot.run.progress(slot.steps)
 
-    # ---------------------------------------------------------------- files of a slot
-    def _save_model(self, k: int, path: str) -> None:
-        slot = self.slots[k]
-        if slot.template is None:
-            from stable_baselines3 import SAC
-
-            kw = dict(slot.cfg.sac_kwargs(slot.job.robot), buffer_size=1)
-            slot.template = SAC("MlpPolicy", _Spaces(slot.env.observation_space, slot.env.action_space).env,
-                                seed=slot.run.seed, device="cpu", verbose=0, **kw)
-            slot.template.buffer_size = slot.cfg.buffer_size   # what a later SB3 run of this model gets
-        self.model.to_sb3(k, slot.template)
-        slot.template.num_timesteps, slot.template._episode_num = slot.steps, slot.episodes
-        save_model(slot.template, path)
-
-    def _checkpoint(self, k: int) -> None:
-        import torch
-
-        slot = self.slots[k]
-        blob = dict(model=self.model.slot_state(k), replay=self.buffer.slot_state(k), rng=slot.rng.bit_generator.state,
-                    steps=slot.steps, episodes=slot.episodes, recent=list(slot.recent))
-        save_checkpoint_files(slot.out, slot.steps, dict(state=("state.pt", lambda tmp: torch.save(blob, tmp))),
-                              dict(slot.run.checkpoint_state(), trainer=TRAINER))
-        slot.run.saved_at = slot.steps
-
-    def _evaluate(self, k: int, train_return) -> None:
-        slot = self.slots[k]
-        ev = worker.evaluate_policy(self.model.numpy_actor(k), slot.eval_env, slot.cfg.eval_episodes)
-        slot.run.evaluated(slot.steps, slot.episodes, train_return, ev, lambda tmp: self._save_model(k, tmp),
-                           learner=self.model.learner_scalars(k))
-
-    def _snapshot(self, k: int, final: bool = False) -> None:
-        path = self.slots[k].run.snapshot_path(self.slots[k].steps, final)
-        if path is not None and not (final and path.exists()):
-            atomic_write(path, lambda tmp: self._save_model(k, tmp))
+    def _trainer(self, k: int) -> "_SlotTrainer":
+        return _SlotTrainer(self.model, self.buffer, self.slots[k], k)
 
     # ---------------------------------------------------------------- one step of all slots
     def _after_step(self, k: int) -> None:
-        """SB3-path hooks at the slot's new step count (worker.py's ``Hooks``)."""
+        """The piece's sequence at the slot's new step count (``PieceRun.after_step``)."""
         slot = self.slots[k]
-        run, n = slot.run, slot.steps
-        if run.eval_due(n):
-            self._evaluate(k, round(float(np.mean(slot.recent)), 6) if slot.recent else "")
-        self._snapshot(k)
-        if run.restart_due(n):
-            slot.earlier.append(run.restart_summary(n))
+        outcome = slot.run.after_step(slot.steps, self._trainer(k))
+        if outcome is StepOutcome.RESTART:
+            slot.earlier.append(slot.run.restart_summary(slot.steps))
             slot.attempt += 1
             self._begin_attempt(k, None)
-            return
-        if run.checkpoint_due(n):
-            self._checkpoint(k)
-        if n % worker.PROGRESS_EVERY == 0 or run.stopped:
-            run.progress(n)
-        if run.stopped or n >= slot.cfg.steps:
+        elif outcome is not StepOutcome.GO_ON:
             self._end(k)
 
     def _end(self, k: int) -> None:
-        """The piece is done: a final evaluation and checkpoint, the held-out choice between its
-        best and its final policy, its curve and result."""
+        """The piece is done (``PieceRun.finish``): its result, and its slot freed."""
         slot = self.slots[k]
-        run = slot.run
-        if not run.rows or int(run.rows[-1]["steps"]) != slot.steps:   # always end with an evaluation
-            self._evaluate(k, "")
-        if run.saved_at != slot.steps:
-            self._checkpoint(k)
-        self._snapshot(k, final=True)
-        heldout = worker.heldout_choice(slot.job, run, slot.eval_env, self.model.numpy_actor(k),
-                                        lambda tmp: self._save_model(k, tmp))
-        run.progress(slot.steps)
-        self._finish(k, self.index[k], run.result(slot.steps, slot.start_steps, trainer=TRAINER, **heldout))
+        self._finish(k, self.index[k], slot.run.finish(slot.steps, slot.start_steps, self._trainer(k)))
 
     def release_requested(self) -> None:
         """Hand over the pieces whose folder holds a release request: each is checkpointed
@@ -299,15 +287,9 @@ class _Group:
 
     def _release(self, k: int) -> None:
         slot = self.slots[k]
-        if slot.run.saved_at != slot.steps:
-            self._checkpoint(k)
-        slot.run.progress(slot.steps)
-        slot.run.close()
-        self._finish(k, self.index[k], worker._result(slot.job, status=RELEASED, steps=slot.steps,
-                                                      wall_s=round(slot.run.wall(), 3)))
-
-    def _warmup_action(self, slot: _Slot) -> np.ndarray:
-        return worker.warmup_action(slot.env.unwrapped, slot.cfg, slot.rng)
+        slot.run.release(slot.steps, self._trainer(k))
+        self._finish(k, self.index[k], result_record(slot.job, status=RELEASED, steps=slot.steps,
+                                                     wall_s=round(slot.run.wall(), 3)))
 
     def _env_step(self, k: int, action: np.ndarray) -> None:
         slot = self.slots[k]
@@ -334,7 +316,7 @@ class _Group:
             actions = self.model.act(obs, [s.rng if s is not None else _IDLE_RNG for s in self.slots])
         for k in live:
             slot = self.slots[k]
-            a = actions[k] if k in policy else self._warmup_action(slot)
+            a = actions[k] if k in policy else warmup_action(slot.env.unwrapped, slot.cfg, slot.rng)
             self._guarded(k, self.index[k], lambda: (self._env_step(k, a), self._after_step(k)))
         self._update()
 
@@ -374,9 +356,8 @@ class _Group:
                 except Exception as e:  # noqa: BLE001 - the batched update: every live piece fails
                     for k in range(self.k):
                         if self.slots[k] is not None:
-                            self._finish(k, self.index[k], worker._result(
-                                self.jobs[self.index[k]], status="failed", error=f"{type(e).__name__}: {e}",
-                                traceback=traceback.format_exc(), wall_s=self.slots[k].run.wall()))
+                            self._finish(k, self.index[k], failure_record(self.jobs[self.index[k]], e,
+                                                                          self.slots[k].run.wall()))
                 self.fill()
                 self.compact()
         finally:
@@ -392,7 +373,7 @@ _IDLE_RNG = np.random.default_rng(0)
 def train_group(jobs: Sequence[SegmentJob], resume: bool = False, slots: int | None = None) -> list[dict]:
     """Train ``jobs`` (same robot, observation size, ``net`` and ``batch_size``) ``slots`` at a
     time (default all) in lockstep; returns their result records in job order (see the module
-    doc and worker.py for the files each piece writes)."""
+    doc and run.py for the files each piece writes)."""
     jobs = list(jobs)
     if not jobs:
         return []

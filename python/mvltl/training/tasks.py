@@ -292,5 +292,5 @@ def make_training_env(job: SegmentJob):
 def make_eval_env(job: SegmentJob, render_mode: str | None = None, prior: bool = False):
     """The evaluation env: starts at the piece's start, no reward scaling (evaluations read
     ``reached`` / ``collided``). ``prior``: the residual env whatever the config, for running
-    the prior alone (``training.worker.ZeroActor``)."""
+    the prior alone (``training.run.ZeroActor``)."""
     return _env(job, render_mode=render_mode, prior=prior)
