@@ -12,6 +12,7 @@ from gymnasium.utils.env_checker import check_env  # gymnasium and pybullet are 
 
 import mvltl
 from mvltl import envs, rewards
+from mvltl.planning import Segment
 
 ROOT = Path(__file__).resolve().parents[2]
 CAR_SPEC = ROOT / "examples" / "car_phi1_feasible.yaml"
@@ -498,3 +499,71 @@ def test_many_boxes_are_merged_into_compound_bodies_with_the_same_contacts(dim, 
             assert seen[0] == truth, x
             agree += 1
     assert agree > 0.9 * len(probes)
+
+
+def _sensing_world(dim: int) -> dict:
+    """A 6 m workspace with one wall whose face is at x = 3 (the robot starts at x = 2)."""
+    return {"dimension": dim, "bounds": [[0, 6]] * dim, "robot": {"radius": 0.1}, "start": [2.0] * dim,
+            "obstacles": [{"type": "box", "min": [3.0] + [0.5] * (dim - 1), "max": [3.5] + [5.5] * (dim - 1)}],
+            "regions": {"g": {"type": "sphere", "center": [1.0] * dim, "radius": 0.3}}, "task": "F g"}
+
+
+def test_ray_ranges_read_the_distance_to_a_wall_and_to_the_bounds():
+    """A car at (2, 2) facing +x with 8 rays: straight ahead the wall face 1 m away, behind the
+    bound 2 m away; turned to face +y, the ray ahead sees the bound 4 m away (beyond 3 m: 1.0)
+    and the ray to its right the wall. Regions are not seen."""
+    from mvltl.envs.world import ray_directions
+
+    spec = _sensing_world(2)
+    seg = Segment(index=0, part="prefix", q=0, q_next=1, goal="g", goal_label=("g",),
+                                 waypoints=np.array([[2.0, 2.0], [1.0, 1.0]]), cost_to_go=np.array([1.414, 0.0]),
+                                 violation=0)
+    env = envs.make("car", spec, seg, rays=8, ray_range=3.0, pos_noise=0.0, heading_noise=0.0)
+    layout = {part["name"]: part for part in env.observation_layout()}
+    assert layout["ranges"]["size"] == 8 and env.observation_space.shape[0] == sum(p["size"] for p in layout.values())
+    obs, _ = env.reset(seed=0, options={"x0": [2.0, 2.0]})
+    for heading, ahead, behind, right in ((0.0, 1.0, 2.0, 2.0), (math.pi / 2, 3.0, 2.0, 1.0)):
+        env.unwrapped.theta = heading
+        ranges = env.unwrapped._range_obs() * 3.0
+        # ray k points at angle 2 pi k / 8 from the heading: 0 ahead, 4 behind, 6 to the right
+        assert ranges[0] == pytest.approx(ahead, abs=1e-3) and ranges[4] == pytest.approx(behind, abs=1e-3)
+        assert ranges[6] == pytest.approx(right, abs=1e-3)
+    o = env.unwrapped._obs()
+    first = layout["ranges"]["first"]
+    assert np.allclose(o[first:first + 8] * 3.0, env.unwrapped._range_obs() * 3.0)
+    assert np.allclose(np.linalg.norm(ray_directions(16, 3), axis=1), 1.0)
+    env.close()
+
+
+def test_ray_ranges_match_the_geometry_in_3d():
+    """Every ray of a quadrotor at (2, 2, 2) equals the distance along it to the wall's face or a
+    bound, whichever comes first, computed analytically (slab test)."""
+    from mvltl.envs.world import ray_directions
+
+    spec = _sensing_world(3)
+    seg = Segment(index=0, part="prefix", q=0, q_next=1, goal="g", goal_label=("g",),
+                                 waypoints=np.array([[2.0] * 3, [1.0] * 3]), cost_to_go=np.array([1.732, 0.0]),
+                                 violation=0)
+    env = envs.make("drone", spec, seg, rays=32, ray_range=5.0, pos_noise=0.0)
+    env.reset(seed=0, options={"x0": [2.0, 2.0, 2.0]})
+    x = np.array(env.unwrapped._x)
+    lo, hi = np.array([3.0, 0.5, 0.5]), np.array([3.5, 5.5, 5.5])
+    for d, r in zip(ray_directions(32, 3), env.unwrapped._range_obs() * 5.0):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t1, t2 = (lo - x) / d, (hi - x) / d
+            enter, leave = np.nanmax(np.minimum(t1, t2)), np.nanmin(np.maximum(t1, t2))
+            exits = np.where(d > 0, (6.0 - x) / d, np.where(d < 0, -x / d, np.inf)).min()
+        wall = enter if enter <= leave and enter > 0 else np.inf
+        assert r == pytest.approx(min(wall, exits, 5.0), abs=2e-3), d
+    env.close()
+
+
+def test_rays_are_checked():
+    spec = _sensing_world(2)
+    seg = Segment(index=0, part="prefix", q=0, q_next=1, goal="g", goal_label=("g",),
+                                 waypoints=np.array([[2.0, 2.0], [1.0, 1.0]]), cost_to_go=np.array([1.414, 0.0]),
+                                 violation=0)
+    with pytest.raises(ValueError, match="rays must be an integer"):
+        envs.make("car", spec, seg, rays=-1)
+    with pytest.raises(ValueError, match="ray_range must be a finite length"):
+        envs.make("car", spec, seg, rays=4, ray_range=0.05)

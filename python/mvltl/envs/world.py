@@ -31,6 +31,9 @@ from .dynamics import dynamics_for
 WALL_HEIGHT_2D = 1.0   # m, height of the 2D obstacle prisms
 PLANE_Z_2D = 0.5       # m, height of the car's centre in 2D worlds
 LOOKAHEAD_SCALE = 1.0  # m, the distance at which a lookahead feature is half its full length
+#: Range sensing (``rays`` > 0): how far a ray sees by default (m) and the most rays an env casts.
+RAY_RANGE = 3.0
+MAX_RAYS = 256
 #: Starts along the path (``start_along``): not in the last ALONG_END of its length (a start
 #: there has nothing left to learn), ALONG_NOISE m off it (std), moving at U(ALONG_SPEED) of the
 #: robot's top speed (the chain hands over at speed), heading within ALONG_HEADING_NOISE rad of
@@ -80,6 +83,19 @@ def _convex(v: np.ndarray) -> bool:
     except ValueError:
         return False
     return True
+
+
+def ray_directions(rays: int, dim: int) -> np.ndarray:
+    """``rays`` unit vectors (rays, dim) spread evenly around the robot in its own frame: 2D, at
+    equal angles from straight ahead; 3D, a Fibonacci sphere (equal area per ray)."""
+    k = np.arange(rays, dtype=float)
+    if dim == 2:
+        a = 2.0 * math.pi * k / max(rays, 1)
+        return np.c_[np.cos(a), np.sin(a)]
+    z = 1.0 - 2.0 * (k + 0.5) / max(rays, 1)
+    r = np.sqrt(np.maximum(0.0, 1.0 - z * z))
+    a = math.pi * (3.0 - math.sqrt(5.0)) * k
+    return np.c_[r * np.cos(a), r * np.sin(a), z]
 
 
 def _z_order(points: np.ndarray) -> np.ndarray:
@@ -222,6 +238,22 @@ class World:
         return self._body(col, vis, (centre[0], centre[1], zc), collide)
 
     # ------------------------------------------------------------------ queries
+    def ray_distances(self, centre: np.ndarray, directions: np.ndarray, max_range: float) -> np.ndarray:
+        """Distance (m) from ``centre`` along each unit vector of ``directions`` (k, dim) to the
+        first obstacle or the workspace's bounds, at most ``max_range``. Rays start on the
+        robot's ball (its radius out), so the robot's own body is never seen; regions have no
+        collision shape, so rays pass them. 2D: in the plane the car moves in."""
+        x = np.asarray(centre, float)[: self.dim]
+        d = np.asarray(directions, float).reshape(-1, self.dim)
+        near = self.robot_radius
+        lift = (lambda v: np.c_[v, np.full(len(v), PLANE_Z_2D)]) if self.dim == 2 else (lambda v: v)
+        starts, ends = lift(x + near * d), lift(x + max_range * d)
+        hits = p.rayTestBatch(starts.tolist(), ends.tolist(), physicsClientId=self.client)
+        out = np.array([near + h[2] * (max_range - near) if h[0] >= 0 else max_range for h in hits], float)
+        with np.errstate(divide="ignore", invalid="ignore"):      # (axes a ray does not move along)
+            exits = np.where(d > 0, (self.bounds[:, 1] - x) / d, np.where(d < 0, (self.bounds[:, 0] - x) / d, np.inf))
+        return np.minimum(out, np.clip(exits.min(axis=1), 0.0, max_range))
+
     def out_of_bounds(self, x: np.ndarray) -> bool:
         """The robot (ball/disc of ``robot_radius``) leaves the workspace box."""
         r = self.robot_radius
@@ -295,7 +327,7 @@ class SegmentEnv(gym.Env):
                  extra_steps: int = 100, lookahead: int = 0, heading: float | None = None,
                  start_states: list[dict] | None = None, start_states_share: float = 0.0,
                  start_along: float = 0.0, arriving: bool = False, dynamics=None, residual: bool = False,
-                 residual_scale: float = 1.0,
+                 residual_scale: float = 1.0, rays: int = 0, ray_range: float = RAY_RANGE,
                  render_mode: str | None = None,
                  render_size: tuple[int, int] = (320, 320)):
         super().__init__()
@@ -330,6 +362,14 @@ class SegmentEnv(gym.Env):
         if self.lookahead and not hasattr(self.reward, "targets"):
             raise ValueError(f"lookahead={lookahead} needs a reward with targets(k) "
                              f"({type(self.reward).__name__} has none)")
+        if isinstance(rays, bool) or not isinstance(rays, (int, np.integer)) or not 0 <= rays <= MAX_RAYS:
+            raise ValueError(f"rays must be an integer in [0, {MAX_RAYS}], got {rays!r}")
+        self.rays = int(rays)
+        self.ray_range = float(ray_range)
+        if self.rays and not (math.isfinite(self.ray_range) and self.ray_range > self.world.robot_radius):
+            raise ValueError(f"ray_range must be a finite length above the robot's radius "
+                             f"({self.world.robot_radius:g} m), got {ray_range!r}")
+        self._ray_dirs = ray_directions(self.rays, self.dim)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
         self.render_mode = render_mode
@@ -337,9 +377,11 @@ class SegmentEnv(gym.Env):
         ed = int(self.reward.extra_dim)
         elo = np.broadcast_to(np.asarray(getattr(self.reward, "extra_low", 0.0), np.float32), (ed,))
         ehi = np.broadcast_to(np.asarray(getattr(self.reward, "extra_high", 1.0), np.float32), (ed,))
-        n_look = self.lookahead * self.dim + (self.action_dim if self.residual else 0)
-        self._obs_low = np.r_[-np.ones(self.state_dim + n_look, np.float32), elo].astype(np.float32)
-        self._obs_high = np.r_[np.ones(self.state_dim + n_look, np.float32), ehi].astype(np.float32)
+        signed = np.ones(self.state_dim + self.lookahead * self.dim, np.float32)
+        prior = np.ones(self.action_dim if self.residual else 0, np.float32)
+        ranges = np.ones(self.rays, np.float32)
+        self._obs_low = np.r_[-signed, 0.0 * ranges, -prior, elo].astype(np.float32)
+        self._obs_high = np.r_[signed, ranges, prior, ehi].astype(np.float32)
         self.observation_space = gym.spaces.Box(self._obs_low, self._obs_high, dtype=np.float32)
         self.robot = self._make_robot()
         self._steps = 0
@@ -544,6 +586,19 @@ class SegmentEnv(gym.Env):
         norm = np.linalg.norm(rel, axis=1, keepdims=True)
         return (rel / (norm + LOOKAHEAD_SCALE)).astype(np.float32).reshape(-1)
 
+    def _range_obs(self) -> np.ndarray:
+        """``rays`` ranges to the nearest obstacle or bound (``World.ray_distances``) along
+        directions fixed in the frame the actions act in, each divided by ``ray_range`` (1:
+        nothing within range)."""
+        if not self.rays:
+            return np.zeros(0, np.float32)
+        d = self._ray_dirs.copy()
+        h = self._heading()
+        if h is not None:
+            c, s = math.cos(h), math.sin(h)
+            d[:, :2] = d[:, :2] @ np.array([[c, s], [-s, c]])
+        return (self.world.ray_distances(self._x, d, self.ray_range) / self.ray_range).astype(np.float32)
+
     def observation_layout(self) -> list[dict]:
         """The observation's parts in order (``_obs``): name, first index, size and what each
         holds; the same layout a policy exported for a robot reads (``mvltl export``)."""
@@ -553,6 +608,10 @@ class SegmentEnv(gym.Env):
                   f"ball) minus the robot's position, in the frame the actions act in "
                   f"({'the body' if type(self)._heading is not SegmentEnv._heading else 'the world'}), each squashed as "
                   f"d / (|d| + {LOOKAHEAD_SCALE:g} m)"),
+                 ("ranges", self.rays,
+                  f"{self.rays} ranges to the nearest obstacle or workspace bound, along directions spread "
+                  f"evenly in the frame the actions act in (ray_directions), divided by {self.ray_range:g} m "
+                  f"(1: nothing within range)"),
                  ("prior_action", self.action_dim if self.residual else 0,
                   "the path-following prior's action toward the first target (prior_action)"),
                  ("reward_extra", int(self.reward.extra_dim), type(self.reward).__name__ + ".extra(): "
@@ -566,7 +625,8 @@ class SegmentEnv(gym.Env):
 
     def _obs(self) -> np.ndarray:
         prior = self.prior_action() if self.residual else np.zeros(0, np.float32)
-        o = np.r_[self._state_obs(), self._lookahead_obs(), prior, np.asarray(self.reward.extra(), np.float32).reshape(-1)]
+        o = np.r_[self._state_obs(), self._lookahead_obs(), self._range_obs(), prior,
+                  np.asarray(self.reward.extra(), np.float32).reshape(-1)]
         return np.clip(o.astype(np.float32), self._obs_low, self._obs_high)
 
     def _norm_pos(self, x) -> np.ndarray:

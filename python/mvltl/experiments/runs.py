@@ -150,7 +150,14 @@ class Run:
         except (OSError, json.JSONDecodeError):
             return None
         pieces = self._pieces(root)
-        if m.get("config") != self.config(pieces).to_dict() or len(m.get("results", [])) != (1 if self.whole_task else pieces):
+        from mvltl.training.config import TrainConfig
+
+        # Read through TrainConfig: a field added since (at its default) keeps the cache valid.
+        try:
+            recorded = TrainConfig.from_dict(m.get("config") or {}).to_dict()
+        except ValueError:
+            return None
+        if recorded != self.config(pieces).to_dict() or len(m.get("results", [])) != (1 if self.whole_task else pieces):
             return None
         if any(r.get("status") != "ok" for r in m["results"]):
             return None

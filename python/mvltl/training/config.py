@@ -56,6 +56,9 @@ class TrainConfig:
     ``lookahead``: the policy also observes the
     next that many targets of its reward (the waypoints ahead of its best ball; NED: the goal)
     relative to the robot (docs/envs.md); 0 for the paper's bare observation.
+    ``rays``: the policy also observes the range to the nearest obstacle or bound along that many
+    rays spread around it in its own frame, seeing ``ray_range`` m (docs/envs.md, "Range
+    sensing"); 0: off (the paper's observation).
     ``split_length``: segments longer than this (m) are trained as pieces of about this length
     (0: the paper's decomposition only, see pieces.split_segment).
     ``tube_spacing``: the tube's waypoints are resampled at equal steps of at most this (m;
@@ -128,6 +131,8 @@ class TrainConfig:
     attempts: int = 3
     torch_threads: int = 1
     lookahead: int = 2
+    rays: int = 0
+    ray_range: float = 3.0
     split_length: float = 0.0
     tube_spacing: float | None = None
     start_along: float = 0.5
@@ -169,6 +174,8 @@ class TrainConfig:
                 raise ValueError(f"training config: {name} must be {what}, got {v!r}")
 
         positive_int("lookahead", 0)
+        positive_int("rays", 0)         # (at most envs.world.MAX_RAYS: the env checks)
+        finite("ray_range", False)
         if not isinstance(self.use_sde, bool):
             raise ValueError(f"training config: use_sde must be true or false, got {self.use_sde!r}")
         if isinstance(self.sde_sample_freq, bool) or not isinstance(self.sde_sample_freq, int) \

@@ -266,7 +266,7 @@ def _env(job: SegmentJob, render_mode: str | None = None, training: bool = False
                      pos_noise=noise, vel_scale=cfg.vel_scale, time_slack=cfg.time_slack, max_steps=max_steps,
                      lookahead=lookahead, render_mode=render_mode, start_along=cfg.start_along if training else 0.0,
                      dynamics=cfg.dynamics, residual=cfg.residual or prior, residual_scale=cfg.residual_scale,
-                     **heading_kw, **handover_kw)
+                     rays=cfg.rays, ray_range=cfg.ray_range, **heading_kw, **handover_kw)
 
 
 def job_step_limit(job: SegmentJob) -> int:
