@@ -408,7 +408,7 @@ def test_ctrl_c_on_mvltl_plan_writes_the_best_plan(spec_file, tmp_path):
     (["--iterations", "0"], "expected a number of iterations in [1,"),
     (["--time-limit", "0"], "argument --time-limit: '0': expected a number of seconds in (0,"),
     (["--beta", "0"], "argument --beta: '0': expected a weight (inf: violation first) in (0, inf]"),
-    (["--step", "1e300"], "argument --step: '1e300': expected a length in metres in (0, 1e+06]"),
+    (["--step", "1e300"], "argument --step: '1e300': expected a length in metres in (0, 1e+09]"),
 ])
 def test_mvltl_plan_option_errors_exit_2(spec_file, capsys, args, message):
     """Checked where the option is parsed (mvltl.options.LIMITS), with the option's name."""

@@ -29,9 +29,9 @@ import numpy as np
 from .base import Experiment
 from .curves import RULE, compare
 from .report import save_result, section_header, timing, write_section
-from .runs import Run, evaluate_snapshots, own_evaluation_counts, plan_world, train_runs
+from .runs import Run, evaluate_snapshots, own_evaluation_counts, plan_world
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
-from .schedule import steps_of
+from .schedule import train_counted
 
 __all__ = ["ablation", "runs_for", "VARIANTS", "SECTION"]
 
@@ -113,8 +113,7 @@ def ablation(budget: Budget, root: str | Path = "out/experiments", results_md: s
     scenarios = scenarios or scenarios_for(budget.world)
     scen = scenarios[budget.ablation]
     runs = runs_for(budget, scenarios, None, root)
-    total, before = steps_of(runs, root)
-    train_runs(runs, root, workers=workers, progress=progress, overall=overall)
+    _, total, before = train_counted(runs, root, workers, progress, overall)
     curves = evaluate_snapshots(runs, root, budget.episodes, workers=workers, progress=progress)
     by_variant: dict[str, list] = {v.key: [] for v in VARIANTS}
     rows = []
@@ -237,12 +236,8 @@ class Ablation(Experiment):
     name = "ablation"
     help = ("tube vs NED with and without splitting, n-bar nominal vs step limit, lookahead 0 vs 2 on car "
             "phi1,fin at equal total steps (the protocol options are not used: the variants are protocols)")
-
-    def runs(self, budget, scenarios, protocol, root):
-        return runs_for(budget, scenarios, protocol, root)
-
-    def run(self, budget, **options):
-        return ablation(budget, **options)
+    measure = staticmethod(ablation)
+    runs_for = staticmethod(runs_for)
 
     def episodes(self, budget, runs):
         return len(runs) * budget.points * budget.episodes

@@ -21,9 +21,9 @@ import numpy as np
 
 from .base import Experiment
 from .report import save_result, section_header, timing, write_section
-from .runs import EPISODE_SEED, Run, plan_world, train_runs, world_spec
+from .runs import EPISODE_SEED, Run, plan_world, world_spec
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
-from .schedule import steps_of
+from .schedule import train_counted
 
 __all__ = ["accepting_sets", "exact_accepting_visits", "runs_for", "SECTION"]
 
@@ -93,8 +93,7 @@ def accepting_sets(budget: Budget, root: str | Path = "out/experiments", results
     strict = mvltl.plan(spec, seed=0, relax=False)
     nba = plan.automaton
     (run,) = runs_for(budget, scenarios, protocol, root)    # the learning-curve run when shared
-    total, before = steps_of([run], root)
-    train_runs([run], root, workers=workers, progress=progress, overall=overall)
+    _, total, before = train_counted([run], root, workers, progress, overall)
     policy = ChainedPolicy.load(run.folder(root), laps=1)
     horizon = sum(job_step_limit(j) for j in policy.jobs)
     episodes = {"random actions": [], "D-RRT* (ours)": []}
@@ -171,12 +170,8 @@ def _report(result: dict, budget: Budget, md: Path, fig: Path, protocol: Protoco
 class AcceptingSets(Experiment):
     name = "accepting-sets"
     help = "the accepting-sets reward (Hasanbeig et al.) is flat on phi1,fin with g2 sealed; ours is not"
-
-    def runs(self, budget, scenarios, protocol, root):
-        return runs_for(budget, scenarios, protocol, root)
-
-    def run(self, budget, **options):
-        return accepting_sets(budget, **options)
+    measure = staticmethod(accepting_sets)
+    runs_for = staticmethod(runs_for)
 
     def episodes(self, budget, runs):
         return 2 * budget.random_episodes

@@ -11,7 +11,7 @@ order ``mvltl experiment all`` runs them.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 if TYPE_CHECKING:
     from .runs import Run
@@ -21,7 +21,8 @@ __all__ = ["Experiment"]
 
 
 class Experiment:
-    """One experiment. Subclasses set ``name`` and ``help`` and fill in the methods."""
+    """One experiment. Subclasses set ``name``, ``help``, ``measure`` and ``runs_for`` (as
+    ``staticmethod`` of the module's functions) and override ``episodes`` and ``summary``."""
 
     #: Its name on the command line (``mvltl experiment NAME``).
     name: str = ""
@@ -29,17 +30,23 @@ class Experiment:
     help: str = ""
     #: Whether ``mvltl experiment all`` runs it.
     in_all: bool = True
+    #: The measurement: ``measure(budget, **options)`` (``run``).
+    measure: Callable[..., dict] | None = None
+    #: The runs it trains: ``runs_for(budget, scenarios, protocol, root)`` (``runs``).
+    runs_for: Callable[..., list] | None = None
 
     def runs(self, budget: "Budget", scenarios: dict[str, "Scenario"], protocol: "Protocol",
              root: Path) -> list["Run"]:
         """The training runs it will ask for (none: it trains nothing)."""
-        return []
+        return [] if self.runs_for is None else self.runs_for(budget, scenarios, protocol, root)
 
     def run(self, budget: "Budget", **options: Any) -> dict:
         """Measure: train what is not cached, evaluate, write records, figures and the report
         section. ``options``: root, results_md, figures, workers, progress, protocol and
         ``overall`` (the command's overall progress bar, ``progress.Overall``, or None)."""
-        raise NotImplementedError
+        if self.measure is None:
+            raise NotImplementedError(f"{type(self).__name__} has no measure")
+        return self.measure(budget, **options)
 
     def episodes(self, budget: "Budget", runs: list["Run"]) -> int:
         """Monitored chain episodes it evaluates for ``runs`` (its own, not shared ones)."""

@@ -20,9 +20,9 @@ import numpy as np
 
 from .base import Experiment
 from .report import mean_std, save_result, section_header, timing, write_section
-from .runs import EPISODE_SEED, Run, evaluate_snapshots, own_evaluation_counts, train_runs
+from .runs import EPISODE_SEED, Run, evaluate_snapshots, own_evaluation_counts
 from .scenarios import METHODS, Budget, Protocol, Scenario, scenarios_for
-from .schedule import steps_of
+from .schedule import train_counted
 from .trajectories import best_baseline, trajectory_figure
 
 __all__ = ["learning_curves", "runs_for", "SECTION", "compare"]
@@ -147,8 +147,7 @@ def learning_curves(budget: Budget, root: str | Path = "out/experiments", result
     root, figures = Path(root), Path(figures)
     scenarios = scenarios or scenarios_for(budget.world)
     runs = runs_for(budget, scenarios, protocol, root)
-    total, before = steps_of(runs, root)
-    train_runs(runs, root, workers=workers, progress=progress, overall=overall)
+    _, total, before = train_counted(runs, root, workers, progress, overall)
     curves = evaluate_snapshots(runs, root, budget.episodes, workers=workers, progress=progress)
     rows = []
     for run, points in zip(runs, curves):
@@ -254,12 +253,8 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
 class LearningCurves(Experiment):
     name = "learning-curves"
     help = "Fig. 4/5: D-RRT* vs G-RRT*, NED, TL at equal environment steps (chained policy, monitored)"
-
-    def runs(self, budget, scenarios, protocol, root):
-        return runs_for(budget, scenarios, protocol, root)
-
-    def run(self, budget, **options):
-        return learning_curves(budget, **options)
+    measure = staticmethod(learning_curves)
+    runs_for = staticmethod(runs_for)
 
     def episodes(self, budget, runs):
         return len(runs) * budget.points * budget.episodes

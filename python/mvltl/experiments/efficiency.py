@@ -18,9 +18,9 @@ import numpy as np
 from .base import Experiment
 from .feasibility import eval_points
 from .report import save_result, section_header, timing, write_section
-from .runs import Run, train_runs
+from .runs import Run
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
-from .schedule import steps_of
+from .schedule import train_counted
 
 __all__ = ["efficiency", "runs_for", "SECTION", "phi3_scenario"]
 
@@ -93,8 +93,7 @@ def efficiency(budget: Budget, root: str | Path = "out/experiments", results_md:
     root, figures = Path(root), Path(figures)
     chosen = _chosen(budget, scenarios or scenarios_for(budget.world), root)
     runs = _runs(budget, chosen, protocol)
-    total, before = steps_of(runs, root)
-    manifests = train_runs(runs, root, workers=workers, progress=progress, overall=overall)
+    manifests, total, before = train_counted(runs, root, workers, progress, overall)
     records = []
     for run, m in zip(runs, manifests):
         for seg in _segments(m):
@@ -195,12 +194,8 @@ def _report(result: dict, budget: Budget, scenarios: dict[str, Scenario], md: Pa
 class Efficiency(Experiment):
     name = "efficiency"
     help = "Fig. 6b: wall time per reach-avoid segment to 90 %% success, D-RRT* vs D-NED"
-
-    def runs(self, budget, scenarios, protocol, root):
-        return runs_for(budget, scenarios, protocol, root)
-
-    def run(self, budget, **options):
-        return efficiency(budget, **options)
+    measure = staticmethod(efficiency)
+    runs_for = staticmethod(runs_for)
 
     def summary(self, result):
         lines = []

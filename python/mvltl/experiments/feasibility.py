@@ -11,9 +11,9 @@ import numpy as np
 
 from .base import Experiment
 from .report import save_result, section_header, timing, write_section
-from .runs import EPISODE_SEED, Run, plan_world, train_runs
+from .runs import EPISODE_SEED, Run, plan_world
 from .scenarios import Budget, Protocol, Scenario, scenarios_for
-from .schedule import steps_of
+from .schedule import train_counted
 
 __all__ = ["feasibility", "runs_for", "SECTION", "eval_points"]
 
@@ -45,8 +45,7 @@ def feasibility(budget: Budget, root: str | Path = "out/experiments", results_md
     root, figures = Path(root), Path(figures)
     scenarios = scenarios or scenarios_for(budget.world)
     runs = runs_for(budget, scenarios, protocol, root)
-    total, before = steps_of(runs, root)
-    train_runs(runs, root, workers=workers, progress=progress, overall=overall)
+    _, total, before = train_counted(runs, root, workers, progress, overall)
     records, figs = [], {}
     for run in runs:
         scen = run.scenario
@@ -99,12 +98,8 @@ def _report(result: dict, budget: Budget, md: Path, figs: dict, root: Path, prot
 class Feasibility(Experiment):
     name = "feasibility"
     help = "sealing walls removed: plan violation 0 and the chained policy satisfies the task exactly"
-
-    def runs(self, budget, scenarios, protocol, root):
-        return runs_for(budget, scenarios, protocol, root)
-
-    def run(self, budget, **options):
-        return feasibility(budget, **options)
+    measure = staticmethod(feasibility)
+    runs_for = staticmethod(runs_for)
 
     def episodes(self, budget, runs):
         return len(budget.feasibility) * budget.feasibility_episodes

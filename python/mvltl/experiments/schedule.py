@@ -20,9 +20,9 @@ from typing import Sequence
 
 from mvltl.atomic import read_json
 
-from .runs import Run
+from .runs import Run, train_runs
 
-__all__ = ["Entry", "Schedule", "job_done", "make_schedule", "steps_of"]
+__all__ = ["Entry", "Schedule", "job_done", "make_schedule", "steps_of", "train_counted"]
 
 
 def job_done(out_dir: str | Path, steps: int, since: float | None = None) -> int:
@@ -133,3 +133,12 @@ def steps_of(runs: Sequence[Run], root: str | Path) -> tuple[int, int]:
     """(total, done) environment steps of ``runs`` (each folder once), for a section's timing."""
     s = make_schedule([("", runs)], root)
     return s.total(), s.done()
+
+
+def train_counted(runs: Sequence[Run], root: str | Path, workers: int, progress: bool,
+                  overall=None) -> tuple[list[dict], int, int]:
+    """``runs.train_runs`` of ``runs`` with the steps counted first: (their manifests, total
+    environment steps, steps done before this call), for a section's timing."""
+    total, before = steps_of(runs, root)
+    return train_runs(runs, Path(root), workers=workers, progress=progress, overall=overall), total, before
+

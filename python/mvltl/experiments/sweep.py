@@ -24,9 +24,9 @@ import numpy as np
 from .base import Experiment
 from .curves import COLORS, RULE, compare
 from .report import section_header, save_result, timing, write_section
-from .runs import Run, evaluate_snapshots, train_runs
+from .runs import Run, evaluate_snapshots
 from .scenarios import METHODS, Budget, Protocol, Scenario, scenarios_for
-from .schedule import steps_of
+from .schedule import train_counted
 
 __all__ = ["sweep", "runs_for", "SECTION", "summarize"]
 
@@ -88,8 +88,7 @@ def sweep(budget: Budget, root: str | Path = "out/experiments", results_md: str 
     root, figures = Path(root), Path(figures)
     scenarios = scenarios or scenarios_for(budget.world)
     runs = runs_for(budget, scenarios, protocol, root)
-    total, before = steps_of(runs, root)
-    train_runs(runs, root, workers=workers, progress=progress, overall=overall)
+    _, total, before = train_counted(runs, root, workers, progress, overall)
     curves = evaluate_snapshots(runs, root, budget.episodes, workers=workers, progress=progress)
     rows = [dict(scenario=run.scenario.name, method=run.method, seed=run.seed, multiple=p["point"],
                  steps_per_policy=p["steps_per_policy"], total_steps=p["total_steps"], success_rate=p["success_rate"],
@@ -189,12 +188,8 @@ class Sweep(Experiment):
             "phi2,fin at --budget paper; one run per seed to the largest multiple, the chain evaluated at every "
             "multiple); not part of 'all'")
     in_all = False
-
-    def runs(self, budget, scenarios, protocol, root):
-        return runs_for(budget, scenarios, protocol, root)
-
-    def run(self, budget, **options):
-        return sweep(budget, **options)
+    measure = staticmethod(sweep)
+    runs_for = staticmethod(runs_for)
 
     def episodes(self, budget, runs):
         return len(runs) * budget.sweep_multiples[-1] * budget.episodes
