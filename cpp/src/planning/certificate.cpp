@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 
 #include "lasso_search.hpp"
 
@@ -15,7 +16,7 @@ namespace {
 using geometry::Point;
 
 // D_V(letter, t) for every transition t of the product (RelaxedProduct's sparse ids), one
-// row per distinct letter: linear in the transitions, not |Q|^2 per letter (issue 16).
+// row per distinct letter: linear in the transitions, not |Q|^2 per letter.
 class ViolationTable {
  public:
   explicit ViolationTable(const RelaxedProduct& product) : product_(product) {}
@@ -68,14 +69,21 @@ std::vector<std::uint64_t> possible_letters(const Cell& c) {
   return out;
 }
 
-std::vector<std::vector<int>> cell_neighbours(const FreeSpace& space) {
-  std::vector<std::vector<int>> nb(space.cells().size());
-  for (const auto& [a, b] : space.touching()) {
-    nb[static_cast<std::size_t>(a)].push_back(b);
-    nb[static_cast<std::size_t>(b)].push_back(a);
+// The touching cells of each cell, as one array (offsets `first`, cell i's in
+// [first[i], first[i + 1])), in the order of FreeSpace::touching().
+struct Neighbours {
+  std::vector<std::size_t> first;
+  std::vector<int> cells;
+  explicit Neighbours(const FreeSpace& space) : first(space.cells().size() + 1, 0), cells(2 * space.touching().size()) {
+    for (const auto& [a, b] : space.touching()) ++first[static_cast<std::size_t>(a) + 1], ++first[static_cast<std::size_t>(b) + 1];
+    for (std::size_t i = 0; i + 1 < first.size(); ++i) first[i + 1] += first[i];
+    std::vector<std::size_t> at(first.begin(), first.end() - 1);
+    for (const auto& [a, b] : space.touching()) {
+      cells[at[static_cast<std::size_t>(a)]++] = b;
+      cells[at[static_cast<std::size_t>(b)]++] = a;
+    }
   }
-  return nb;
-}
+};
 
 }  // namespace
 
@@ -194,42 +202,57 @@ WitnessPath witness_lasso(const FreeSpace& space, const RelaxedProduct& product,
   const int nq = product.num_states();
   struct Edge { int to; double length; int inner; };  // inner: its trace in `traces`, -1: none crossed
   std::vector<Point> position{start};
-  std::vector<std::vector<Edge>> edges(1);
+  // A vertex's label, when known without the labeller: a point of a closed free cell that no
+  // region crosses carries exactly the cell's label_in (every region misses the cell or holds
+  // on all of it, and no obstacle reaches it).
+  std::vector<std::uint64_t> label{0};
+  std::vector<char> known{0};
+  std::vector<std::pair<int, Edge>> arcs;  // (from, edge), in the order they are made
   // Label traces of the edges that cross labels inside; their violation in q' is computed
   // when read (O(labels)), not stored per automaton state (that was |edges| x |Q|).
   std::vector<std::vector<std::uint64_t>> traces;
-  auto add_vertex = [&](const Point& p) {
+  auto add_vertex = [&](const Point& p, std::optional<std::uint64_t> l) {
     position.push_back(p);
-    edges.emplace_back();
+    label.push_back(l.value_or(0));
+    known.push_back(l.has_value());
     return static_cast<int>(position.size()) - 1;
   };
-  // A straight piece of free space, cut into edges of at most one step.
-  auto add_segment = [&](int a, int b) {
+  auto constant = [&](int cell) -> std::optional<std::uint64_t> {
+    const Cell& c = cells[static_cast<std::size_t>(cell)];
+    if (c.status != CellStatus::free || c.label_mixed != 0) return std::nullopt;
+    return c.label_in;
+  };
+  // A straight piece of free space, cut into edges of at most one step. `l`: its label when
+  // it lies in one label-constant cell (or two touching ones: they have the same label).
+  std::vector<std::uint64_t> trace;
+  auto add_segment = [&](int a, int b, std::optional<std::uint64_t> l) {
     const Point pa = position[static_cast<std::size_t>(a)], pb = position[static_cast<std::size_t>(b)];
     const double length = (pb - pa).norm();
     if (length <= 1e-12) return;
     const int pieces = std::max(1, static_cast<int>(std::ceil(length / step - 1e-9)));
     int from = a;
     for (int k = 1; k <= pieces; ++k) {
-      const int to = k == pieces ? b : add_vertex(pa + (pb - pa) * (static_cast<double>(k) / pieces));
+      const int to = k == pieces ? b : add_vertex(pa + (pb - pa) * (static_cast<double>(k) / pieces), l);
       const Point& x = position[static_cast<std::size_t>(from)];
       const Point& y = position[static_cast<std::size_t>(to)];
-      std::vector<std::uint64_t> trace;
-      for (const auto& span : labeler.trace(x, y)) trace.push_back(span.mask);
       int inner = -1;
-      if (trace.size() > 2) {
-        traces.push_back(std::move(trace));
-        inner = static_cast<int>(traces.size()) - 1;
+      if (!l) {
+        trace.clear();
+        for (const auto& span : labeler.trace(x, y)) trace.push_back(span.mask);
+        if (trace.size() > 2) {
+          traces.push_back(trace);
+          inner = static_cast<int>(traces.size()) - 1;
+        }
       }
       const double len = (y - x).norm();
-      edges[static_cast<std::size_t>(from)].push_back({to, len, inner});
-      edges[static_cast<std::size_t>(to)].push_back({from, len, inner});  // the same labels crossed the other way
+      arcs.push_back({from, {to, len, inner}});
+      arcs.push_back({to, {from, len, inner}});  // the same labels crossed the other way
       from = to;
     }
   };
   std::vector<int> vertex_of(cells.size(), -1);
   for (std::size_t i = 0; i < cells.size(); ++i)
-    if (cells[i].status == CellStatus::free) vertex_of[i] = add_vertex(space.centre(static_cast<int>(i)));
+    if (cells[i].status == CellStatus::free) vertex_of[i] = add_vertex(space.centre(static_cast<int>(i)), constant(static_cast<int>(i)));
   // Face neighbours: centre to centre when that segment passes through the shared face
   // (each half then lies in one closed free cell), else through the face's centre.
   for (const auto& [a, b] : space.touching()) {
@@ -253,17 +276,18 @@ WitnessPath witness_lasso(const FreeSpace& space, const RelaxedProduct& product,
       hi[k] = std::min(x.hi[k], y.hi[k]);
       through = p[k] >= space.point(lo)[k] - 1e-12 && p[k] <= space.point(hi)[k] + 1e-12;
     }
+    const std::optional<std::uint64_t> la = constant(a), lb = constant(b);
     if (through) {
-      add_segment(va, vb);
+      add_segment(va, vb, la && lb ? la : std::nullopt);
     } else {
-      const int vf = add_vertex(f);
-      add_segment(va, vf);
-      add_segment(vf, vb);
+      const int vf = add_vertex(f, la ? la : lb);
+      add_segment(va, vf, la);
+      add_segment(vf, vb, lb);
     }
   }
   // The start joins the free cells around it by checked straight segments.
-  const auto neighbours = cell_neighbours(space);
   if (const int sc = space.locate(start); sc >= 0) {
+    const Neighbours neighbours(space);
     std::vector<int> ring{sc}, seen{sc};
     bool joined = false;
     for (int round = 0; round < 3 && !joined; ++round) {
@@ -271,22 +295,33 @@ WitnessPath witness_lasso(const FreeSpace& space, const RelaxedProduct& product,
       for (int c : ring) {
         const int v = vertex_of[static_cast<std::size_t>(c)];
         if (v >= 0 && checker.segment_free(start, position[static_cast<std::size_t>(v)])) {
-          add_segment(0, v);
+          add_segment(0, v, std::nullopt);
           joined = true;
         }
-        for (int m : neighbours[static_cast<std::size_t>(c)])
+        for (std::size_t k = neighbours.first[static_cast<std::size_t>(c)]; k < neighbours.first[static_cast<std::size_t>(c) + 1]; ++k) {
+          const int m = neighbours.cells[k];
           if (std::find(seen.begin(), seen.end(), m) == seen.end()) { seen.push_back(m); next.push_back(m); }
+        }
       }
       ring = std::move(next);
     }
+  }
+  // The edges of each vertex in the order they were made (the search's ties depend on it).
+  std::vector<std::size_t> first_edge(position.size() + 1, 0);
+  for (const auto& arc : arcs) ++first_edge[static_cast<std::size_t>(arc.first) + 1];
+  for (std::size_t v = 0; v < position.size(); ++v) first_edge[v + 1] += first_edge[v];
+  std::vector<Edge> edges(arcs.size());
+  {
+    std::vector<std::size_t> at(first_edge.begin(), first_edge.end() - 1);
+    for (const auto& arc : arcs) edges[at[static_cast<std::size_t>(arc.first)]++] = arc.second;
+    std::vector<std::pair<int, Edge>>().swap(arcs);
   }
 
   if (static_cast<std::int64_t>(position.size()) * nq > std::numeric_limits<int>::max()) return {};  // see above
   ViolationTable table(product);
   std::vector<int> row(position.size());
-  std::vector<std::uint64_t> label(position.size());
   for (std::size_t v = 0; v < position.size(); ++v) {
-    label[v] = labeler.mask(position[v]);
+    if (!known[v]) label[v] = labeler.mask(position[v]);
     row[v] = table.id(label[v]);
   }
   // Product node (v, q): the planner's node (x_v, q); an edge reads L(x_v) on q -> q', then
@@ -294,7 +329,8 @@ WitnessPath witness_lasso(const FreeSpace& space, const RelaxedProduct& product,
   auto succ = [&](int node, auto&& emit) {
     poll();
     const int v = node / nq, q = node % nq;
-    for (const Edge& e : edges[static_cast<std::size_t>(v)])
+    for (std::size_t k = first_edge[static_cast<std::size_t>(v)]; k < first_edge[static_cast<std::size_t>(v) + 1]; ++k) {
+      const Edge& e = edges[k];
       for (int t = product.first_transition(q); t < product.first_transition(q + 1); ++t) {
         const int q2 = product.target(t);
         const int first = table.at(row[static_cast<std::size_t>(v)], t);
@@ -302,6 +338,7 @@ WitnessPath witness_lasso(const FreeSpace& space, const RelaxedProduct& product,
         if (first < 0 || inner < 0 || (!product.relax() && first + inner > 0)) continue;
         emit(e.to * nq + q2, Cost{first + inner, e.length});
       }
+    }
   };
   auto trivial = [&](int node) -> std::optional<Cost> {  // stay put on a self-loop
     const int v = node / nq, q = node % nq;

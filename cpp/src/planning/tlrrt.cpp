@@ -125,6 +125,7 @@ class TlRrtPlanner {
       seed_witness();
       grow_to_bound();
     }
+    space_.reset();
     refine();
     adopt_stay_put();
     extract_lasso();
@@ -152,14 +153,15 @@ class TlRrtPlanner {
                                  : stop_;
     Certificate& c = plan_.certificate;
     try {
-      const FreeSpace space(spec_.workspace, nba_.aps(), decomposition(false, stop));
-      bound_ = violation_lower_bound(space, product_, world_.labeler, spec_.start);
+      space_.emplace(spec_.workspace, nba_.aps(), decomposition(false, stop));
+      bound_ = violation_lower_bound(*space_, product_, world_.labeler, spec_.start);
       c.computed = bound_.computed;
       c.lower_bound = bound_.violation;
-      c.resolution = space.resolution();
-      c.cells = space.cells().size();
+      c.resolution = space_->resolution();
+      c.cells = space_->cells().size();
       c.zones = bound_.zones;
     } catch (const DecompositionStopped&) {
+      space_.reset();
       bound_ = ViolationBound{};
       c.stopped = true;
     }
@@ -178,13 +180,16 @@ class TlRrtPlanner {
     return fo;
   }
 
-  // ---- find_witness: when the trees stay above the bound, the free-cell roadmap's lasso (a
-  // finer decomposition: free cells along every passage).
+  // ---- find_witness: when the trees stay above the bound, the free-cell roadmap's lasso (the
+  // bound's decomposition refined: free cells along every passage).
   void find_witness() {
     const double t = elapsed();
     Certificate& c = plan_.certificate;
     try {
-      const FreeSpace space(spec_.workspace, nba_.aps(), decomposition(true, stop_));
+      const FreeSpaceOptions fo = decomposition(true, stop_);
+      if (space_) space_->refine_passages(fo.stop);
+      else space_.emplace(spec_.workspace, nba_.aps(), fo);
+      const FreeSpace& space = *space_;
       const ViolationBound fine = violation_lower_bound(space, product_, world_.labeler, spec_.start);
       witness_ = witness_lasso(space, product_, world_.labeler, world_.checker, spec_.start, *options_.step,
                                objective_, options_.suffix_weight, fine.computed ? fine : bound_,
@@ -194,6 +199,7 @@ class TlRrtPlanner {
     } catch (const DecompositionStopped&) {   // the time limit (or Ctrl-C): no witness
       c.stopped = true;
     }
+    space_.reset();  // (its memory goes back before the trees grow on)
     c.time_s += elapsed() - t;
   }
 
@@ -529,6 +535,7 @@ class TlRrtPlanner {
   const std::function<bool(int, int)> feasible_;  // transitions some point of the workspace can enable
   std::unique_ptr<Grower> prefix_;
   std::vector<SuffixSearch> suffixes_;
+  std::optional<FreeSpace> space_;  // the bound's decomposition, kept for the witness
   ViolationBound bound_;
   WitnessPath witness_;
   Plan plan_;

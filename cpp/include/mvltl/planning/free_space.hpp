@@ -23,6 +23,15 @@
 /// side is a third of the passage's width (then free cells run along the passage) or
 /// `resolution`; where a region meets an undecided obstacle (a goal at a wall), down to
 /// `resolution`. Obstacles side by side (a wall of boxes, a box on the floor) make no passage.
+///
+/// Cost. Each cell asks a bounding-volume hierarchy of the inflated obstacles (box_tree.hpp)
+/// for the obstacles near it, so a cell costs O(log n + obstacles near it), not O(n): a large
+/// cell that surely splits (one obstacle near it needs smaller cells) stops at the first such
+/// obstacle, and the blocked test asks only the obstacles whose inflated box contains the cell.
+/// A cell's status, labels and split are a function of the cell alone (and of the regions its
+/// parent left undecided), which makes the decomposition refinable later: a decomposition
+/// built without `resolve_passages` splits, on refine_passages(), exactly the leaves that one
+/// built with it would have split, into the same cells.
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -30,6 +39,7 @@
 #include <utility>
 #include <vector>
 
+#include "mvltl/geometry/box_tree.hpp"
 #include "mvltl/geometry/workspace.hpp"
 
 namespace mvltl::planning {
@@ -80,6 +90,16 @@ class FreeSpace {
   /// never set.
   FreeSpace(const geometry::Workspace& ws, const std::vector<std::string>& aps, const FreeSpaceOptions& options = {});
 
+  /// Splits the cells of passages as a decomposition built with `resolve_passages` would, in
+  /// place: afterwards cells(), touching() and every query are those of FreeSpace(ws, aps,
+  /// options with resolve_passages = true), cell for cell and in the same order. Revisits only
+  /// the leaves marked while building (those such a decomposition splits further), so the
+  /// lower bound's decomposition serves the witness for the cost of the passages alone. Polls
+  /// `stop` as the constructor does; true throws DecompositionStopped and leaves this
+  /// decomposition unusable. Does nothing when passages are resolved already.
+  void refine_passages(const std::function<bool()>& stop = {});
+  bool resolves_passages() const { return options_.resolve_passages; }
+
   int dimension() const { return dim_; }
   const std::vector<Cell>& cells() const { return cells_; }
   /// Pairs (i < j) of leaves that are not blocked and whose closed boxes intersect (faces,
@@ -103,20 +123,32 @@ class FreeSpace {
     int first_child = -1;  // children are contiguous; -1: a leaf
     int num_children = 0;
     int leaf = -1;         // index into cells_ (leaves only)
+    bool splits_for_passages = false;  // a leaf that resolve_passages would split further
   };
-  struct Task;
-  void build(const geometry::Workspace& ws, const std::vector<std::string>& aps);
+  // The constraints of the world, with the cell side at which a cell near one of them alone
+  // stops splitting (copies: the decomposition may be refined after the workspace is gone).
+  struct Obstacle { geometry::Shape shape; double coarse; };
+  struct Region { int bit; geometry::Shape shape; double coarse; };
+  struct Refiner;
+  void set_up(const geometry::Workspace& ws, const std::vector<std::string>& aps);
   void find_touching();
-  template <class Visit>
-  void query(int node, const std::int64_t (&lo)[3], const std::int64_t (&hi)[3], Visit&& visit) const;
+  void renumber_leaves();
 
   int dim_ = 2;
   geometry::Point origin_ = geometry::Point::Zero();
   double unit_[3] = {1, 1, 1};  // side of a lattice step per axis
   double unit_max_ = 1.0;
   double coarse_ = 0.0;
+  double resolution_ = 0.0;     // the stop size of every cell
+  double radius_ = 0.0;         // the robot's
+  double eps_ = 0.0;            // slack of the distance tests (1e-9 of the longest side)
+  std::int64_t limit_[3] = {0, 0, 0};  // the lattice's extent
   int depth_ = 0;               // lattice steps per root cell = 2^depth_
   FreeSpaceOptions options_;
+  std::vector<Obstacle> obstacles_;
+  std::vector<geometry::Aabb> grown_;  // their boxes grown by the radius (+ eps)
+  geometry::BoxTree obstacle_index_;  // of grown_
+  std::vector<Region> regions_;
   std::vector<TreeNode> nodes_;
   std::vector<int> roots_;
   std::vector<Cell> cells_;
