@@ -129,11 +129,12 @@ class ChainedPolicy:
 
     @classmethod
     def load(cls, train_dir: str | Path, laps: int | None = None, prior: bool = False,
-             dynamics=None) -> "ChainedPolicy":
+             dynamics=None, model_for: Callable[[SegmentJob], Path] | None = None) -> "ChainedPolicy":
         """The policies ``mvltl train`` wrote to ``train_dir`` (``train.json`` names them).
         ``prior``: the chain of the env's path-following priors on the same pieces instead (no
         model is read). ``dynamics``: run under other dynamics than the training's
-        (``envs.dynamics``: "nominal", "perturbed" or a mapping)."""
+        (``envs.dynamics``: "nominal", "perturbed" or a mapping). ``model_for(job)``: the model
+        file of each piece (default: its kept ``model.zip``; the experiments pass snapshots)."""
         from stable_baselines3 import SAC
 
         train_dir = Path(train_dir)
@@ -165,7 +166,7 @@ class ChainedPolicy:
             return cls(jobs, [zero] * len(jobs), laps=trained_laps if laps is None else laps, prior=True)
         models = []
         for job in jobs:
-            model_file = model_path(train_dir, job)
+            model_file = model_path(train_dir, job) if model_for is None else Path(model_for(job))
             if not model_file.exists():
                 raise FileNotFoundError(f"{model_file}: the model of {job.name} is missing "
                                         f"(did its training fail? see {model_file.parent / 'result.json'})")

@@ -253,23 +253,20 @@ def _evaluate_one(folder: str, episodes: int) -> list[dict]:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     import numpy as np
     import torch
-    from stable_baselines3 import SAC
 
     from mvltl.chain import ChainedPolicy, evaluate_chain
+    from mvltl.training.manifest import read_manifest
     from mvltl.training.tasks import SegmentJob
 
     torch.set_num_threads(1)
-    from mvltl.training.manifest import read_manifest
-
     manifest = read_manifest(folder)
     jobs = [SegmentJob(**e["job"]) for e in manifest["jobs"]]
     points = []
     for k, steps in enumerate(snapshot_steps(manifest), start=1):
-        chosen = [_snapshot(Path(j.out_dir), steps) for j in jobs]
-        models = [SAC.load(str(path), device="cpu") for path, _ in chosen]
-        policy = ChainedPolicy(jobs, models, laps=int(manifest.get("laps", 1)))
+        chosen = {j.key: _snapshot(Path(j.out_dir), steps) for j in jobs}
+        policy = ChainedPolicy.load(folder, model_for=lambda job: chosen[job.key][0])
         ev = evaluate_chain(policy, episodes, seed=EPISODE_SEED, progress=False)
-        returns = [ret for _, ret in chosen]
+        returns = [ret for _, ret in chosen.values()]
         points.append(dict(point=k, steps_per_policy=steps, total_steps=steps * len(jobs),
                            success_rate=ev["success_rate"], mean_violation=ev["mean_violation"],
                            collisions=ev["collisions"], timeouts=ev["timeouts"], plan_minimum=ev["plan_minimum"],
