@@ -1,7 +1,8 @@
 // Minimum-violation TL-RRT* (see tlrrt.hpp): one planner object whose named steps run in
-// order: bound (the violation certificate), seed the witness, grow the prefix tree, seed the
-// suffix trees, grow them, grow on while above the bound, refine, extract the lasso and
-// account for it. The trees are in product_tree.hpp, their growth in grower.hpp.
+// order: bound (the violation certificate), grow the prefix tree, seed the suffix trees, grow
+// them, find and seed the witness while above the bound (in a large world as soon as the prefix
+// tree stalls), grow on while above the bound, refine, extract the lasso and account for it.
+// The trees are in product_tree.hpp, their growth in grower.hpp.
 #include "mvltl/planning/tlrrt.hpp"
 
 #include <algorithm>
@@ -117,12 +118,16 @@ class TlRrtPlanner {
     bound();
     const Certificate& c = plan_.certificate;
     if (c.computed && !c.lower_bound) return finish();  // proven: no plan exists
+    prefix_until_ = options_.time_limit ? options_.prefix_time_share * *options_.time_limit
+                                        : std::numeric_limits<double>::infinity();
     grow_prefix();
     seed_suffixes();
     grow_suffixes();
     if (above_bound()) {
-      find_witness();
-      seed_witness();
+      if (!witness_tried_) {
+        find_witness(stop_);
+        seed_witness();
+      }
       grow_to_bound();
     }
     space_.reset();
@@ -135,6 +140,10 @@ class TlRrtPlanner {
  private:
   // share of the time limit the lower bound's decomposition may take (the trees get the rest)
   static constexpr double kBoundTimeShare = 0.5;
+  // A bound's decomposition of more cells than this is a large world (witness_when_stalled).
+  static constexpr std::size_t kLargeWorldCells = 100000;
+  // Prefix iterations without a better plan that count as a stall there.
+  static constexpr std::int64_t kStallIterations = 1000;
   double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
   Tree& prefix_tree() { return prefix_->tree(); }
   std::int64_t budget() const { return options_.iterations; }
@@ -180,20 +189,55 @@ class TlRrtPlanner {
     return fo;
   }
 
-  // ---- find_witness: when the trees stay above the bound, the free-cell roadmap's lasso (the
-  // bound's decomposition refined: free cells along every passage).
-  void find_witness() {
+  // ---- witness_when_stalled: in a large world (a bound's decomposition of more than
+  // kLargeWorldCells cells) a prefix tree that has not improved its best plan for
+  // kStallIterations while above the bound seldom meets it within its share of the time, and the
+  // witness costs about what the bound did: the witness then comes at once instead of after the
+  // prefix phase. The two swap places, each keeping its time of the trees-first order (under a
+  // time limit the witness may run until the prefix phase's remaining time is all that is left,
+  // and the prefix tree then gets that time), so a plan at the bound comes up to a prefix phase
+  // sooner (random 2D boxes, 3 000 and 30 000, a 4 000-cell grid map); a tree that meets the
+  // bound at once is not held up (300 boxes in 3D: 180 iterations). The examples'
+  // decompositions are far smaller: their plans are those of the trees-first order.
+  void witness_when_stalled() {
+    if (prefix_it_ % 32 != 0 || witness_tried_ || !space_ || plan_.certificate.cells <= kLargeWorldCells) return;
+    const SuffixSearch* best = best_suffix();
+    const int violation = best ? lasso_cost(*best).violation : std::numeric_limits<int>::max();
+    if (violation < best_violation_) best_violation_ = violation, improved_at_ = prefix_it_;
+    if (prefix_it_ - improved_at_ >= kStallIterations && above_bound()) witness_before_trees();
+  }
+
+  void witness_before_trees() {
+    if (!options_.time_limit) {
+      find_witness(stop_);
+      seed_witness();
+      return;
+    }
+    const double prefix_time = std::max(prefix_until_ - elapsed(), 0.0);
+    find_witness(stop_ || Termination::after_seconds(*options_.time_limit - prefix_time - elapsed()));
+    seed_witness();
+    prefix_until_ = elapsed() + prefix_time;
+  }
+
+  // ---- find_witness: when the trees stay above the bound (or first, see witness_first), the
+  // free-cell roadmap's lasso (the bound's decomposition refined: free cells along every passage).
+  void find_witness(const Termination& stop) {
     const double t = elapsed();
     Certificate& c = plan_.certificate;
+    witness_tried_ = true;
     try {
-      const FreeSpaceOptions fo = decomposition(true, stop_);
+      const FreeSpaceOptions fo = decomposition(true, stop);
+      const std::size_t coarse_cells = space_ ? space_->cells().size() : 0;
       if (space_) space_->refine_passages(fo.stop);
       else space_.emplace(spec_.workspace, nba_.aps(), fo);
       const FreeSpace& space = *space_;
-      const ViolationBound fine = violation_lower_bound(space, product_, world_.labeler, spec_.start);
+      // (no passage split a cell: the bound of the same cells is the one computed)
+      ViolationBound fine;
+      if (space.cells().size() != coarse_cells)
+        fine = violation_lower_bound(space, product_, world_.labeler, spec_.start);
       witness_ = witness_lasso(space, product_, world_.labeler, world_.checker, spec_.start, *options_.step,
                                objective_, options_.suffix_weight, fine.computed ? fine : bound_,
-                               [this] { return stop_(); });
+                               [&stop] { return stop(); });
       if (witness_.found()) c.witness = witness_.cost.violation;
       c.witness_cells = space.cells().size();
     } catch (const DecompositionStopped&) {   // the time limit (or Ctrl-C): no witness
@@ -234,11 +278,10 @@ class TlRrtPlanner {
   // ---- grow_prefix (TL-RRT* phase 1): the prefix tree alone, `iterations` times. Accepting
   // nodes get a provisional suffix search (its stay-put cycle, if any, is a first plan).
   void grow_prefix() {
-    const double until = options_.time_limit ? options_.prefix_time_share * *options_.time_limit
-                                             : std::numeric_limits<double>::infinity();
-    for (; prefix_it_ < budget() && !stop_() && elapsed() < until; ++prefix_it_, ++it_) {
+    for (; prefix_it_ < budget() && !stop_() && elapsed() < prefix_until_; ++prefix_it_, ++it_) {
       prefix_step();
       if (prefix_it_ % 32 == 0) offer_best_accepting();  // rewiring lowers their costs
+      witness_when_stalled();
       report();
     }
   }
@@ -538,6 +581,10 @@ class TlRrtPlanner {
   std::optional<FreeSpace> space_;  // the bound's decomposition, kept for the witness
   ViolationBound bound_;
   WitnessPath witness_;
+  bool witness_tried_ = false;
+  int best_violation_ = std::numeric_limits<int>::max();  // of the best plan, for witness_when_stalled
+  std::int64_t improved_at_ = 0;                           // the prefix iteration it last fell
+  double prefix_until_ = 0.0;  // when grow_prefix ends (seconds since the start; +inf: never)
   Plan plan_;
   std::int64_t it_ = 0, prefix_it_ = 0, suffix_it_ = 0;
 };

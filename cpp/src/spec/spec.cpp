@@ -1,6 +1,9 @@
 // Spec loader and validator (docs/spec_format.md). One recursive-descent pass over the
-// yaml-cpp tree; every check names the key path and the source position of the node.
+// yaml-cpp tree, or over the JSON fast path's tree for JSON text (json_node.hpp); every check
+// names the key path and the source position of the node.
 #include "mvltl/spec/spec.hpp"
+
+#include "json_node.hpp"
 
 #include "mvltl/geometry/fcl_collision_checker.hpp"
 #include "mvltl/spec/occupancy_map.hpp"
@@ -114,15 +117,21 @@ const char* const kApRule =
     "an atomic proposition name starts with a lowercase letter or _, continues with letters, digits or _, "
     "and is not true/false";
 
+// The validator, over YAML::Node or over detail::JsonNode (the JSON fast path, json_node.hpp):
+// one copy of every check, whichever parser read the text.
+template <class Node>
 class Parser {
  public:
   explicit Parser(std::string file) : file_(std::move(file)) {}
 
+  /// YAML text (Node = Node): its one document, validated.
   Spec parse(const std::string& text);
+  /// The spec of a document's root mapping.
+  Spec spec(const Node& root);
   /// One shape (the spec schema: box, sphere, cylinder, polygon) of a `dimension`-D workspace.
   Shape parse_one_shape(const std::string& text, int dimension) {
     dim_ = dimension;
-    YAML::Node n;
+    Node n;
     try {
       n = YAML::Load(text);
     } catch (const YAML::ParserException& e) {
@@ -135,7 +144,7 @@ class Parser {
   std::string file_;
   int dim_ = 2;
 
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& path, const std::string& problem) const {
+  [[noreturn]] void fail(const Node& at, const std::string& path, const std::string& problem) const {
     int line = 0, column = 0;
     if (at.IsDefined()) {
       const YAML::Mark m = at.Mark();
@@ -147,7 +156,7 @@ class Parser {
   static std::string child(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
   static std::string item(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
 
-  static std::string describe(const YAML::Node& n) {
+  static std::string describe(const Node& n) {
     if (!n.IsDefined() || n.IsNull()) return "nothing (null)";
     if (n.IsSequence()) return "a list";
     if (n.IsMap()) return "a mapping";
@@ -156,7 +165,7 @@ class Parser {
   }
 
   // Map checks: a mapping, no duplicate keys, no key outside `allowed`.
-  void check_map(const YAML::Node& n, const std::string& path, const std::vector<std::string>& allowed,
+  void check_map(const Node& n, const std::string& path, const std::vector<std::string>& allowed,
                  const std::string& what) const {
     if (!n.IsMap()) fail(n, path, "expected a mapping (" + what + "), got " + describe(n));
     std::set<std::string> seen;
@@ -186,21 +195,17 @@ class Parser {
     }
   }
 
-  YAML::Node required(const YAML::Node& map, const std::string& path, const std::string& key,
+  Node required(const Node& map, const std::string& path, const std::string& key,
                       const std::string& what) const {
-    const YAML::Node v = map[key];
+    const Node v = map[key];
     if (!v.IsDefined()) fail(map, child(path, key), "missing required key (" + what + ")");
     return v;
   }
 
-  double number(const YAML::Node& n, const std::string& path) const {
+  double number(const Node& n, const std::string& path) const {
     if (!n.IsScalar() || n.Tag() == "!") fail(n, path, "expected a number, got " + describe(n));
     double v = 0.0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(n, path, "expected a number, got " + describe(n));
-    }
+    if (!detail::decode(n, v)) fail(n, path, "expected a number, got " + describe(n));
     if (!std::isfinite(v)) fail(n, path, "must be a finite number, got " + n.Scalar());
     if (std::abs(v) > kMaxMagnitude)
       fail(n, path, "magnitude " + n.Scalar() + " exceeds the limit " + limit_text(kMaxMagnitude) +
@@ -209,61 +214,51 @@ class Parser {
   }
 
   // A number where .inf is allowed (beta); NaN is still an error.
-  double number_or_inf(const YAML::Node& n, const std::string& path) const {
-    if (n.IsScalar() && n.Tag() != "!") {
-      try {
-        const double v = n.as<double>();
-        if (std::isinf(v) && v > 0) return v;
-      } catch (const YAML::Exception&) {
-      }
-    }
+  double number_or_inf(const Node& n, const std::string& path) const {
+    if (double v = 0.0; n.IsScalar() && n.Tag() != "!" && detail::decode(n, v) && std::isinf(v) && v > 0) return v;
     return number(n, path);
   }
 
   // A number of the planner option range `r` (+inf where the range allows it).
-  double ranged_number(const YAML::Node& n, const std::string& path, const OptionRange& r) const {
+  double ranged_number(const Node& n, const std::string& path, const OptionRange& r) const {
     const double v = r.inf_allowed ? number_or_inf(n, path) : number(n, path);
     if (!within(r, v)) fail(n, path, "must be " + range_text(r) + ", got " + value_text(r, v));
     return v;
   }
 
-  long long ranged_integer(const YAML::Node& n, const std::string& path, const OptionRange& r) const {
+  long long ranged_integer(const Node& n, const std::string& path, const OptionRange& r) const {
     const long long i = integer(n, path);
     if (!within(r, static_cast<double>(i))) fail(n, path, "must be " + range_text(r) + ", got " + std::to_string(i));
     return i;
   }
 
-  long long integer(const YAML::Node& n, const std::string& path) const {
+  long long integer(const Node& n, const std::string& path) const {
     if (!n.IsScalar() || n.Tag() == "!") fail(n, path, "expected an integer, got " + describe(n));
-    try {
-      return n.as<long long>();
-    } catch (const YAML::Exception&) {
-      fail(n, path, "expected an integer, got " + describe(n));
-    }
+    long long v = 0;
+    if (!detail::decode(n, v)) fail(n, path, "expected an integer, got " + describe(n));
+    return v;
   }
 
-  bool boolean(const YAML::Node& n, const std::string& path) const {
+  bool boolean(const Node& n, const std::string& path) const {
     if (!n.IsScalar() || n.Tag() == "!") fail(n, path, "expected true or false, got " + describe(n));
-    try {
-      return n.as<bool>();
-    } catch (const YAML::Exception&) {
-      fail(n, path, "expected true or false, got " + describe(n));
-    }
+    bool v = false;
+    if (!detail::decode(n, v)) fail(n, path, "expected true or false, got " + describe(n));
+    return v;
   }
 
-  std::string string(const YAML::Node& n, const std::string& path) const {
+  std::string string(const Node& n, const std::string& path) const {
     if (!n.IsScalar()) fail(n, path, "expected a string, got " + describe(n));
     return n.Scalar();
   }
 
-  std::string ap_name(const YAML::Node& n, const std::string& path) const {
+  std::string ap_name(const Node& n, const std::string& path) const {
     const std::string s = string(n, path);
     if (!valid_ap_name(s)) fail(n, path, in_quotes(s) + " is not a valid name (" + kApRule + ")");
     return s;
   }
 
   // A list of exactly `count` numbers; `shape` says what the list is, e.g. "[x, y]".
-  Point vector(const YAML::Node& n, const std::string& path, int count, const std::string& shape) const {
+  Point vector(const Node& n, const std::string& path, int count, const std::string& shape) const {
     if (!n.IsSequence())
       fail(n, path, "expected " + shape + " (" + std::to_string(count) + " numbers), got " + describe(n));
     if (static_cast<int>(n.size()) != count)
@@ -275,27 +270,28 @@ class Parser {
     return p;
   }
 
-  Point point(const YAML::Node& n, const std::string& path) const {
+  Point point(const Node& n, const std::string& path) const {
     return vector(n, path, dim_, dim_ == 2 ? "[x, y]" : "[x, y, z]");
   }
 
   // [lo, hi] with lo < hi.
-  std::pair<double, double> range(const YAML::Node& n, const std::string& path, const std::string& what) const {
+  std::pair<double, double> range(const Node& n, const std::string& path, const std::string& what) const {
     const Point p = vector(n, path, 2, what);
     if (p[0] > p[1]) fail(n, path, "min > max (" + num(p[0]) + " > " + num(p[1]) + ")");
     if (p[0] == p[1]) fail(n, path, "empty range: min == max (" + num(p[0]) + ")");
     return {p[0], p[1]};
   }
 
-  Shape shape(const YAML::Node& n, const std::string& path) const;
-  geometry::Aabb bounds(const YAML::Node& n, const std::string& path) const;
-  PlannerOptions planner(const YAML::Node& n, const std::string& path) const;
-  void planner_number(PlannerOptions& o, const std::string& key, const YAML::Node& v, const std::string& p) const;
+  Shape shape(const Node& n, const std::string& path) const;
+  geometry::Aabb bounds(const Node& n, const std::string& path) const;
+  PlannerOptions planner(const Node& n, const std::string& path) const;
+  void planner_number(PlannerOptions& o, const std::string& key, const Node& v, const std::string& p) const;
 };
 
-Shape Parser::shape(const YAML::Node& n, const std::string& path) const {
+template <class Node>
+Shape Parser<Node>::shape(const Node& n, const std::string& path) const {
   if (!n.IsMap()) fail(n, path, "expected a shape mapping such as {type: box, min: [...], max: [...]}, got " + describe(n));
-  const YAML::Node type_node = n["type"];
+  const Node type_node = n["type"];
   if (!type_node.IsDefined()) fail(n, child(path, "type"), "missing required key (box, sphere, cylinder or polygon)");
   const std::string type = string(type_node, child(path, "type"));
   const std::string tpath = child(path, "type");
@@ -322,7 +318,7 @@ Shape Parser::shape(const YAML::Node& n, const std::string& path) const {
   if (type == "sphere") {
     check_map(n, path, {"type", "center", "radius"}, "a sphere: type, center, radius");
     const Point c = point(required(n, path, "center", "the centre"), child(path, "center"));
-    const YAML::Node rn = required(n, path, "radius", "the radius");
+    const Node rn = required(n, path, "radius", "the radius");
     const double r = number(rn, child(path, "radius"));
     if (r < 0) fail(rn, child(path, "radius"), "negative radius " + num(r));
     if (r == 0) fail(rn, child(path, "radius"), "radius must be positive, got 0");
@@ -331,11 +327,11 @@ Shape Parser::shape(const YAML::Node& n, const std::string& path) const {
   if (type == "cylinder") {
     if (dim_ != 3) fail(type_node, tpath, "a cylinder exists only in 3D (use a sphere for a disc in 2D)");
     check_map(n, path, {"type", "center", "radius", "height"}, "a cylinder: type, center, radius, height");
-    const YAML::Node cn = required(n, path, "center", "the axis position [x, y]");
+    const Node cn = required(n, path, "center", "the axis position [x, y]");
     if (cn.IsSequence() && cn.size() == 3)
       fail(cn, child(path, "center"), "expected [x, y] (2 numbers; a cylinder's z extent is its height), got 3 numbers");
     const Point c = vector(cn, child(path, "center"), 2, "[x, y]");
-    const YAML::Node rn = required(n, path, "radius", "the radius");
+    const Node rn = required(n, path, "radius", "the radius");
     const double r = number(rn, child(path, "radius"));
     if (r < 0) fail(rn, child(path, "radius"), "negative radius " + num(r));
     if (r == 0) fail(rn, child(path, "radius"), "radius must be positive, got 0");
@@ -347,7 +343,7 @@ Shape Parser::shape(const YAML::Node& n, const std::string& path) const {
       check_map(n, path, {"type", "vertices"}, "a 2D polygon: type, vertices (height is only for 3D prisms)");
     else
       check_map(n, path, {"type", "vertices", "height"}, "a 3D polygon prism: type, vertices, height");
-    const YAML::Node vn = required(n, path, "vertices", "a list of [x, y] points");
+    const Node vn = required(n, path, "vertices", "a list of [x, y] points");
     const std::string vpath = child(path, "vertices");
     if (!vn.IsSequence()) fail(vn, vpath, "expected a list of [x, y] points, got " + describe(vn));
     if (vn.size() < 3) fail(vn, vpath, "a polygon needs at least 3 vertices, got " + std::to_string(vn.size()));
@@ -355,13 +351,16 @@ Shape Parser::shape(const YAML::Node& n, const std::string& path) const {
       fail(vn, vpath, std::to_string(vn.size()) + " vertices exceed the limit of " + std::to_string(kMaxPolygonVertices) +
                           " per polygon");
     std::vector<Eigen::Vector2d> vs;
-    for (std::size_t i = 0; i < vn.size(); ++i) vs.push_back(vector(vn[i], item(vpath, i), 2, "[x, y]").head<2>());
+    for (std::size_t i = 0; i < vn.size(); ++i) {
+      const Point v = vector(vn[i], item(vpath, i), 2, "[x, y]");
+      vs.push_back(v.head<2>());
+    }
     if (const auto crossing = crossing_edges(vs))
       fail(vn, vpath, "edges " + std::to_string(crossing->first) + " and " + std::to_string(crossing->second) +
                           " cross (a self-intersecting polygon, e.g. a bow-tie): list the vertices in order around "
                           "the boundary");
     if (dim_ == 2) return guarded([&] { return Shape::polygon(vs); });
-    const YAML::Node hn = n["height"];
+    const Node hn = n["height"];
     if (!hn.IsDefined())
       fail(n, child(path, "height"), "missing required key: a polygon in 3D is a prism and needs height: [zmin, zmax]");
     const auto h = range(hn, child(path, "height"), "[zmin, zmax]");
@@ -370,7 +369,8 @@ Shape Parser::shape(const YAML::Node& n, const std::string& path) const {
   fail(type_node, tpath, "unknown shape type " + in_quotes(type) + " (expected box, sphere, cylinder, polygon)");
 }
 
-geometry::Aabb Parser::bounds(const YAML::Node& n, const std::string& path) const {
+template <class Node>
+geometry::Aabb Parser<Node>::bounds(const Node& n, const std::string& path) const {
   const std::string shape = dim_ == 2 ? "[[xmin, xmax], [ymin, ymax]]" : "[[xmin, xmax], [ymin, ymax], [zmin, zmax]]";
   if (!n.IsSequence()) fail(n, path, "expected " + shape + ", got " + describe(n));
   if (static_cast<int>(n.size()) != dim_)
@@ -391,7 +391,8 @@ geometry::Aabb Parser::bounds(const YAML::Node& n, const std::string& path) cons
   return b;
 }
 
-PlannerOptions Parser::planner(const YAML::Node& n, const std::string& path) const {
+template <class Node>
+PlannerOptions Parser<Node>::planner(const Node& n, const std::string& path) const {
   PlannerOptions o;
   if (n.IsNull()) return o;
   check_map(n, path,
@@ -401,7 +402,7 @@ PlannerOptions Parser::planner(const YAML::Node& n, const std::string& path) con
             "planner settings");
   for (auto it = n.begin(); it != n.end(); ++it) {
     const std::string key = it->first.Scalar();
-    const YAML::Node v = it->second;
+    const Node v = it->second;
     const std::string p = child(path, key);
     if (key == "relax") {
       o.relax = boolean(v, p);
@@ -422,7 +423,8 @@ PlannerOptions Parser::planner(const YAML::Node& n, const std::string& path) con
 }
 
 // Sets the numeric option `key` of `o` to `v`, checked against its planner_option_range.
-void Parser::planner_number(PlannerOptions& o, const std::string& key, const YAML::Node& v,
+template <class Node>
+void Parser<Node>::planner_number(PlannerOptions& o, const std::string& key, const Node& v,
                             const std::string& p) const {
   const OptionRange& r = planner_option_range(key);
   if (r.integer) {
@@ -482,11 +484,8 @@ int flow_depth(const std::string& text) {
   return deepest;
 }
 
-Spec Parser::parse(const std::string& text) {
-  check_utf8(text, file_);
-  if (const int depth = flow_depth(text); depth > kMaxYamlDepth)
-    throw SpecError(file_, "", "lists and mappings nested " + std::to_string(depth) + " deep exceed the limit of " +
-                                   std::to_string(kMaxYamlDepth) + " levels");
+template <class Node>
+Spec Parser<Node>::parse(const std::string& text) {
   std::vector<YAML::Node> docs;
   try {
     docs = YAML::LoadAll(text);
@@ -496,8 +495,11 @@ Spec Parser::parse(const std::string& text) {
   }
   if (docs.empty() || docs[0].IsNull()) throw SpecError(file_, "", "the file is empty (expected a mapping with dimension, bounds, start, task)");
   if (docs.size() > 1) fail(docs[1], "", "more than one YAML document (---) in the file");
-  const YAML::Node root = docs[0];
+  return spec(docs[0]);
+}
 
+template <class Node>
+Spec Parser<Node>::spec(const Node& root) {
   check_map(root, "",
             {"description", "dimension", "bounds", "map", "robot", "start", "start_label", "obstacle_label",
              "obstacles", "regions", "task", "planner"},
@@ -510,7 +512,7 @@ Spec Parser::parse(const std::string& text) {
 
   // dimension first: it decides the length of every point.
   {
-    const YAML::Node n = required(root, "", "dimension", "the workspace dimension, 2 or 3");
+    const Node n = required(root, "", "dimension", "the workspace dimension, 2 or 3");
     const long long d = integer(n, "dimension");
     if (d != 2 && d != 3) fail(n, "dimension", "must be 2 or 3, got " + std::to_string(d));
     dim_ = static_cast<int>(d);
@@ -521,14 +523,14 @@ Spec Parser::parse(const std::string& text) {
   // its extent the bounds unless the spec gives them.
   std::vector<geometry::Shape> map_obstacles;
   std::optional<geometry::Aabb> map_extent;
-  if (const YAML::Node m = root["map"]; m.IsDefined() && !m.IsNull()) {
-    const YAML::Node file = m.IsMap() ? m["file"] : m;
+  if (const Node m = root["map"]; m.IsDefined() && !m.IsNull()) {
+    const Node file = m.IsMap() ? m["file"] : m;
     if (m.IsMap()) check_map(m, "map", {"file", "unknown"}, "map: file, unknown");
     if (!file.IsDefined() || !file.IsScalar() || file.Scalar().empty())
       fail(m, "map", "expected the map's YAML file, or {file: ..., unknown: obstacle | free}");
     bool unknown_is_obstacle = true;
     if (m.IsMap() && m["unknown"].IsDefined()) {
-      const YAML::Node u = m["unknown"];
+      const Node u = m["unknown"];
       if (!u.IsScalar() || (u.Scalar() != "obstacle" && u.Scalar() != "free"))
         fail(u, "map.unknown", "expected obstacle or free");
       if (dim_ == 3) fail(u, "map.unknown", "a voxel map has no unknown cells");
@@ -557,26 +559,26 @@ Spec Parser::parse(const std::string& text) {
   else
     ws.bounds = bounds(required(root, "", "bounds", "one [min, max] pair per axis"), "bounds");
   required(root, "", "start", "coordinates or a region name");
-  const YAML::Node task = required(root, "", "task", "the LTL formula");
+  const Node task = required(root, "", "task", "the LTL formula");
 
-  if (const YAML::Node r = root["robot"]; r.IsDefined() && !r.IsNull()) {
+  if (const Node r = root["robot"]; r.IsDefined() && !r.IsNull()) {
     check_map(r, "robot", {"radius"}, "robot settings: radius");
-    if (const YAML::Node rr = r["radius"]; rr.IsDefined()) {
+    if (const Node rr = r["radius"]; rr.IsDefined()) {
       const double v = number(rr, "robot.radius");
       if (v < 0) fail(rr, "robot.radius", "negative radius " + num(v));
       ws.robot_radius = v;
     }
   }
 
-  if (const YAML::Node n = root["obstacle_label"]; n.IsDefined()) ws.obstacle_label = ap_name(n, "obstacle_label");
+  if (const Node n = root["obstacle_label"]; n.IsDefined()) ws.obstacle_label = ap_name(n, "obstacle_label");
 
-  if (const YAML::Node obs = root["obstacles"]; obs.IsDefined() && !obs.IsNull()) {
+  if (const Node obs = root["obstacles"]; obs.IsDefined() && !obs.IsNull()) {
     if (!obs.IsSequence()) fail(obs, "obstacles", "expected a list of shapes, got " + describe(obs));
     for (std::size_t i = 0; i < obs.size(); ++i) ws.obstacles.push_back(shape(obs[i], item("obstacles", i)));
   }
   ws.obstacles.insert(ws.obstacles.end(), map_obstacles.begin(), map_obstacles.end());
 
-  if (const YAML::Node regs = root["regions"]; regs.IsDefined() && !regs.IsNull()) {
+  if (const Node regs = root["regions"]; regs.IsDefined() && !regs.IsNull()) {
     if (!regs.IsMap()) fail(regs, "regions", "expected a mapping from AP name to shape, got " + describe(regs));
     std::set<std::string> seen;
     for (auto it = regs.begin(); it != regs.end(); ++it) {
@@ -600,13 +602,13 @@ Spec Parser::parse(const std::string& text) {
   // start: coordinates, or a region name (its centre).
   const geometry::FclCollisionChecker checker(ws);
   {
-    const YAML::Node n = root["start"];
+    const Node n = root["start"];
     // A scalar is a region name unless it is an unquoted number or boolean.
     bool is_name = n.IsScalar() && !n.Scalar().empty();
     if (is_name && n.Tag() != "!") {
       double unused_d;
       bool unused_b;
-      is_name = !YAML::convert<double>::decode(n, unused_d) && !YAML::convert<bool>::decode(n, unused_b);
+      is_name = !detail::decode(n, unused_d) && !detail::decode(n, unused_b);
     }
     if (n.IsSequence()) {
       spec.start = point(n, "start");
@@ -637,16 +639,16 @@ Spec Parser::parse(const std::string& text) {
                geometry::kind_name(ws.obstacles[*hit].kind) + ") for robot radius " + num(ws.robot_radius));
   }
 
-  if (const YAML::Node n = root["start_label"]; n.IsDefined()) {
+  if (const Node n = root["start_label"]; n.IsDefined()) {
     StartLabel sl;
     const double shortest = (ws.bounds.max - ws.bounds.min).head(dim_).minCoeff();
     sl.radius = std::max(ws.robot_radius, kStartLabelRadiusFraction * shortest);
     if (n.IsMap()) check_map(n, "start_label", {"name", "radius"}, "start label: name, radius");
     // (A YAML::Node assignment would write into the tree: bind once.)
-    const YAML::Node name_node = n.IsMap() ? required(n, "start_label", "name", "the AP bound to the start") : n;
+    const Node name_node = n.IsMap() ? required(n, "start_label", "name", "the AP bound to the start") : n;
     const std::string npath = n.IsMap() ? "start_label.name" : "start_label";
     if (n.IsMap()) {
-      if (const YAML::Node rn = n["radius"]; rn.IsDefined()) {
+      if (const Node rn = n["radius"]; rn.IsDefined()) {
         const double r = number(rn, "start_label.radius");
         if (r < 0) fail(rn, "start_label.radius", "negative radius " + num(r));
         if (r == 0) fail(rn, "start_label.radius", "radius must be positive, got 0");
@@ -671,7 +673,7 @@ Spec Parser::parse(const std::string& text) {
   if (spec.task.find_first_not_of(" \t\r\n") == std::string::npos) fail(task, "task", "empty formula");
   if (!task.Mark().is_null()) spec.task_line = task.Mark().line + 1, spec.task_column = task.Mark().column + 1;
 
-  if (const YAML::Node p = root["planner"]; p.IsDefined()) spec.planner = planner(p, "planner");
+  if (const Node p = root["planner"]; p.IsDefined()) spec.planner = planner(p, "planner");
   const double longest = (ws.bounds.max - ws.bounds.min).head(dim_).maxCoeff();
   if (!spec.planner.step) spec.planner.step = kAutoStepFraction * longest;
   if (*spec.planner.step < kMinStepFraction * longest)
@@ -707,11 +709,21 @@ bool operator==(const Spec& a, const Spec& b) {
          p.max_automaton_states == q.max_automaton_states;
 }
 
-Spec parse_spec(const std::string& text, const std::string& source_name) { return Parser(source_name).parse(text); }
+Spec parse_spec(const std::string& text, const std::string& source_name) {
+  check_utf8(text, source_name);
+  if (const int depth = flow_depth(text); depth > kMaxYamlDepth)
+    throw SpecError(source_name, "", "lists and mappings nested " + std::to_string(depth) +
+                                         " deep exceed the limit of " + std::to_string(kMaxYamlDepth) + " levels");
+  // JSON text (as spec_to_json and json.dump write it) takes the fast path; anything else, and
+  // text that only looks like JSON (YAML flow style, a syntax error), is read as YAML.
+  if (!text.empty() && text[0] == '{')
+    if (const auto doc = detail::read_json(text)) return Parser<detail::JsonNode>(source_name).spec(doc->root());
+  return Parser<YAML::Node>(source_name).parse(text);
+}
 
 geometry::Shape parse_shape(const std::string& text, int dimension, const std::string& source_name) {
   if (dimension != 2 && dimension != 3) throw SpecError(source_name, "dimension", "must be 2 or 3");
-  return Parser(source_name).parse_one_shape(text, dimension);
+  return Parser<YAML::Node>(source_name).parse_one_shape(text, dimension);
 }
 
 Spec load_spec(const std::string& path) { return parse_spec(read_input_file(path), path); }

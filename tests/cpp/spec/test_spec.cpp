@@ -3,11 +3,14 @@
 #include "mvltl/spec/spec.hpp"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <string>
+#include <vector>
 
 using mvltl::geometry::Point;
 using mvltl::geometry::ShapeKind;
@@ -363,6 +366,123 @@ TEST_CASE("JSON specs are accepted", "[spec]") {
     FAIL("no error");
   } catch (const SpecError& e) {
     CHECK(e.key_path() == "obstacles[0].type");
+  }
+}
+
+// JSON text (first character `{`) takes the fast path (spec/json_node.hpp); the same text after
+// a blank line is not JSON-first and goes through yaml-cpp. Both must give the same spec, or
+// the same error: file, key path, problem, and the position (one line lower through YAML).
+TEST_CASE("JSON fast path: the same specs and errors as the YAML reading of the same text", "[spec]") {
+  const std::string base = R"J({
+  "description": "caf\u00e9 \"x\"",
+  "dimension": 2,
+  "bounds": [[0, 10], [0, 10.0]],
+  "robot": {"radius": 0.1},
+  "start": [0.5, 0.5],
+  "obstacles": [{"type": "box", "min": [2, 2], "max": [3, 6]}, {"type": "polygon", "vertices": [[5, 5], [6, 5], [5.5, 6]]}, {"type": "sphere", "center": [7, 7], "radius": 5e-1}],
+  "regions": {"g1": {"type": "sphere", "center": [1, 9], "radius": 0.4}, "g2": {"type": "box", "min": [8, 1], "max": [9, 2]}},
+  "start_label": {"name": "home", "radius": 0.2},
+  "task": "G !o & F (g1 & F g2)",
+  "planner": {"iterations": 300, "seed": 3, "beta": null, "relax": true, "goal_bias": 0.5}
+})J";
+  // The line of `base` holding `field` replaced by `value` (each field is one line).
+  auto edit = [&](const std::string& field, const std::string& value) {
+    const std::size_t at = base.find("\"" + field + "\":");
+    REQUIRE(at != std::string::npos);
+    return base.substr(0, at) + value + base.substr(base.find('\n', at));
+  };
+  auto parse_both = [](const std::string& text) {
+    INFO(text);
+    const Spec json = parse_spec(text, "w.json");
+    const Spec yaml = parse_spec("\n" + text, "w.json");
+    CHECK(json == yaml);
+    CHECK(json.task_line + 1 == yaml.task_line);
+    CHECK(json.task_column == yaml.task_column);
+    return json;
+  };
+  const Spec s = parse_both(base);
+  CHECK(s.description == "caf\u00e9 \"x\"");
+  CHECK(s.planner.iterations == 300);
+  CHECK(s.workspace.obstacles.size() == 3);
+  CHECK(s.task_line == 10);
+  CHECK(parse_both(spec_to_json(s)) == s);
+  CHECK(parse_both(edit("start", R"("start": "g1",)")).start_region == "g1");
+
+  const std::vector<std::string> broken{
+      edit("dimension", R"("dimension": null,)"),
+      edit("dimension", R"("dimension": 2.5,)"),
+      edit("bounds", R"("bounds": [[0, 10]],)"),
+      edit("bounds", R"("bounds": [[0, 10], [3, 3]],)"),
+      edit("robot", R"("robot": {"radius": "0.1"},)"),
+      edit("robot", R"("robot": {"radius": 1e10},)"),
+      edit("robot", R"("robot": {"radius": 0.1, "radius": 0.2},)"),
+      edit("robot", R"("robot": {"radius": -0.1, "size": 1},)"),
+      edit("start", R"("start": "5",)"),
+      edit("start", R"("start": 5,)"),
+      edit("start", R"("start": true,)"),
+      edit("start", R"("start": [2.5, 3],)"),
+      edit("start", R"("start": [0.5, 0.5, 0.5],)"),
+      edit("obstacles", R"("obstacles": [{"type": "cube"}],)"),
+      edit("obstacles", R"("obstacles": [{"type": "box", "min": [2, 2], "max": [1, 6]}],)"),
+      edit("obstacles", R"("obstacles": [{"type": "polygon", "vertices": [[0, 0], [1, 1], [1, 0], [0, 1]]}],)"),
+      edit("obstacles", R"("obstacles": [{"type": "cylinder", "center": [1, 1], "radius": 1, "height": [0, 1]}],)"),
+      edit("obstacles", R"("obstacles": {"type": "box"},)"),
+      edit("regions", R"("regions": {"G1": {"type": "sphere", "center": [1, 9], "radius": 0.4}},)"),
+      edit("regions", R"("regions": {"g1": {"type": "sphere", "center": [1, 19], "radius": 0.4}},)"),
+      edit("start_label", R"("start_label": {"name": "g1"},)"),
+      edit("start_label", R"("start_label": {"name": "s", "radius": 0},)"),
+      edit("task", R"("task": " ",)"),
+      edit("task", R"("task": [7],)"),
+      edit("planner", R"("planner": {"stepsize": 1})"),
+      edit("planner", R"("planner": {"iterations": 1.5})"),
+      edit("planner", R"("planner": {"iterations": 1e3})"),
+      edit("planner", R"("planner": {"seed": -1})"),
+      edit("planner", R"("planner": {"relax": 1})"),
+      edit("planner", R"("planner": {"relax": "true"})"),
+      edit("planner", R"("planner": {"beta": -2})"),
+      edit("planner", R"("planner": {"goal_bias": [0.5]})"),
+      edit("planner", R"("planner": {"step": 1e-9})"),
+      R"J({"dimension": 2, "bounds": [[0, 1], [0, 1]],
+  "start": [0.5, 0.5]})J",
+  };
+  for (const std::string& text : broken) {
+    INFO(text);
+    CHECK(nlohmann::json::accept(text));  // (so it takes the fast path)
+    std::optional<SpecError> json, yaml;
+    try {
+      (void)parse_spec(text, "w.json");
+    } catch (const SpecError& e) {
+      json = e;
+    }
+    try {
+      (void)parse_spec("\n" + text, "w.json");
+    } catch (const SpecError& e) {
+      yaml = e;
+    }
+    REQUIRE(json);
+    REQUIRE(yaml);
+    INFO(json->what());
+    INFO(yaml->what());
+    CHECK(json->key_path() == yaml->key_path());
+    CHECK(json->problem() == yaml->problem());
+    CHECK(json->line() + 1 == yaml->line());
+    CHECK(json->column() == yaml->column());
+    CHECK(json->line() > 0);
+  }
+}
+
+TEST_CASE("JSON fast path: text that only looks like JSON is read as YAML", "[spec]") {
+  // YAML flow style, a comment, a trailing comma: not JSON, so yaml-cpp reads them as always.
+  const Spec flow = parse_spec("{dimension: 2, bounds: [[0, 10], [0, 10]], start: [1, 1], task: F g,\n"
+                               " regions: {g: {type: sphere, center: [5, 5], radius: 1}}}  # flow style\n",
+                               "flow.yaml");
+  CHECK(flow.task == "F g");
+  CHECK(parse_spec(R"({"dimension": 2, "bounds": [[0, 10], [0, 10]], "start": [1, 1], "task": "F o",})") .task == "F o");
+  try {
+    (void)parse_spec("{\"dimension\": 2,\n \"bounds\": [[0, 10]\n", "cut.json");
+    FAIL("no error");
+  } catch (const SpecError& e) {
+    CHECK(e.problem().rfind("syntax error: ", 0) == 0);  // yaml-cpp's message, as before
   }
 }
 
