@@ -129,14 +129,11 @@ class ChainedPolicy:
 
     @classmethod
     def load(cls, train_dir: str | Path, laps: int | None = None, prior: bool = False,
-             dynamics=None, model_for: Callable[[SegmentJob], Path] | None = None) -> "ChainedPolicy":
+             dynamics=None) -> "ChainedPolicy":
         """The policies ``mvltl train`` wrote to ``train_dir`` (``train.json`` names them).
         ``prior``: the chain of the env's path-following priors on the same pieces instead (no
         model is read). ``dynamics``: run under other dynamics than the training's
-        (``envs.dynamics``: "nominal", "perturbed" or a mapping). ``model_for(job)``: the model
-        file of each piece (default: its kept ``model.zip``; the experiments pass snapshots)."""
-        from stable_baselines3 import SAC
-
+        (``envs.dynamics``: "nominal", "perturbed" or a mapping)."""
         train_dir = Path(train_dir)
         manifest_file = train_dir / MANIFEST
         if not manifest_file.exists():
@@ -164,9 +161,18 @@ class ChainedPolicy:
 
             zero = ZeroActor(env_class(jobs[0].robot).action_dim)
             return cls(jobs, [zero] * len(jobs), laps=trained_laps if laps is None else laps, prior=True)
+        return cls.from_files(jobs, [model_path(train_dir, job) for job in jobs],
+                              laps=trained_laps if laps is None else laps)
+
+    @classmethod
+    def from_files(cls, jobs: list[SegmentJob], model_files: list[Path], laps: int = 1) -> "ChainedPolicy":
+        """The chain of ``jobs`` with each piece's SB3 model read from ``model_files`` (same
+        order; the experiments pass snapshots of jobs they have read once)."""
+        from stable_baselines3 import SAC
+
         models = []
-        for job in jobs:
-            model_file = model_path(train_dir, job) if model_for is None else Path(model_for(job))
+        for job, model_file in zip(jobs, model_files):
+            model_file = Path(model_file)
             if not model_file.exists():
                 raise FileNotFoundError(f"{model_file}: the model of {job.name} is missing "
                                         f"(did its training fail? see {model_file.parent / 'result.json'})")
@@ -174,7 +180,7 @@ class ChainedPolicy:
                 models.append(SAC.load(str(model_file), device="cpu"))
             except Exception as e:  # noqa: BLE001 - a corrupt zip, a model of another SB3
                 raise ValueError(f"{model_file}: cannot load the model of {job.name} ({type(e).__name__}: {e})") from None
-        return cls(jobs, models, laps=trained_laps if laps is None else laps)
+        return cls(jobs, models, laps=laps)
 
     def _suffix_keys(self) -> list[tuple[int, int]]:
         part = {s.index: s.part for s in self.plan.segments}

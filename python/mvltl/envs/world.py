@@ -572,6 +572,15 @@ class SegmentEnv(gym.Env):
     def _toward(self, rel: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
+    def _action_frame(self) -> np.ndarray | None:
+        """R (2, 2), the xy rotation of the frame the actions act in (``_heading``), so that a
+        world row vector v becomes ``v @ R`` in that frame; None: the world frame."""
+        h = self._heading()
+        if h is None:
+            return None
+        c, s = math.cos(h), math.sin(h)
+        return np.array([[c, -s], [s, c]])
+
     def _lookahead_obs(self) -> np.ndarray:
         """The next ``lookahead`` targets of the reward (``reward.targets(k)``: the waypoints ahead
         of the best ball) relative to the robot, in the frame its actions act in, squashed as
@@ -579,10 +588,9 @@ class SegmentEnv(gym.Env):
         if not self.lookahead:
             return np.zeros(0, np.float32)
         rel = np.asarray(self.reward.targets(self.lookahead), float).reshape(self.lookahead, self.dim) - self._x
-        h = self._heading()
-        if h is not None:
-            c, s = math.cos(h), math.sin(h)
-            rel[:, :2] = rel[:, :2] @ np.array([[c, -s], [s, c]])
+        turn = self._action_frame()
+        if turn is not None:
+            rel[:, :2] = rel[:, :2] @ turn          # world -> the actions' frame
         norm = np.linalg.norm(rel, axis=1, keepdims=True)
         return (rel / (norm + LOOKAHEAD_SCALE)).astype(np.float32).reshape(-1)
 
@@ -593,10 +601,9 @@ class SegmentEnv(gym.Env):
         if not self.rays:
             return np.zeros(0, np.float32)
         d = self._ray_dirs.copy()
-        h = self._heading()
-        if h is not None:
-            c, s = math.cos(h), math.sin(h)
-            d[:, :2] = d[:, :2] @ np.array([[c, s], [-s, c]])
+        turn = self._action_frame()
+        if turn is not None:
+            d[:, :2] = d[:, :2] @ turn.T            # the actions' frame -> world
         return (self.world.ray_distances(self._x, d, self.ray_range) / self.ray_range).astype(np.float32)
 
     def observation_layout(self) -> list[dict]:

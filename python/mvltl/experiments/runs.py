@@ -263,10 +263,10 @@ def _evaluate_one(folder: str, episodes: int) -> list[dict]:
     jobs = [SegmentJob(**e["job"]) for e in manifest["jobs"]]
     points = []
     for k, steps in enumerate(snapshot_steps(manifest), start=1):
-        chosen = {j.key: _snapshot(Path(j.out_dir), steps) for j in jobs}
-        policy = ChainedPolicy.load(folder, model_for=lambda job: chosen[job.key][0])
+        chosen = [_snapshot(Path(j.out_dir), steps) for j in jobs]
+        policy = ChainedPolicy.from_files(jobs, [path for path, _ in chosen], laps=int(manifest.get("laps", 1)))
         ev = evaluate_chain(policy, episodes, seed=EPISODE_SEED, progress=False)
-        returns = [ret for _, ret in chosen.values()]
+        returns = [ret for _, ret in chosen]
         points.append(dict(point=k, steps_per_policy=steps, total_steps=steps * len(jobs),
                            success_rate=ev["success_rate"], mean_violation=ev["mean_violation"],
                            collisions=ev["collisions"], timeouts=ev["timeouts"], plan_minimum=ev["plan_minimum"],
